@@ -1,0 +1,29 @@
+//! Link budgets before any optimisation: mean direct-link and coherent-cascade SNRs at full power.
+
+use crate::geometry::{surface_user_distance_m, uav_surface_distance_m, uav_user_distance_m};
+use crate::scenario::ValidScenario;
+
+/// Mean SNR of the direct link of `user` with the whole budget P_max, in dB:
+/// P_max ξ d_kn^{−o₁} / σ² (the fading has unit mean power).
+pub fn mean_direct_snr_db(s: &ValidScenario, uav_m: [f64; 2], user: usize) -> f64 {
+    let (o1, _, _) = s.exponents();
+    let gain = s.reference_gain() / uav_user_distance_m(s, uav_m, user).powf(o1);
+    10.0 * (s.max_power_w() * gain / s.noise_w()).log10()
+}
+
+/// SNR of the cascaded link of `user` with all `elements` coefficients phase-aligned at β = 1,
+/// the whole budget P_max, and no direct link, in dB: P_max M² ξ² l_n^{−o₂} e_k^{−o₃} / σ².
+pub fn coherent_cascade_snr_db(
+    s: &ValidScenario,
+    uav_m: [f64; 2],
+    user: usize,
+    elements: usize,
+) -> f64 {
+    let (_, o2, o3) = s.exponents();
+    let amplitude = elements as f64
+        * s.reference_gain()
+        * (uav_surface_distance_m(s, uav_m).powf(o2) * surface_user_distance_m(s, user).powf(o3))
+            .sqrt()
+            .recip();
+    10.0 * (s.max_power_w() * amplitude * amplitude / s.noise_w()).log10()
+}

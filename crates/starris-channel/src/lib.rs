@@ -1,0 +1,45 @@
+//! The bottom layer of starris: scenarios, geometry, the channel model and the NOMA rates.
+//!
+//! This crate implements the system model of Zhang et al., "Joint Optimization of STAR-RIS
+//! Assisted UAV Communication Systems" (IEEE WCL 2022), Sec. II, with the defaults and
+//! corrections of the project's `MODEL.md` §1–2. It has no solver dependency; every
+//! optimisation layer builds on it and every result is checked with it.
+//!
+//! * Channels (letter eqs. 1–4): the direct Rayleigh link h_kn = √(ξ d_kn^{−o₁}) h̃_kn, the LoS
+//!   links g_n (UAV–surface) and r_k (surface–user) with ULA steering vectors, and the combined
+//!   channel g_kn = h_kn + r_kᴴ diag(u_n^p) g_n of user k on side p ([`ChannelModel`]).
+//! * Rates (eq. 5): NOMA with SIC in a per-slot decoding order, weakest first
+//!   ([`sic_rates_bps_hz`]); the objective Σ_n Σ_k R_kn of problem P (eq. 7a) and the average sum
+//!   rate per slot ([`evaluate_rates`]).
+//! * Constraints the rest of the workspace checks against: β ranges and β^r + β^t = 1 (7d–7f,
+//!   [`SlotCoefficients::largest_violation`]) and the gain order (7h,
+//!   [`DecodingOrder::gain_order_violation`]).
+//!
+//! A [`Scenario`] is read from TOML or JSON (unknown fields rejected) and becomes a
+//! [`ValidScenario`] through [`Scenario::validate`], the only scenario type other crates take.
+//! Fading is drawn once from the scenario's seed ([`Fading`]). Optimisers use the
+//! [`Normalisation::NoiseNormalised`] form (channels divided by σ); rates agree either way.
+
+mod budget;
+mod channel;
+mod error;
+mod fading;
+pub mod geometry;
+mod rates;
+mod scenario;
+mod surface;
+
+pub use budget::{coherent_cascade_snr_db, mean_direct_snr_db};
+pub use channel::{ChannelModel, Normalisation, SlotChannel};
+pub use error::{ChannelError, Reason, Side};
+pub use fading::Fading;
+pub use num_complex::Complex64;
+pub use rates::{
+    DecodingOrder, RateReport, SlotDecision, evaluate_rates, sic_rates_bps_hz,
+    telescoped_sum_rate_bps_hz,
+};
+pub use scenario::{
+    MAX_ELEMENTS, MAX_SLOTS, MAX_USERS, PAPER_SCENARIO_TOML, Propagation, Scenario, Surface, Uav,
+    User, ValidScenario, distance,
+};
+pub use surface::{SlotCoefficients, SurfaceKind};

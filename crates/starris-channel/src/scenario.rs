@@ -1,0 +1,358 @@
+//! Scenario files (TOML/JSON, unknown fields rejected) and their validation into [`ValidScenario`].
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{ChannelError, Reason, Side};
+
+/// The default scenario of MODEL.md §1 as a commented TOML file (also `scenarios/paper.toml`).
+pub const PAPER_SCENARIO_TOML: &str = include_str!("paper.toml");
+
+/// Largest slot count accepted (a guard against typos that would allocate without bound).
+pub const MAX_SLOTS: usize = 100_000;
+/// Largest element count accepted.
+pub const MAX_ELEMENTS: usize = 4_096;
+/// Largest user count accepted.
+pub const MAX_USERS: usize = 64;
+
+/// A scenario as written by a user: not yet checked. Call [`Scenario::validate`] to use it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Seed of the ChaCha20 stream that draws the small-scale fading.
+    pub seed: u64,
+    /// The UAV and its flight.
+    pub uav: Uav,
+    /// The surface (STAR-RIS or the conventional pair at the same place).
+    pub surface: Surface,
+    /// Path loss and noise.
+    pub propagation: Propagation,
+    /// The ground users.
+    pub users: Vec<User>,
+}
+
+/// The UAV, its flight and its power.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Uav {
+    /// Number of time slots N (points q_1 … q_{N+1}).
+    pub slots: usize,
+    /// Flight altitude H.
+    pub altitude_m: f64,
+    /// Initial horizontal position q_1⁰.
+    pub start_m: [f64; 2],
+    /// Final horizontal position q_{N+1}⁰.
+    pub end_m: [f64; 2],
+    /// Largest horizontal move per slot, D.
+    pub max_step_m: f64,
+    /// Power budget per slot, P_max.
+    pub max_power_dbm: f64,
+    /// Constrain the trajectory to x ≥ x_R (the reflection side).
+    pub stay_on_reflection_side: bool,
+}
+
+/// The surface: position of the first element, height, element count and spacing.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Surface {
+    /// Horizontal position ω_R of the first element.
+    pub position_m: [f64; 2],
+    /// Height z_R.
+    pub height_m: f64,
+    /// Element count M of the STAR-RIS (M/2 per conventional RIS).
+    pub elements: usize,
+    /// Element spacing d/λ.
+    pub spacing_wavelengths: f64,
+}
+
+/// Path gain, noise and path-loss exponents.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Propagation {
+    /// Path gain ξ at 1 m.
+    pub reference_gain_db: f64,
+    /// Noise power σ².
+    pub noise_dbm: f64,
+    /// Path-loss exponent o₁ of the UAV–user (Rayleigh) link.
+    pub exponent_uav_user: f64,
+    /// Path-loss exponent o₂ of the UAV–surface (LoS) link.
+    pub exponent_uav_surface: f64,
+    /// Path-loss exponent o₃ of the surface–user (LoS) link.
+    pub exponent_surface_user: f64,
+}
+
+/// One ground user.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct User {
+    /// A unique, non-empty name used in reports.
+    pub name: String,
+    /// Which space of the surface the user is in; must agree with the position.
+    pub side: Side,
+    /// Horizontal position ω_k (users are on the ground, z = 0).
+    pub position_m: [f64; 2],
+}
+
+impl Scenario {
+    /// The default scenario of MODEL.md §1 (the letter's setup and the project's choices).
+    pub fn paper() -> Scenario {
+        // The embedded file is checked by this crate's tests; failing here is a build defect.
+        Scenario::from_toml(PAPER_SCENARIO_TOML).expect("the embedded paper scenario parses")
+    }
+
+    /// Reads a scenario from TOML. Syntax errors, missing and unknown fields are `Parse` errors.
+    pub fn from_toml(text: &str) -> Result<Scenario, ChannelError> {
+        toml::from_str(text).map_err(|e| ChannelError::Parse { message: e.to_string() })
+    }
+
+    /// Reads a scenario from JSON, with the same rules as [`Scenario::from_toml`].
+    pub fn from_json(text: &str) -> Result<Scenario, ChannelError> {
+        serde_json::from_str(text).map_err(|e| ChannelError::Parse { message: e.to_string() })
+    }
+
+    /// Writes the scenario as TOML (without the comments of the paper file).
+    pub fn to_toml(&self) -> String {
+        // Every field is a plain number, string, bool or array: serialisation cannot fail.
+        toml::to_string(self).expect("a scenario always serialises to TOML")
+    }
+
+    /// Checks every field and returns the only scenario type the rest of the workspace accepts.
+    pub fn validate(self) -> Result<ValidScenario, ChannelError> {
+        validate(&self)?;
+        let dbm_to_w = |dbm: f64| 10f64.powf((dbm - 30.0) / 10.0);
+        Ok(ValidScenario {
+            reference_gain: 10f64.powf(self.propagation.reference_gain_db / 10.0),
+            noise_w: dbm_to_w(self.propagation.noise_dbm),
+            max_power_w: dbm_to_w(self.uav.max_power_dbm),
+            raw: self,
+        })
+    }
+}
+
+fn finite(field: &str, value: f64) -> Result<f64, ChannelError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(ChannelError::invalid(field, Reason::NotFinite { value }))
+    }
+}
+
+fn positive(field: &str, value: f64) -> Result<f64, ChannelError> {
+    finite(field, value)?;
+    if value > 0.0 {
+        Ok(value)
+    } else {
+        Err(ChannelError::invalid(field, Reason::NotPositive { value }))
+    }
+}
+
+fn non_negative(field: &str, value: f64) -> Result<f64, ChannelError> {
+    finite(field, value)?;
+    if value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(ChannelError::invalid(field, Reason::Negative { value }))
+    }
+}
+
+fn finite_point(field: &str, point: [f64; 2]) -> Result<[f64; 2], ChannelError> {
+    for value in point {
+        finite(field, value)?;
+    }
+    Ok(point)
+}
+
+fn count(field: &str, value: usize, max: usize) -> Result<usize, ChannelError> {
+    match value {
+        0 => Err(ChannelError::invalid(field, Reason::Zero)),
+        v if v > max => Err(ChannelError::invalid(field, Reason::TooLarge { value: v, max })),
+        v => Ok(v),
+    }
+}
+
+fn validate(s: &Scenario) -> Result<(), ChannelError> {
+    let slots = count("uav.slots", s.uav.slots, MAX_SLOTS)?;
+    let altitude_m = positive("uav.altitude_m", s.uav.altitude_m)?;
+    let start = finite_point("uav.start_m", s.uav.start_m)?;
+    let end = finite_point("uav.end_m", s.uav.end_m)?;
+    let max_step_m = positive("uav.max_step_m", s.uav.max_step_m)?;
+    finite("uav.max_power_dbm", s.uav.max_power_dbm)?;
+
+    let surface = finite_point("surface.position_m", s.surface.position_m)?;
+    let height_m = non_negative("surface.height_m", s.surface.height_m)?;
+    if altitude_m <= height_m {
+        return Err(ChannelError::invalid(
+            "uav.altitude_m",
+            Reason::NotAbove { value: altitude_m, bound: height_m },
+        ));
+    }
+    let elements = count("surface.elements", s.surface.elements, MAX_ELEMENTS)?;
+    if elements % 2 == 1 {
+        return Err(ChannelError::invalid("surface.elements", Reason::Odd { value: elements }));
+    }
+    positive("surface.spacing_wavelengths", s.surface.spacing_wavelengths)?;
+
+    finite("propagation.reference_gain_db", s.propagation.reference_gain_db)?;
+    finite("propagation.noise_dbm", s.propagation.noise_dbm)?;
+    positive("propagation.exponent_uav_user", s.propagation.exponent_uav_user)?;
+    positive("propagation.exponent_uav_surface", s.propagation.exponent_uav_surface)?;
+    positive("propagation.exponent_surface_user", s.propagation.exponent_surface_user)?;
+
+    // The UAV's endpoints lie on the reflection side: that side is defined as the UAV's.
+    for (field, point) in [("uav.start_m", start), ("uav.end_m", end)] {
+        let offset_m = point[0] - surface[0];
+        if offset_m < 0.0 {
+            return Err(ChannelError::invalid(field, Reason::NotOnReflectionSide { offset_m }));
+        }
+    }
+    let needed_m = distance(start, end) / slots as f64;
+    if max_step_m < needed_m {
+        return Err(ChannelError::invalid(
+            "uav.max_step_m",
+            Reason::EndUnreachable { max_step_m, needed_m },
+        ));
+    }
+
+    count("users", s.users.len(), MAX_USERS)?;
+    for (k, user) in s.users.iter().enumerate() {
+        if user.name.trim().is_empty() {
+            return Err(ChannelError::invalid(format!("users[{k}].name"), Reason::Empty));
+        }
+        let field = format!("users[{k}].position_m");
+        let position = finite_point(&field, user.position_m)?;
+        let offset_m = position[0] - surface[0];
+        let actual = if offset_m > 0.0 {
+            Side::Reflection
+        } else if offset_m < 0.0 {
+            Side::Transmission
+        } else {
+            return Err(ChannelError::invalid(field, Reason::OnSurfacePlane));
+        };
+        if actual != user.side {
+            return Err(ChannelError::invalid(
+                format!("users[{k}].side"),
+                Reason::WrongSide { label: user.side, actual, offset_m },
+            ));
+        }
+        for (other, earlier) in s.users[..k].iter().enumerate() {
+            if earlier.position_m == user.position_m {
+                return Err(ChannelError::invalid(field, Reason::SamePosition { other }));
+            }
+            if earlier.name == user.name {
+                return Err(ChannelError::invalid(
+                    format!("users[{k}].name"),
+                    Reason::SameName { other },
+                ));
+            }
+        }
+        if s.surface.height_m == 0.0 && position == surface {
+            return Err(ChannelError::invalid(field, Reason::ZeroDistance));
+        }
+    }
+    Ok(())
+}
+
+/// Euclidean distance of two horizontal points in metres.
+pub fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+/// A scenario whose every field has been checked; the only scenario type the workspace accepts.
+///
+/// It can only be made by [`Scenario::validate`]; it serialises as the scenario it came from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ValidScenario {
+    raw: Scenario,
+    reference_gain: f64,
+    noise_w: f64,
+    max_power_w: f64,
+}
+
+impl Serialize for ValidScenario {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        self.raw.serialize(serializer)
+    }
+}
+
+impl ValidScenario {
+    /// The scenario as written.
+    pub fn scenario(&self) -> &Scenario {
+        &self.raw
+    }
+    /// Number of slots N.
+    pub fn slots(&self) -> usize {
+        self.raw.uav.slots
+    }
+    /// Number of users K.
+    pub fn users(&self) -> usize {
+        self.raw.users.len()
+    }
+    /// Element count M of the STAR-RIS.
+    pub fn elements(&self) -> usize {
+        self.raw.surface.elements
+    }
+    /// Side of user `k`.
+    pub fn side(&self, k: usize) -> Side {
+        self.raw.users[k].side
+    }
+    /// Horizontal position of user `k` in metres.
+    pub fn user_position_m(&self, k: usize) -> [f64; 2] {
+        self.raw.users[k].position_m
+    }
+    /// Horizontal position ω_R of the surface's first element in metres.
+    pub fn surface_position_m(&self) -> [f64; 2] {
+        self.raw.surface.position_m
+    }
+    /// Height z_R of the surface in metres.
+    pub fn surface_height_m(&self) -> f64 {
+        self.raw.surface.height_m
+    }
+    /// UAV altitude H in metres.
+    pub fn altitude_m(&self) -> f64 {
+        self.raw.uav.altitude_m
+    }
+    /// Start point q_1⁰ in metres.
+    pub fn start_m(&self) -> [f64; 2] {
+        self.raw.uav.start_m
+    }
+    /// End point q_{N+1}⁰ in metres.
+    pub fn end_m(&self) -> [f64; 2] {
+        self.raw.uav.end_m
+    }
+    /// Largest move per slot D in metres.
+    pub fn max_step_m(&self) -> f64 {
+        self.raw.uav.max_step_m
+    }
+    /// Whether the trajectory must keep x ≥ x_R.
+    pub fn stay_on_reflection_side(&self) -> bool {
+        self.raw.uav.stay_on_reflection_side
+    }
+    /// Power budget per slot P_max in watts.
+    pub fn max_power_w(&self) -> f64 {
+        self.max_power_w
+    }
+    /// Noise power σ² in watts.
+    pub fn noise_w(&self) -> f64 {
+        self.noise_w
+    }
+    /// Path gain ξ at 1 m (linear).
+    pub fn reference_gain(&self) -> f64 {
+        self.reference_gain
+    }
+    /// Path-loss exponents (o₁, o₂, o₃).
+    pub fn exponents(&self) -> (f64, f64, f64) {
+        let p = &self.raw.propagation;
+        (p.exponent_uav_user, p.exponent_uav_surface, p.exponent_surface_user)
+    }
+    /// Element spacing d/λ.
+    pub fn spacing_wavelengths(&self) -> f64 {
+        self.raw.surface.spacing_wavelengths
+    }
+    /// The fading seed.
+    pub fn seed(&self) -> u64 {
+        self.raw.seed
+    }
+    /// Step per slot of the straight line at uniform speed, ‖q_{N+1}⁰ − q_1⁰‖ / N, in metres.
+    pub fn straight_line_step_m(&self) -> f64 {
+        distance(self.start_m(), self.end_m()) / self.slots() as f64
+    }
+}

@@ -1,0 +1,242 @@
+//! Malformed scenarios: each gives a typed error naming the field and the reason, never a panic.
+
+use starris_channel::{ChannelError, PAPER_SCENARIO_TOML, Reason, Scenario, Side};
+
+/// Applies `edit` to the paper scenario and validates it.
+fn edited(edit: impl FnOnce(&mut Scenario)) -> ChannelError {
+    let mut s = Scenario::paper();
+    edit(&mut s);
+    s.validate().expect_err("the edited scenario must be refused")
+}
+
+/// Replaces one line of the paper file and parses and validates the text.
+fn text_with(find: &str, replace: &str) -> ChannelError {
+    assert!(PAPER_SCENARIO_TOML.contains(find), "the paper file has no `{find}`");
+    let text = PAPER_SCENARIO_TOML.replacen(find, replace, 1);
+    Scenario::from_toml(&text)
+        .and_then(Scenario::validate)
+        .expect_err("the edited text must be refused")
+}
+
+fn assert_invalid(error: ChannelError, field: &str, check: impl Fn(&Reason) -> bool) {
+    match &error {
+        ChannelError::Invalid { field: got, reason } => {
+            assert_eq!(got, field, "wrong field in `{error}`");
+            assert!(check(reason), "unexpected reason in `{error}`");
+            assert!(error.to_string().contains(field), "message `{error}` does not name the field");
+        }
+        other => panic!("expected an invalid-field error for {field}, got `{other}`"),
+    }
+}
+
+fn assert_parse_error_mentions(error: ChannelError, words: &[&str]) {
+    match &error {
+        ChannelError::Parse { message } => {
+            for word in words {
+                assert!(
+                    message.contains(word),
+                    "parse error `{message}` does not mention `{word}`"
+                );
+            }
+        }
+        other => panic!("expected a parse error, got `{other}`"),
+    }
+}
+
+#[test]
+fn zero_slots() {
+    assert_invalid(edited(|s| s.uav.slots = 0), "uav.slots", |r| matches!(r, Reason::Zero));
+}
+
+#[test]
+fn negative_slots_do_not_parse() {
+    assert_parse_error_mentions(text_with("slots = 30", "slots = -3"), &["slots"]);
+}
+
+#[test]
+fn too_many_slots() {
+    assert_invalid(edited(|s| s.uav.slots = 10_000_000), "uav.slots", |r| {
+        matches!(r, Reason::TooLarge { .. })
+    });
+}
+
+#[test]
+fn zero_elements() {
+    assert_invalid(edited(|s| s.surface.elements = 0), "surface.elements", |r| {
+        matches!(r, Reason::Zero)
+    });
+}
+
+#[test]
+fn odd_elements() {
+    assert_invalid(edited(|s| s.surface.elements = 41), "surface.elements", |r| {
+        matches!(r, Reason::Odd { value: 41 })
+    });
+}
+
+#[test]
+fn no_users() {
+    assert_invalid(edited(|s| s.users.clear()), "users", |r| matches!(r, Reason::Zero));
+}
+
+#[test]
+fn user_on_the_wrong_side() {
+    assert_invalid(edited(|s| s.users[3].side = Side::Reflection), "users[3].side", |r| {
+        matches!(r, Reason::WrongSide { label: Side::Reflection, actual: Side::Transmission, .. })
+    });
+}
+
+#[test]
+fn user_in_the_surface_plane() {
+    assert_invalid(edited(|s| s.users[1].position_m[0] = 0.0), "users[1].position_m", |r| {
+        matches!(r, Reason::OnSurfacePlane)
+    });
+}
+
+#[test]
+fn max_step_too_small_to_reach_the_end() {
+    assert_invalid(
+        edited(|s| s.uav.max_step_m = 10.0),
+        "uav.max_step_m",
+        |r| matches!(r, Reason::EndUnreachable { needed_m, .. } if (needed_m - 500.0 / 30.0).abs() < 1e-12),
+    );
+}
+
+#[test]
+fn nan_altitude() {
+    assert_invalid(
+        text_with("altitude_m = 30.0", "altitude_m = nan"),
+        "uav.altitude_m",
+        |r| matches!(r, Reason::NotFinite { value } if value.is_nan()),
+    );
+}
+
+#[test]
+fn infinite_user_coordinate() {
+    assert_invalid(
+        edited(|s| s.users[4].position_m[1] = f64::INFINITY),
+        "users[4].position_m",
+        |r| matches!(r, Reason::NotFinite { .. }),
+    );
+}
+
+#[test]
+fn zero_power_as_minus_infinity_dbm() {
+    assert_invalid(
+        text_with("max_power_dbm = 30.0", "max_power_dbm = -inf"),
+        "uav.max_power_dbm",
+        |r| matches!(r, Reason::NotFinite { value } if *value == f64::NEG_INFINITY),
+    );
+}
+
+#[test]
+fn zero_noise_as_minus_infinity_dbm() {
+    assert_invalid(
+        text_with("noise_dbm = -80.0", "noise_dbm = -inf"),
+        "propagation.noise_dbm",
+        |r| matches!(r, Reason::NotFinite { .. }),
+    );
+}
+
+#[test]
+fn unknown_field() {
+    assert_parse_error_mentions(
+        text_with("altitude_m = 30.0", "altitude_m = 30.0\naltitude_ft = 98.0"),
+        &["altitude_ft"],
+    );
+}
+
+#[test]
+fn missing_field() {
+    assert_parse_error_mentions(text_with("max_step_m = 25.0\n", ""), &["max_step_m"]);
+}
+
+#[test]
+fn misspelt_side_label() {
+    assert_parse_error_mentions(
+        text_with("side = \"reflection\"", "side = \"reflect\""),
+        &["reflect"],
+    );
+}
+
+#[test]
+fn negative_surface_height() {
+    assert_invalid(
+        edited(|s| s.surface.height_m = -1.0),
+        "surface.height_m",
+        |r| matches!(r, Reason::Negative { value } if *value == -1.0),
+    );
+}
+
+#[test]
+fn uav_below_the_surface() {
+    assert_invalid(edited(|s| s.surface.height_m = 35.0), "uav.altitude_m", |r| {
+        matches!(r, Reason::NotAbove { .. })
+    });
+}
+
+#[test]
+fn two_users_at_the_same_position() {
+    assert_invalid(
+        edited(|s| s.users[4].position_m = s.users[2].position_m),
+        "users[4].position_m",
+        |r| matches!(r, Reason::SamePosition { other: 2 }),
+    );
+}
+
+#[test]
+fn two_users_with_the_same_name() {
+    assert_invalid(edited(|s| s.users[1].name = "R1".into()), "users[1].name", |r| {
+        matches!(r, Reason::SameName { other: 0 })
+    });
+}
+
+#[test]
+fn empty_user_name() {
+    assert_invalid(edited(|s| s.users[0].name = "  ".into()), "users[0].name", |r| {
+        matches!(r, Reason::Empty)
+    });
+}
+
+#[test]
+fn zero_altitude() {
+    assert_invalid(edited(|s| s.uav.altitude_m = 0.0), "uav.altitude_m", |r| {
+        matches!(r, Reason::NotPositive { .. })
+    });
+}
+
+#[test]
+fn negative_path_loss_exponent() {
+    assert_invalid(
+        edited(|s| s.propagation.exponent_surface_user = -2.8),
+        "propagation.exponent_surface_user",
+        |r| matches!(r, Reason::NotPositive { .. }),
+    );
+}
+
+#[test]
+fn zero_element_spacing() {
+    assert_invalid(
+        edited(|s| s.surface.spacing_wavelengths = 0.0),
+        "surface.spacing_wavelengths",
+        |r| matches!(r, Reason::NotPositive { .. }),
+    );
+}
+
+#[test]
+fn start_behind_the_surface() {
+    assert_invalid(edited(|s| s.uav.start_m = [-10.0, -250.0]), "uav.start_m", |r| {
+        matches!(r, Reason::NotOnReflectionSide { .. })
+    });
+}
+
+#[test]
+fn not_toml_at_all() {
+    assert!(matches!(Scenario::from_toml("seed = [[["), Err(ChannelError::Parse { .. })));
+    assert!(matches!(Scenario::from_json("{\"seed\": 1"), Err(ChannelError::Parse { .. })));
+}
+
+#[test]
+fn wrong_type() {
+    assert_parse_error_mentions(text_with("elements = 40", "elements = \"forty\""), &["elements"]);
+}

@@ -1,0 +1,90 @@
+//! The `starris` command line: write the default scenario, check scenarios before long runs.
+
+mod check;
+mod output;
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::Context;
+use clap::{Parser, Subcommand};
+use starris_channel::{PAPER_SCENARIO_TOML, Scenario, ValidScenario};
+
+#[derive(Parser)]
+#[command(
+    name = "starris",
+    version,
+    about = "STAR-RIS assisted UAV communication: scenarios and optimisation"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Write the default scenario (the letter's setup plus the project's documented choices) as
+    /// commented TOML, to FILE or to standard output.
+    Init {
+        /// Where to write; written atomically. Standard output when absent.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Validate a scenario and print what a long run depends on: counts, the straight line's
+    /// speed against max_step_m, and per-user link budgets. Exits non-zero on an invalid scenario.
+    Check {
+        /// Scenario file (TOML, or JSON when it ends in .json); `-` reads standard input.
+        scenario: PathBuf,
+        /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            output::error(&format!("{error:#}"));
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Init { out: None } => output::stdout(PAPER_SCENARIO_TOML),
+        Command::Init { out: Some(path) } => {
+            output::write_atomically(&path, PAPER_SCENARIO_TOML.as_bytes())
+        }
+        Command::Check { scenario, json } => {
+            let scenario = read_scenario(&scenario)?;
+            let summary = check::Summary::of(&scenario);
+            if json {
+                output::stdout(&(serde_json::to_string_pretty(&summary)? + "\n"))
+            } else {
+                output::stdout(&summary.to_text())
+            }
+        }
+    }
+}
+
+/// Reads and validates a scenario from a file or standard input (`-`).
+fn read_scenario(path: &Path) -> anyhow::Result<ValidScenario> {
+    let (text, is_json) = if path == Path::new("-") {
+        let mut text = String::new();
+        std::io::stdin()
+            .read_to_string(&mut text)
+            .context("reading the scenario from standard input")?;
+        let is_json = text.trim_start().starts_with('{');
+        (text, is_json)
+    } else {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("reading scenario {}", path.display()))?;
+        (text, path.extension().is_some_and(|e| e == "json"))
+    };
+    let scenario = if is_json { Scenario::from_json(&text) } else { Scenario::from_toml(&text) };
+    let valid = scenario.and_then(Scenario::validate);
+    valid.with_context(|| format!("scenario {} is not valid", path.display()))
+}
