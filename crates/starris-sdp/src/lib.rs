@@ -1,0 +1,44 @@
+//! A native primal-dual interior-point solver for SDPs with complex Hermitian, real symmetric
+//! and diagonal blocks, built for the beamforming subproblem P3 of the letter.
+//!
+//! The problem pair (standard SDPA-style form, block-diagonal variables):
+//!
+//! ```text
+//! (P)  minimise ⟨C, X⟩  s.t.  ⟨A_i, X⟩ = b_i (i = 1…m),  X ⪰ 0
+//! (D)  maximise bᵀy     s.t.  Σ_i y_i A_i + Z = C,       Z ⪰ 0
+//! ```
+//!
+//! with ⟨A, X⟩ = Re Tr(A X) per block. In the letter (Zhang et al., IEEE WCL 2022), P3 is the
+//! per-slot SDP in the lifted coefficient matrices E^r, E^t of size M + 1 (complex Hermitian),
+//! with the SCA-linearised rate constraint (eq. 16) and the SROCR constraint (eq. 19): a few
+//! dozen equality constraints, almost all unit entries or rank-one terms. The project's
+//! `SDP-NOTES.md` writes P3 in this form.
+//!
+//! Method: infeasible-start primal-dual path following with the HKM search direction and
+//! Mehrotra's predictor–corrector. HKM (rather than NT) because its Schur complement
+//! M_ij = Re Tr(A_i X A_j Z⁻¹) is formed directly from X and Z⁻¹ with the cheap sparse and
+//! low-rank formulas P3 needs, without the NT scaling point's extra eigen-decomposition per
+//! block; CSDP uses the same choice and it is robust on SDPLIB. The Schur complement is dense
+//! and factored by Cholesky (faer); step lengths come from the smallest eigenvalue of
+//! L⁻¹ ΔX L⁻ᴴ with X = L Lᴴ. Infeasibility is detected by certificate tests on the iterates
+//! (see [`Status`]). Complex blocks are handled natively (no real embedding): a complex
+//! n-block counts n in the barrier degree.
+//!
+//! Input is checked when a [`Problem`] is built ([`ProblemBuilder::build`]) or read
+//! ([`sdpa::read`]); settings when validated ([`Settings::validate`]). A solve never fails:
+//! infeasibility, iteration limits and numerical trouble are a [`Status`] in the [`Solution`].
+
+mod dense;
+mod error;
+mod operators;
+mod problem;
+pub mod sdpa;
+mod solver;
+
+pub use dense::hermitian_eigen;
+pub use error::{Location, SdpError, SdpaReason};
+pub use faer::{Mat, Par, c64};
+pub use problem::{
+    Block, BlockData, BlockKind, BlockMatrix, ConstraintId, Problem, ProblemBuilder,
+};
+pub use solver::{Accuracy, BlockValue, Iteration, Settings, Solution, Solver, Status, Trouble};

@@ -1,0 +1,366 @@
+//! The data in the forms the iteration uses, and the operators 𝒜, 𝒜* and the Schur complement.
+//!
+//! Every block holds dense matrices as complex `Mat` (real symmetric blocks too: their iterates
+//! stay real and are projected back after each update) or, for diagonal blocks, vectors.
+
+use faer::{Mat, Par, c64};
+
+use crate::dense::{inner, mul, mul_into};
+use crate::problem::{BlockData, BlockKind, Problem};
+
+/// A block-diagonal dense matrix: one dense block or one diagonal per block.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Dense {
+    /// A Hermitian or real symmetric block.
+    Full(Mat<c64>),
+    /// A diagonal block.
+    Diagonal(Vec<f64>),
+}
+
+pub(crate) type BlockDiagonal = Vec<Dense>;
+
+/// One constraint's data in one block, in the forms the Schur complement uses.
+#[derive(Debug, Clone)]
+pub(crate) struct Part {
+    pub(crate) constraint: usize,
+    /// Entries of both triangles: (row, col, value) with A[row, col] = value.
+    pub(crate) full_entries: Vec<(usize, usize, c64)>,
+    /// (weight, column of the block's low-rank pool).
+    pub(crate) low_rank: Vec<(f64, usize)>,
+    /// Whether the Schur rows of this part go through a dense G = Z⁻¹ A X.
+    pub(crate) heavy: bool,
+}
+
+/// One block with the parts of every constraint touching it.
+#[derive(Debug, Clone)]
+pub(crate) struct CompiledBlock {
+    pub(crate) kind: BlockKind,
+    pub(crate) size: usize,
+    /// The objective C in this block.
+    pub(crate) objective: Dense,
+    /// All low-rank vectors of this block's constraints, as columns.
+    pub(crate) pool: Mat<c64>,
+    /// Constraint parts, sorted by constraint.
+    pub(crate) parts: Vec<Part>,
+}
+
+/// The problem compiled for the iteration.
+#[derive(Debug, Clone)]
+pub(crate) struct Compiled {
+    pub(crate) blocks: Vec<CompiledBlock>,
+    pub(crate) rhs: Vec<f64>,
+}
+
+fn full_entries(data: &BlockData) -> Vec<(usize, usize, c64)> {
+    let mut entries = Vec::with_capacity(2 * data.entries.len());
+    for &(r, c, v) in &data.entries {
+        entries.push((r, c, v));
+        if r != c {
+            entries.push((c, r, v.conj()));
+        }
+    }
+    entries
+}
+
+/// Adds `scale · data` to a dense block.
+fn add_scaled(dst: &mut Dense, data: &BlockData, scale: f64) {
+    match dst {
+        Dense::Full(m) => {
+            for (r, c, v) in full_entries(data) {
+                m[(r, c)] += v * scale;
+            }
+            for (w, v) in &data.low_rank {
+                let s = w * scale;
+                for j in 0..v.len() {
+                    let vj = v[j].conj() * s;
+                    for i in 0..v.len() {
+                        m[(i, j)] += v[i] * vj;
+                    }
+                }
+            }
+        }
+        Dense::Diagonal(d) => {
+            for &(r, _, v) in &data.entries {
+                d[r] += v.re * scale;
+            }
+        }
+    }
+}
+
+pub(crate) fn zeros_like(kind: BlockKind, size: usize) -> Dense {
+    match kind {
+        BlockKind::Diagonal => Dense::Diagonal(vec![0.0; size]),
+        _ => Dense::Full(Mat::zeros(size, size)),
+    }
+}
+
+impl Compiled {
+    pub(crate) fn new(problem: &Problem) -> Compiled {
+        let mut blocks: Vec<CompiledBlock> = problem
+            .blocks
+            .iter()
+            .map(|b| CompiledBlock {
+                kind: b.kind,
+                size: b.size,
+                objective: zeros_like(b.kind, b.size),
+                pool: Mat::zeros(b.size, 0),
+                parts: Vec::new(),
+            })
+            .collect();
+        for (block, data) in &problem.objective {
+            add_scaled(&mut blocks[*block].objective, data, 1.0);
+        }
+        let mut pools: Vec<Vec<Vec<c64>>> = vec![Vec::new(); blocks.len()];
+        for (i, matrix) in problem.constraints.iter().enumerate() {
+            for (block, data) in matrix {
+                let pool = &mut pools[*block];
+                let low_rank = data
+                    .low_rank
+                    .iter()
+                    .map(|(w, v)| {
+                        pool.push(v.clone());
+                        (*w, pool.len() - 1)
+                    })
+                    .collect();
+                let full = full_entries(data);
+                let size = blocks[*block].size;
+                // Pairwise sums cost nnz_i · nnz_j; past about n entries a dense G is cheaper.
+                let heavy = blocks[*block].kind != BlockKind::Diagonal && full.len() > size.max(4);
+                blocks[*block].parts.push(Part {
+                    constraint: i,
+                    full_entries: full,
+                    low_rank,
+                    heavy,
+                });
+            }
+        }
+        for (block, pool) in blocks.iter_mut().zip(pools) {
+            block.pool = Mat::from_fn(block.size, pool.len(), |i, j| pool[j][i]);
+        }
+        Compiled { blocks, rhs: problem.rhs.clone() }
+    }
+
+    pub(crate) fn constraints(&self) -> usize {
+        self.rhs.len()
+    }
+
+    /// Dense A_i restricted to one block (for norms and the heavy Schur route).
+    pub(crate) fn dense_part(&self, block: &CompiledBlock, part: &Part) -> Mat<c64> {
+        let n = block.size;
+        let mut m = Mat::zeros(n, n);
+        for &(r, c, v) in &part.full_entries {
+            m[(r, c)] += v;
+        }
+        for &(w, column) in &part.low_rank {
+            let v = block.pool.col(column);
+            for j in 0..n {
+                let vj = v[j].conj() * w;
+                for i in 0..n {
+                    m[(i, j)] += v[i] * vj;
+                }
+            }
+        }
+        m
+    }
+
+    /// 𝒜(W)_i = Re Tr(A_i W) summed over blocks, for any (not necessarily Hermitian) W.
+    pub(crate) fn apply(&self, w: &BlockDiagonal) -> Vec<f64> {
+        let mut out = vec![0.0; self.constraints()];
+        for (block, wb) in self.blocks.iter().zip(w) {
+            match wb {
+                Dense::Full(wm) => {
+                    // vᴴ W v for every pool vector.
+                    let wv = mul(wm.as_ref(), block.pool.as_ref(), Par::Seq);
+                    for part in &block.parts {
+                        let mut total = 0.0;
+                        for &(r, c, v) in &part.full_entries {
+                            let x = wm[(c, r)];
+                            total += v.re * x.re - v.im * x.im;
+                        }
+                        for &(weight, column) in &part.low_rank {
+                            let v = block.pool.col(column);
+                            let mut q = c64::new(0.0, 0.0);
+                            for i in 0..block.size {
+                                q += v[i].conj() * wv[(i, column)];
+                            }
+                            total += weight * q.re;
+                        }
+                        out[part.constraint] += total;
+                    }
+                }
+                Dense::Diagonal(d) => {
+                    for part in &block.parts {
+                        out[part.constraint] +=
+                            part.full_entries.iter().map(|&(r, _, v)| v.re * d[r]).sum::<f64>();
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// 𝒜*(y) = Σ y_i A_i, blockwise dense.
+    pub(crate) fn adjoint(&self, y: &[f64]) -> BlockDiagonal {
+        self.blocks
+            .iter()
+            .map(|block| {
+                let mut out = zeros_like(block.kind, block.size);
+                match &mut out {
+                    Dense::Full(m) => {
+                        for part in &block.parts {
+                            let yi = y[part.constraint];
+                            for &(r, c, v) in &part.full_entries {
+                                m[(r, c)] += v * yi;
+                            }
+                            for &(w, column) in &part.low_rank {
+                                let v = block.pool.col(column);
+                                let s = w * yi;
+                                for j in 0..block.size {
+                                    let vj = v[j].conj() * s;
+                                    for i in 0..block.size {
+                                        m[(i, j)] += v[i] * vj;
+                                    }
+                                }
+                            }
+                        }
+                    }
+                    Dense::Diagonal(d) => {
+                        for part in &block.parts {
+                            for &(r, _, v) in &part.full_entries {
+                                d[r] += v.re * y[part.constraint];
+                            }
+                        }
+                    }
+                }
+                out
+            })
+            .collect()
+    }
+
+    /// The Schur complement M_ij = Σ_blocks Re Tr(A_i X A_j Z⁻¹) (diagonal blocks:
+    /// Σ a_i x a_j / z), symmetric positive definite for X, Z ≻ 0 and independent A_i.
+    pub(crate) fn schur(&self, x: &BlockDiagonal, z_inv: &BlockDiagonal, par: Par) -> Mat<f64> {
+        let m = self.constraints();
+        let mut schur = Mat::<f64>::zeros(m, m);
+        for ((block, xb), zb) in self.blocks.iter().zip(x).zip(z_inv) {
+            match (xb, zb) {
+                (Dense::Full(xm), Dense::Full(zm)) => {
+                    self.schur_full(block, xm, zm, &mut schur, par)
+                }
+                (Dense::Diagonal(xd), Dense::Diagonal(zd)) => {
+                    let mut scaled = vec![0.0; block.size];
+                    for (a, part) in block.parts.iter().enumerate() {
+                        for &(r, _, v) in &part.full_entries {
+                            scaled[r] = v.re * xd[r] * zd[r];
+                        }
+                        for other in &block.parts[a..] {
+                            let value: f64 =
+                                other.full_entries.iter().map(|&(r, _, v)| v.re * scaled[r]).sum();
+                            schur[(part.constraint, other.constraint)] += value;
+                            if other.constraint != part.constraint {
+                                schur[(other.constraint, part.constraint)] += value;
+                            }
+                        }
+                        for &(r, _, _) in &part.full_entries {
+                            scaled[r] = 0.0;
+                        }
+                    }
+                }
+                _ => unreachable!("X and Z⁻¹ share the block structure"),
+            }
+        }
+        schur
+    }
+
+    fn schur_full(
+        &self,
+        block: &CompiledBlock,
+        x: &Mat<c64>,
+        z_inv: &Mat<c64>,
+        schur: &mut Mat<f64>,
+        par: Par,
+    ) {
+        let xv = mul(x.as_ref(), block.pool.as_ref(), par);
+        let zv = mul(z_inv.as_ref(), block.pool.as_ref(), par);
+        let lx = mul(block.pool.adjoint(), xv.as_ref(), par); // Vᴴ X V
+        let lz = mul(block.pool.adjoint(), zv.as_ref(), par); // Vᴴ Z⁻¹ V
+        let mut ax = Mat::<c64>::zeros(block.size, block.size);
+        let mut g = Mat::<c64>::zeros(block.size, block.size);
+        for (a, part) in block.parts.iter().enumerate() {
+            let i = part.constraint;
+            if part.heavy {
+                // G = Z⁻¹ A_i X; M_ij = Re Tr(A_j G).
+                let dense = self.dense_part(block, part);
+                mul_into(&mut ax, dense.as_ref(), x.as_ref(), false, par);
+                mul_into(&mut g, z_inv.as_ref(), ax.as_ref(), false, par);
+                for other in &block.parts[a..] {
+                    let mut total = 0.0;
+                    for &(r, s, v) in &other.full_entries {
+                        let gv = g[(s, r)];
+                        total += v.re * gv.re - v.im * gv.im;
+                    }
+                    for &(w, column) in &other.low_rank {
+                        let v = block.pool.col(column);
+                        let mut q = c64::new(0.0, 0.0);
+                        for col in 0..block.size {
+                            let mut gv = c64::new(0.0, 0.0);
+                            for row in 0..block.size {
+                                gv += g[(row, col)] * v[row].conj();
+                            }
+                            q += gv * v[col];
+                        }
+                        total += w * q.re;
+                    }
+                    add_symmetric(schur, i, other.constraint, total);
+                }
+                continue;
+            }
+            for other in &block.parts[a..] {
+                let mut total = c64::new(0.0, 0.0);
+                for &(p, q, alpha) in &part.full_entries {
+                    for &(r, s, beta) in &other.full_entries {
+                        total += alpha * beta * x[(q, r)] * z_inv[(s, p)];
+                    }
+                    for &(w, column) in &other.low_rank {
+                        total += alpha * xv[(q, column)] * zv[(p, column)].conj() * w;
+                    }
+                }
+                for &(w, u) in &part.low_rank {
+                    for &(r, s, beta) in &other.full_entries {
+                        total += beta * xv[(r, u)].conj() * zv[(s, u)] * w;
+                    }
+                    for &(w2, v) in &other.low_rank {
+                        total += lx[(u, v)] * lz[(v, u)] * (w * w2);
+                    }
+                }
+                add_symmetric(schur, i, other.constraint, total.re);
+            }
+        }
+    }
+
+    /// ⟨C, X⟩.
+    pub(crate) fn objective_value(&self, x: &BlockDiagonal) -> f64 {
+        self.blocks.iter().zip(x).map(|(block, xb)| dot(&block.objective, xb)).sum()
+    }
+}
+
+fn add_symmetric(schur: &mut Mat<f64>, i: usize, j: usize, value: f64) {
+    schur[(i, j)] += value;
+    if i != j {
+        schur[(j, i)] += value;
+    }
+}
+
+/// ⟨A, B⟩ = Re Tr(Aᴴ B) for one block.
+pub(crate) fn dot(a: &Dense, b: &Dense) -> f64 {
+    match (a, b) {
+        (Dense::Full(a), Dense::Full(b)) => inner(a.as_ref(), b.as_ref()),
+        (Dense::Diagonal(a), Dense::Diagonal(b)) => a.iter().zip(b).map(|(x, y)| x * y).sum(),
+        _ => unreachable!("blocks of one structure"),
+    }
+}
+
+/// ⟨A, B⟩ over all blocks.
+pub(crate) fn dot_all(a: &BlockDiagonal, b: &BlockDiagonal) -> f64 {
+    a.iter().zip(b).map(|(x, y)| dot(x, y)).sum()
+}

@@ -1,0 +1,118 @@
+//! SDPLIB 1.2: every problem of `../shared/sdplib/` solves with the status and optimum its README gives.
+
+#![allow(clippy::print_stderr)] // Each solve reports what it reached (shown with --nocapture).
+
+use std::path::PathBuf;
+
+use starris_sdp::{Settings, Status, sdpa};
+
+/// The SDPLIB folder: `$STARRIS_SDPLIB`, or `shared/sdplib` beside the workspace.
+fn sdplib() -> PathBuf {
+    if let Some(path) = std::env::var_os("STARRIS_SDPLIB") {
+        return PathBuf::from(path);
+    }
+    let workspace = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let path = workspace.join("../shared/sdplib");
+    assert!(path.is_dir(), "SDPLIB not found at {}; set STARRIS_SDPLIB", path.display());
+    path
+}
+
+enum Expected {
+    /// The published optimum as printed in the README (its digits bound the comparison).
+    Optimum(&'static str),
+    /// hinf1: ill-posed (no strictly complementary solution); the gap stalls near 1e-5, so the
+    /// solve must end solved or stalled with relative gap ≤ 2e-5 and the objective within 1e-4.
+    IllPosed(&'static str),
+    /// SDPA's (P) infeasible: our dual infeasible.
+    SdpaPrimalInfeasible,
+    /// SDPA's (D) infeasible: our primal infeasible.
+    SdpaDualInfeasible,
+}
+
+fn check(name: &str, expected: Expected) {
+    let text = std::fs::read_to_string(sdplib().join(format!("{name}.dat-s"))).unwrap();
+    let problem = sdpa::read(&text).unwrap();
+    let solution = Settings::default().validate().unwrap().solve(&problem);
+    let (primal, dual) = sdpa::sdpa_objectives(&solution);
+    eprintln!(
+        "{name}: {:?} after {} iterations, SDPA objectives {primal:.10e} / {dual:.10e}, {:?}, {:?}",
+        solution.status, solution.iterations, solution.accuracy, solution.solve_time
+    );
+    match expected {
+        Expected::Optimum(published) => {
+            assert_eq!(solution.status, Status::Optimal, "{name}");
+            let value: f64 = published.parse().unwrap();
+            // 1e-6 relative, or half a unit of the last printed digit when the README prints
+            // fewer digits than that (gpp100's −4.49435e+01 is only known to ±5e-5).
+            let tolerance = (1e-6 * value.abs()).max(half_unit_of_last_digit(published));
+            let error = (primal - value).abs();
+            assert!(
+                error <= tolerance,
+                "{name}: objective {primal} vs published {published}: {error:e}"
+            );
+            assert!(
+                (primal - dual).abs() <= 1e-7 * (1.0 + primal.abs()),
+                "{name}: SDPA gap {primal} / {dual}"
+            );
+        }
+        Expected::IllPosed(published) => {
+            let value: f64 = published.parse().unwrap();
+            let acceptable = matches!(
+                solution.status,
+                Status::Optimal
+                    | Status::NearOptimal { .. }
+                    | Status::NumericalFailure { trouble: starris_sdp::Trouble::Stalled, .. }
+            );
+            assert!(acceptable, "{name}: {:?}", solution.status);
+            assert!(solution.accuracy.relative_gap <= 2e-5, "{name}: {:?}", solution.accuracy);
+            assert!(
+                (primal - value).abs() <= 1e-4 * value.abs(),
+                "{name}: {primal} vs {published}"
+            );
+        }
+        Expected::SdpaPrimalInfeasible => {
+            assert!(
+                matches!(solution.status, Status::DualInfeasible { .. }),
+                "{name}: {:?}",
+                solution.status
+            )
+        }
+        Expected::SdpaDualInfeasible => {
+            assert!(
+                matches!(solution.status, Status::PrimalInfeasible { .. }),
+                "{name}: {:?}",
+                solution.status
+            )
+        }
+    }
+}
+
+/// Half a unit of the last digit of a number printed as `d.ddde±x`.
+fn half_unit_of_last_digit(printed: &str) -> f64 {
+    let (mantissa, exponent) = printed.split_once(['e', 'E']).unwrap();
+    let decimals = mantissa.split_once('.').map_or(0, |(_, d)| d.len()) as i32;
+    0.5 * 10f64.powi(exponent.parse::<i32>().unwrap() - decimals)
+}
+
+macro_rules! sdplib_test {
+    ($name:ident, $expected:expr) => {
+        #[test]
+        fn $name() {
+            check(stringify!($name), $expected);
+        }
+    };
+}
+
+sdplib_test!(arch0, Expected::Optimum("5.66517e-01"));
+sdplib_test!(control1, Expected::Optimum("1.778463e+01"));
+sdplib_test!(control2, Expected::Optimum("8.300000e+00"));
+sdplib_test!(gpp100, Expected::Optimum("-4.49435e+01"));
+sdplib_test!(hinf1, Expected::IllPosed("2.0326e+00"));
+sdplib_test!(infd1, Expected::SdpaDualInfeasible);
+sdplib_test!(infp1, Expected::SdpaPrimalInfeasible);
+sdplib_test!(mcp100, Expected::Optimum("2.261574e+02"));
+sdplib_test!(qap5, Expected::Optimum("-4.360e+02"));
+sdplib_test!(theta1, Expected::Optimum("2.300000e+01"));
+sdplib_test!(truss1, Expected::Optimum("-8.999996e+00"));
+sdplib_test!(truss3, Expected::Optimum("-9.109996e+00"));
+sdplib_test!(truss4, Expected::Optimum("-9.009996e+00"));
