@@ -5,8 +5,10 @@ use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::{
     LltRegularization, cholesky_in_place, cholesky_in_place_scratch,
 };
+use faer::linalg::evd::tridiag::{tridiag_in_place, tridiag_in_place_scratch};
 use faer::linalg::evd::{ComputeEigenvectors, self_adjoint_evd, self_adjoint_evd_scratch};
 use faer::linalg::matmul::matmul;
+use faer::linalg::qr::no_pivoting::factor::recommended_block_size;
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
 use faer::prelude::default;
 use faer::traits::Conjugate;
@@ -89,15 +91,67 @@ pub(crate) fn inverse_from_cholesky(l: MatRef<'_, c64>, par: Par) -> Mat<c64> {
     inverse
 }
 
-/// Eigenvalues of a Hermitian matrix (lower triangle read), in non-decreasing order.
-pub(crate) fn hermitian_eigenvalues(a: MatRef<'_, c64>, par: Par) -> Option<Vec<f64>> {
+/// A lower bound on the smallest eigenvalue, tight to 1e-12 of the spectral range, of a Hermitian
+/// matrix (lower triangle read): Householder tridiagonalisation, then bisection
+/// with Sturm counts. Step lengths need only this, and it costs a fraction of all eigenvalues.
+pub(crate) fn hermitian_min_eigenvalue_bound(a: MatRef<'_, c64>, par: Par) -> Option<f64> {
     let n = a.nrows();
-    let mut values = Diag::<c64>::zeros(n);
-    let mut buffer =
-        MemBuffer::new(self_adjoint_evd_scratch::<c64>(n, ComputeEigenvectors::No, par, default()));
-    self_adjoint_evd(a, values.as_mut(), None, par, MemStack::new(&mut buffer), default()).ok()?;
-    let values: Vec<f64> = values.column_vector().iter().map(|v| v.re).collect();
-    values.iter().all(|v| v.is_finite()).then_some(values)
+    if n == 0 {
+        return Some(f64::INFINITY);
+    }
+    let mut t = Mat::<c64>::zeros(n, n);
+    t.copy_from_triangular_lower(a);
+    if n > 1 {
+        let block = recommended_block_size::<c64>(n, n);
+        let mut householder = Mat::<c64>::zeros(block, n - 1);
+        let mut buffer = MemBuffer::new(tridiag_in_place_scratch::<c64>(n, par, default()));
+        tridiag_in_place(
+            t.as_mut(),
+            householder.as_mut(),
+            par,
+            MemStack::new(&mut buffer),
+            default(),
+        );
+    }
+    let diagonal: Vec<f64> = (0..n).map(|i| t[(i, i)].re).collect();
+    let off_squared: Vec<f64> = (0..n - 1).map(|i| t[(i + 1, i)].norm_sqr()).collect();
+    if diagonal.iter().chain(&off_squared).any(|v| !v.is_finite()) {
+        return None;
+    }
+    // Gershgorin interval, then bisection on "fewer than one eigenvalue below x".
+    let off: Vec<f64> = off_squared.iter().map(|v| v.sqrt()).collect();
+    let radius =
+        |i: usize| off.get(i).copied().unwrap_or(0.0) + if i > 0 { off[i - 1] } else { 0.0 };
+    let mut lo = (0..n).map(|i| diagonal[i] - radius(i)).fold(f64::INFINITY, f64::min);
+    let mut hi = (0..n).map(|i| diagonal[i] + radius(i)).fold(f64::NEG_INFINITY, f64::max);
+    let scale = lo.abs().max(hi.abs()).max(f64::MIN_POSITIVE);
+    let below = |x: f64| {
+        let mut count = 0;
+        let mut d = 1.0;
+        for i in 0..n {
+            let previous = if i == 0 { 0.0 } else { off_squared[i - 1] / d };
+            d = diagonal[i] - x - previous;
+            if d == 0.0 {
+                d = -f64::EPSILON * scale;
+            }
+            if d < 0.0 {
+                count += 1;
+            }
+        }
+        count
+    };
+    lo -= f64::EPSILON * scale;
+    // Bisect to 1e-12 of the spectral range: a looser stop (1e-7 relative to λ_min) was tried
+    // and cost gpp100 its last digits, where the steps are decided by tiny eigenvalues.
+    for _ in 0..200 {
+        let settled = hi - lo <= 1e-12 * scale.max(lo.abs()) + f64::MIN_POSITIVE;
+        if settled {
+            break;
+        }
+        let mid = 0.5 * (lo + hi);
+        if below(mid) >= 1 { hi = mid } else { lo = mid }
+    }
+    Some(lo)
 }
 
 /// Eigenvalues (non-decreasing) and eigenvectors (columns) of a Hermitian matrix.
@@ -141,8 +195,9 @@ pub(crate) fn hermitian_part_in_place(a: &mut Mat<c64>) {
 pub(crate) fn inner(a: MatRef<'_, c64>, b: MatRef<'_, c64>) -> f64 {
     let mut total = 0.0;
     for j in 0..a.ncols() {
+        let (x, y) = (a.col(j), b.col(j));
         for i in 0..a.nrows() {
-            let (x, y) = (a[(i, j)], b[(i, j)]);
+            let (x, y) = (x[i], y[i]);
             total += x.re * y.re + x.im * y.im;
         }
     }

@@ -213,12 +213,12 @@ impl Compiled {
                                 m[(r, c)] += v * yi;
                             }
                             for &(w, column) in &part.low_rank {
-                                let v = block.pool.col(column);
+                                let v = block.pool.col_as_slice(column);
                                 let s = w * yi;
-                                for j in 0..block.size {
-                                    let vj = v[j].conj() * s;
-                                    for i in 0..block.size {
-                                        m[(i, j)] += v[i] * vj;
+                                for (j, vj) in v.iter().enumerate() {
+                                    let vj = vj.conj() * s;
+                                    for (mij, vi) in m.col_as_slice_mut(j).iter_mut().zip(v) {
+                                        *mij += vi * vj;
                                     }
                                 }
                             }

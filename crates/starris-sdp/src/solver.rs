@@ -6,8 +6,8 @@ use faer::{Mat, MatRef, Par, c64};
 use serde::Serialize;
 
 use crate::dense::{
-    cholesky, congruence_by_inverse, frobenius, hermitian_eigenvalues, hermitian_part_in_place,
-    inverse_from_cholesky, mul_into,
+    cholesky, congruence_by_inverse, frobenius, hermitian_min_eigenvalue_bound,
+    hermitian_part_in_place, inverse_from_cholesky, mul_into,
 };
 use crate::error::SdpError;
 use crate::operators::{BlockDiagonal, Compiled, Dense, dot_all};
@@ -242,6 +242,8 @@ impl Solver {
         let mut trace: Vec<Iteration> = Vec::new();
         // The best iterate by max(gap, residuals), returned when the method stops short.
         let mut best: Option<(f64, usize, BlockDiagonal, Vec<f64>, BlockDiagonal)> = None;
+        // Cholesky factors of the current iterate, when the last step already computed them.
+        let mut carried: Option<Factors> = None;
 
         let status = loop {
             let iteration = trace.len();
@@ -317,70 +319,80 @@ impl Solver {
             if stalled {
                 break stop(Trouble::Stalled);
             }
-            let Some(factors) = factorise(&x, &z, par) else {
-                break stop(Trouble::IterateNotPositiveDefinite);
+            let factors = match carried.take() {
+                Some(factors) => factors,
+                None => match factorise(&x, &z, par) {
+                    Some(factors) => factors,
+                    None => break stop(Trouble::IterateNotPositiveDefinite),
+                },
             };
             let schur = data.schur(&x, &factors.z_inv, par);
             let Some(schur_factor) = factor_schur(schur.as_ref(), par) else {
                 break stop(Trouble::SchurNotPositiveDefinite);
             };
+            let newton = Newton {
+                data: &data,
+                schur_factor: &schur_factor,
+                x: &x,
+                factors: &factors,
+                r_p: &r_p,
+                r_d: &r_d,
+                par,
+            };
 
-            // Predictor (σ = 0), then corrector with Mehrotra's σ and second-order term.
-            let predictor =
-                direction(&data, &schur_factor, &x, &factors, &r_p, &r_d, 0.0, None, par);
+            // Predictor (σ = 0): K = −X − X R_d Z⁻¹. X R_d Z⁻¹ serves the corrector too.
+            let x_rd_zinv = product(&x, &r_d, &factors.z_inv, par);
+            let predictor = newton.direction(combine(&[(-1.0, &x), (-1.0, &x_rd_zinv)]));
+            // Its step feeds Mehrotra's σ = (μ_aff/μ)³. (A coarse step from a few Cholesky
+            // tests was tried: it saved 10% on P3 but cost gpp100 and hinf1 their accuracy.)
+            // μ_aff uses each side's own step (one common step here cost gpp100 its accuracy).
             let (alpha_p, alpha_d) = match (
-                max_step(&x, &factors.lx, &predictor.0, par),
-                max_step(&z, &factors.lz, &predictor.1, par),
+                max_step(&x, &factors.lx, &predictor.dx, par),
+                max_step(&z, &factors.lz, &predictor.dz, par),
             ) {
                 (Some(p), Some(d)) => (p.min(1.0), d.min(1.0)),
                 _ => break stop(Trouble::NotFinite),
             };
-            let x_aff = combine(&[(1.0, &x), (alpha_p, &predictor.0)]);
-            let z_aff = combine(&[(1.0, &z), (alpha_d, &predictor.1)]);
+            let x_aff = combine(&[(1.0, &x), (alpha_p, &predictor.dx)]);
+            let z_aff = combine(&[(1.0, &z), (alpha_d, &predictor.dz)]);
             let mu_aff = dot_all(&x_aff, &z_aff) / nu;
             let sigma = (mu_aff / mu).clamp(0.0, 1.0).powi(3);
-            let corrector = direction(
-                &data,
-                &schur_factor,
-                &x,
-                &factors,
-                &r_p,
-                &r_d,
-                sigma * mu,
-                Some((&predictor.0, &predictor.1)),
-                par,
-            );
-            let (step_p, step_d) = match (
-                max_step(&x, &factors.lx, &corrector.0, par),
-                max_step(&z, &factors.lz, &corrector.1, par),
-            ) {
-                (Some(p), Some(d)) => {
-                    ((s.step_fraction * p).min(1.0), (s.step_fraction * d).min(1.0))
-                }
-                _ => break stop(Trouble::NotFinite),
-            };
+            // Corrector: K = σμ Z⁻¹ − X − (X R_d + ΔX_a ΔZ_a) Z⁻¹.
+            let second_order = product(&predictor.dx, &predictor.dz, &factors.z_inv, par);
+            let corrector = newton.direction(combine(&[
+                (sigma * mu, &factors.z_inv),
+                (-1.0, &x),
+                (-1.0, &x_rd_zinv),
+                (-1.0, &second_order),
+            ]));
             // Equal primal and dual steps keep infeasibility and μ shrinking together; with
             // separate steps μ outran the primal residual on SDPLIB's control2 and stalled.
-            let step_p = step_p.min(step_d);
-            let step_d = step_p;
-            if step_p < 1e-10 && step_d < 1e-10 {
+            let step = match (
+                max_step(&x, &factors.lx, &corrector.dx, par),
+                max_step(&z, &factors.lz, &corrector.dz, par),
+            ) {
+                (Some(p), Some(d)) => (s.step_fraction * p.min(d)).min(1.0),
+                _ => break stop(Trouble::NotFinite),
+            };
+            if step < 1e-10 {
                 break stop(Trouble::StepTooSmall);
             }
-            // Take the steps; if rounding put an iterate outside the cone (its Cholesky fails),
-            // halve that step, a few times at most.
-            let Some((new_x, taken_p)) = backtrack(&x, &corrector.0, step_p, &kinds, par) else {
+            // Take the step; if rounding put an iterate outside the cone (its Cholesky fails),
+            // halve it, a few times at most. The factors found carry to the next iteration.
+            let Some((new_x, new_z, new_factors, taken)) =
+                backtrack(&x, &z, &corrector, step, &kinds, par)
+            else {
                 break stop(Trouble::IterateNotPositiveDefinite);
             };
-            let Some((new_z, taken_d)) = backtrack(&z, &corrector.1, step_d, &kinds, par) else {
-                break stop(Trouble::IterateNotPositiveDefinite);
-            };
+            carried = Some(new_factors);
+            let (taken_p, taken_d) = (taken, taken);
             let last = trace.last_mut().expect("pushed above");
             last.sigma = sigma;
             last.step_primal = taken_p;
             last.step_dual = taken_d;
             x = new_x;
             z = new_z;
-            for (yi, dyi) in y.iter_mut().zip(&corrector.2) {
+            for (yi, dyi) in y.iter_mut().zip(&corrector.dy) {
                 *yi += taken_d * dyi;
             }
         };
@@ -450,8 +462,8 @@ fn combine(terms: &[(f64, &BlockDiagonal)]) -> BlockDiagonal {
             match (dst, src) {
                 (Dense::Full(d), Dense::Full(s)) => {
                     for j in 0..d.ncols() {
-                        for i in 0..d.nrows() {
-                            d[(i, j)] += s[(i, j)] * c;
+                        for (a, b) in d.col_as_slice_mut(j).iter_mut().zip(s.col_as_slice(j)) {
+                            *a += b * c;
                         }
                     }
                 }
@@ -470,9 +482,9 @@ fn combine(terms: &[(f64, &BlockDiagonal)]) -> BlockDiagonal {
 fn scale(block: &mut Dense, c: f64) {
     match block {
         Dense::Full(m) => {
-            for j in 0..m.ncols() {
-                for i in 0..m.nrows() {
-                    m[(i, j)] *= c;
+            if c != 1.0 {
+                for j in 0..m.ncols() {
+                    m.col_as_slice_mut(j).iter_mut().for_each(|v| *v *= c);
                 }
             }
         }
@@ -487,9 +499,7 @@ fn project(blocks: &mut BlockDiagonal, kinds: &[BlockKind]) {
             hermitian_part_in_place(m);
             if *kind == BlockKind::Symmetric {
                 for j in 0..m.ncols() {
-                    for i in 0..m.nrows() {
-                        m[(i, j)].im = 0.0;
-                    }
+                    m.col_as_slice_mut(j).iter_mut().for_each(|v| v.im = 0.0);
                 }
             }
         }
@@ -536,24 +546,24 @@ fn starting_point(data: &Compiled) -> (BlockDiagonal, BlockDiagonal) {
     (x, z)
 }
 
-/// V + αΔV for the largest α ∈ {step, step/2, …} (five tries) whose blocks pass Cholesky.
+/// (X, Z) + α(ΔX, ΔZ) for the largest α ∈ {step, step/2, …} (five tries) at which every block
+/// passes Cholesky, with the factors of the new iterate.
 fn backtrack(
-    v: &BlockDiagonal,
-    dv: &BlockDiagonal,
+    x: &BlockDiagonal,
+    z: &BlockDiagonal,
+    direction: &Direction,
     step: f64,
     kinds: &[BlockKind],
     par: Par,
-) -> Option<(BlockDiagonal, f64)> {
+) -> Option<(BlockDiagonal, BlockDiagonal, Factors, f64)> {
     let mut alpha = step;
     for _ in 0..5 {
-        let mut candidate = combine(&[(1.0, v), (alpha, dv)]);
-        project(&mut candidate, kinds);
-        let inside = candidate.iter().all(|block| match block {
-            Dense::Full(m) => cholesky(m.as_ref(), par).is_some(),
-            Dense::Diagonal(d) => d.iter().all(|x| *x > 0.0 && x.is_finite()),
-        });
-        if inside {
-            return Some((candidate, alpha));
+        let mut new_x = combine(&[(1.0, x), (alpha, &direction.dx)]);
+        let mut new_z = combine(&[(1.0, z), (alpha, &direction.dz)]);
+        project(&mut new_x, kinds);
+        project(&mut new_z, kinds);
+        if let Some(factors) = factorise(&new_x, &new_z, par) {
+            return Some((new_x, new_z, factors, alpha));
         }
         alpha *= 0.5;
     }
@@ -614,54 +624,64 @@ fn solve_schur(l: &Mat<c64>, rhs: &[f64], par: Par) -> Vec<f64> {
     (0..rhs.len()).map(|i| w[(i, 0)].re).collect()
 }
 
-/// The HKM direction for the target `sigma_mu`, with the Mehrotra second-order term of a
-/// predictor (ΔX_a, ΔZ_a) when given. Returns (ΔX, ΔZ, Δy).
-#[allow(clippy::too_many_arguments)]
-fn direction(
-    data: &Compiled,
-    schur_factor: &Mat<c64>,
-    x: &BlockDiagonal,
-    factors: &Factors,
-    r_p: &[f64],
-    r_d: &BlockDiagonal,
-    sigma_mu: f64,
-    second_order: Option<(&BlockDiagonal, &BlockDiagonal)>,
+/// A search direction.
+struct Direction {
+    dx: BlockDiagonal,
+    dz: BlockDiagonal,
+    dy: Vec<f64>,
+}
+
+/// The Newton system of one iterate, factored once and solved for several right-hand sides.
+struct Newton<'a> {
+    data: &'a Compiled,
+    schur_factor: &'a Mat<c64>,
+    x: &'a BlockDiagonal,
+    factors: &'a Factors,
+    r_p: &'a [f64],
+    r_d: &'a BlockDiagonal,
     par: Par,
-) -> (BlockDiagonal, BlockDiagonal, Vec<f64>) {
-    // K = σμ Z⁻¹ − X − (X R_d + ΔX_a ΔZ_a) Z⁻¹; then M Δy = r_p − 𝒜(K).
-    let k = hkm_rhs(x, r_d, factors, sigma_mu, second_order, par);
-    let ak = data.apply(&k);
-    let rhs: Vec<f64> = r_p.iter().zip(&ak).map(|(r, a)| r - a).collect();
-    let mut dy = solve_schur(schur_factor, &rhs, par);
-    let mut dz = combine(&[(1.0, r_d), (-1.0, &data.adjoint(&dy))]);
-    let mut dx = hkm_rhs(x, &dz, factors, sigma_mu, second_order, par);
-    // Iterative refinement against the operator itself: ΔX depends on Δy through
-    // X 𝒜*(Δy) Z⁻¹, so a residual r = r_p − 𝒜(ΔX) is removed by δ = M⁻¹ r. An ill-conditioned
-    // M (dense constraints next to sparse ones) otherwise lets the primal residual grow.
-    let r_p_norm = norm(r_p);
-    for _ in 0..REFINEMENTS {
-        let adx = data.apply(&dx);
-        let residual: Vec<f64> = r_p.iter().zip(&adx).map(|(r, a)| r - a).collect();
-        let residual_norm = norm(&residual);
-        if !(residual_norm > 1e-3 * r_p_norm
-            && residual_norm > f64::EPSILON * (1.0 + norm(&data.rhs)))
-        {
-            break;
+}
+
+impl Newton<'_> {
+    /// The HKM direction for K = σμ Z⁻¹ − X − (X R_d + second-order term) Z⁻¹:
+    /// M Δy = r_p − 𝒜(K), ΔZ = R_d − 𝒜*(Δy), ΔX = H(K + X 𝒜*(Δy) Z⁻¹).
+    fn direction(&self, k: BlockDiagonal) -> Direction {
+        let (data, par) = (self.data, self.par);
+        let ak = data.apply(&k);
+        let rhs: Vec<f64> = self.r_p.iter().zip(&ak).map(|(r, a)| r - a).collect();
+        let mut dy = solve_schur(self.schur_factor, &rhs, par);
+        let aty = data.adjoint(&dy);
+        let mut dz = combine(&[(1.0, self.r_d), (-1.0, &aty)]);
+        let mut dx = combine(&[(1.0, &k), (1.0, &product(self.x, &aty, &self.factors.z_inv, par))]);
+        // Iterative refinement against the operator itself: ΔX depends on Δy through
+        // X 𝒜*(Δy) Z⁻¹, so a residual r = r_p − 𝒜(ΔX) is removed by δ = M⁻¹ r. An
+        // ill-conditioned M (dense constraints next to sparse ones) otherwise lets the primal
+        // residual grow.
+        let r_p_norm = norm(self.r_p);
+        let b_norm = norm(&data.rhs);
+        for _ in 0..REFINEMENTS {
+            let adx = data.apply(&dx);
+            let residual: Vec<f64> = self.r_p.iter().zip(&adx).map(|(r, a)| r - a).collect();
+            let residual_norm = norm(&residual);
+            if !(residual_norm > 1e-3 * r_p_norm && residual_norm > f64::EPSILON * (1.0 + b_norm)) {
+                break;
+            }
+            let delta = solve_schur(self.schur_factor, &residual, par);
+            let a_delta = data.adjoint(&delta);
+            for (d, e) in dy.iter_mut().zip(&delta) {
+                *d += e;
+            }
+            dz = combine(&[(1.0, &dz), (-1.0, &a_delta)]);
+            dx =
+                combine(&[(1.0, &dx), (1.0, &product(self.x, &a_delta, &self.factors.z_inv, par))]);
         }
-        let delta = solve_schur(schur_factor, &residual, par);
-        let a_delta = data.adjoint(&delta);
-        for (d, e) in dy.iter_mut().zip(&delta) {
-            *d += e;
+        for block in dx.iter_mut() {
+            if let Dense::Full(m) = block {
+                hermitian_part_in_place(m);
+            }
         }
-        dz = combine(&[(1.0, &dz), (-1.0, &a_delta)]);
-        dx = combine(&[(1.0, &dx), (1.0, &x_w_z_inv(x, &a_delta, factors, None, par))]);
+        Direction { dx, dz, dy }
     }
-    for block in dx.iter_mut() {
-        if let Dense::Full(m) = block {
-            hermitian_part_in_place(m);
-        }
-    }
-    (dx, dz, dy)
 }
 
 /// Iterations over which progress is judged for [`Trouble::Stalled`].
@@ -673,58 +693,26 @@ const STALL_MERIT: f64 = 1e-3;
 /// Refinement steps of the Newton system per direction.
 const REFINEMENTS: usize = 2;
 
-/// σμ Z⁻¹ − X − (X W + ΔX_a ΔZ_a) Z⁻¹ blockwise.
-fn hkm_rhs(
-    x: &BlockDiagonal,
-    w: &BlockDiagonal,
-    factors: &Factors,
-    sigma_mu: f64,
-    second_order: Option<(&BlockDiagonal, &BlockDiagonal)>,
-    par: Par,
-) -> BlockDiagonal {
-    let product = x_w_z_inv(x, w, factors, second_order, par);
-    combine(&[(sigma_mu, &factors.z_inv), (-1.0, x), (-1.0, &product)])
-}
-
-/// (X W + ΔX_a ΔZ_a) Z⁻¹ blockwise (the second term only when given).
-fn x_w_z_inv(
-    x: &BlockDiagonal,
-    w: &BlockDiagonal,
-    factors: &Factors,
-    second_order: Option<(&BlockDiagonal, &BlockDiagonal)>,
-    par: Par,
-) -> BlockDiagonal {
-    let mut out = Vec::with_capacity(x.len());
-    for (b, (xb, wb)) in x.iter().zip(w).enumerate() {
-        let second = second_order.map(|(a, c)| (&a[b], &c[b]));
-        match (xb, wb, &factors.z_inv[b], second) {
-            (Dense::Full(xm), Dense::Full(wm), Dense::Full(zi), second) => {
-                let n = xm.nrows();
+/// A W Z⁻¹ blockwise (elementwise on diagonal blocks).
+fn product(a: &BlockDiagonal, w: &BlockDiagonal, z_inv: &BlockDiagonal, par: Par) -> BlockDiagonal {
+    a.iter()
+        .zip(w)
+        .zip(z_inv)
+        .map(|((ab, wb), zb)| match (ab, wb, zb) {
+            (Dense::Full(am), Dense::Full(wm), Dense::Full(zm)) => {
+                let n = am.nrows();
                 let mut t = Mat::<c64>::zeros(n, n);
-                mul_into(&mut t, xm.as_ref(), wm.as_ref(), false, par);
-                if let Some((Dense::Full(a), Dense::Full(c))) = second {
-                    mul_into(&mut t, a.as_ref(), c.as_ref(), true, par);
-                }
-                let mut tz = Mat::<c64>::zeros(n, n);
-                mul_into(&mut tz, t.as_ref(), zi.as_ref(), false, par);
-                out.push(Dense::Full(tz));
+                mul_into(&mut t, am.as_ref(), wm.as_ref(), false, par);
+                let mut out = Mat::<c64>::zeros(n, n);
+                mul_into(&mut out, t.as_ref(), zm.as_ref(), false, par);
+                Dense::Full(out)
             }
-            (Dense::Diagonal(xd), Dense::Diagonal(wd), Dense::Diagonal(zi), second) => {
-                let block = (0..xd.len())
-                    .map(|i| {
-                        let extra = match second {
-                            Some((Dense::Diagonal(a), Dense::Diagonal(c))) => a[i] * c[i],
-                            _ => 0.0,
-                        };
-                        (xd[i] * wd[i] + extra) * zi[i]
-                    })
-                    .collect();
-                out.push(Dense::Diagonal(block));
+            (Dense::Diagonal(ad), Dense::Diagonal(wd), Dense::Diagonal(zd)) => {
+                Dense::Diagonal((0..ad.len()).map(|i| ad[i] * wd[i] * zd[i]).collect())
             }
             _ => unreachable!("blocks of one structure"),
-        }
-    }
-    out
+        })
+        .collect()
 }
 
 /// The largest α with V + αΔV ⪰ 0 over all blocks (∞ when every block allows any α).
@@ -739,7 +727,7 @@ fn max_step(
         match (vb, lb, db) {
             (Dense::Full(_), Some(l), Dense::Full(d)) => {
                 let scaled = congruence_by_inverse(l.as_ref(), d.as_ref(), par);
-                let lambda_min = *hermitian_eigenvalues(scaled.as_ref(), par)?.first()?;
+                let lambda_min = hermitian_min_eigenvalue_bound(scaled.as_ref(), par)?;
                 if lambda_min < 0.0 {
                     alpha = alpha.min(-1.0 / lambda_min);
                 }

@@ -1,0 +1,232 @@
+//! Malformed problems, settings and SDPA files: typed errors before solving, never a panic.
+
+use proptest::prelude::*;
+use starris_sdp::{Block, Location, ProblemBuilder, SdpError, SdpaReason, Settings, c64, sdpa};
+
+fn one(re: f64) -> c64 {
+    c64::new(re, 0.0)
+}
+
+fn builder() -> ProblemBuilder {
+    ProblemBuilder::new(vec![Block::hermitian(3), Block::symmetric(2), Block::diagonal(2)])
+}
+
+#[test]
+fn empty_block() {
+    let b = ProblemBuilder::new(vec![Block::hermitian(2), Block::diagonal(0)]);
+    assert_eq!(b.build().unwrap_err(), SdpError::EmptyBlock { block: 1 });
+}
+
+#[test]
+fn block_index_beyond_the_structure() {
+    let mut b = builder();
+    b.objective_entry(3, 0, 0, one(1.0));
+    assert!(matches!(
+        b.build(),
+        Err(SdpError::BlockOutOfRange { location: Location::Objective, block: 3, blocks: 3 })
+    ));
+}
+
+#[test]
+fn entry_outside_its_block() {
+    let mut b = builder();
+    let id = b.add_constraint(1.0);
+    b.constraint_entry(id, 1, 0, 2, one(1.0));
+    assert!(matches!(
+        b.build(),
+        Err(SdpError::IndexOutOfRange {
+            location: Location::Constraint(0),
+            block: 1,
+            row: 0,
+            col: 2,
+            size: 2
+        })
+    ));
+}
+
+#[test]
+fn nan_in_data_and_rhs() {
+    let mut b = builder();
+    let id = b.add_constraint(1.0);
+    b.constraint_entry(id, 0, 0, 1, c64::new(f64::NAN, 0.0));
+    assert!(matches!(
+        b.build(),
+        Err(SdpError::NotFinite { location: Location::Constraint(0), block: 0 })
+    ));
+    let mut b = builder();
+    b.add_constraint(f64::INFINITY);
+    assert!(matches!(b.build(), Err(SdpError::NotFinite { location: Location::Rhs(0), .. })));
+    let mut b = builder();
+    b.objective_low_rank(0, f64::NAN, vec![one(1.0); 3]);
+    assert!(matches!(
+        b.build(),
+        Err(SdpError::NotFinite { location: Location::Objective, block: 0 })
+    ));
+}
+
+#[test]
+fn complex_diagonal_entry_is_not_hermitian() {
+    let mut b = builder();
+    b.objective_entry(0, 1, 1, c64::new(1.0, 0.5));
+    assert!(matches!(b.build(), Err(SdpError::NonHermitian { row: 1, col: 1, .. })));
+}
+
+#[test]
+fn mirrored_entries_that_are_not_conjugate() {
+    let mut b = builder();
+    b.objective_entry(0, 0, 1, c64::new(1.0, 2.0));
+    b.objective_entry(0, 1, 0, c64::new(1.0, 2.0)); // should be 1 − 2j
+    assert!(matches!(b.build(), Err(SdpError::NonHermitian { row: 1, col: 0, .. })));
+    // The consistent mirror is accepted once.
+    let mut b = builder();
+    b.objective_entry(0, 0, 1, c64::new(1.0, 2.0));
+    b.objective_entry(0, 1, 0, c64::new(1.0, -2.0));
+    let problem = b.build().unwrap();
+    assert_eq!(problem.objective()[0].1.entries, vec![(0, 1, c64::new(1.0, 2.0))]);
+}
+
+#[test]
+fn same_entry_twice() {
+    let mut b = builder();
+    b.objective_entry(1, 0, 1, one(1.0));
+    b.objective_entry(1, 0, 1, one(1.0));
+    assert!(matches!(b.build(), Err(SdpError::DuplicateEntry { block: 1, row: 0, col: 1, .. })));
+}
+
+#[test]
+fn complex_value_in_a_real_block() {
+    let mut b = builder();
+    b.objective_entry(1, 0, 1, c64::new(0.0, 1.0));
+    assert!(matches!(b.build(), Err(SdpError::ComplexInRealBlock { block: 1, .. })));
+    let mut b = builder();
+    b.objective_low_rank(1, 1.0, vec![c64::new(0.0, 1.0), one(1.0)]);
+    assert!(matches!(b.build(), Err(SdpError::ComplexInRealBlock { block: 1, .. })));
+}
+
+#[test]
+fn off_diagonal_or_low_rank_in_a_diagonal_block() {
+    let mut b = builder();
+    b.objective_entry(2, 0, 1, one(1.0));
+    assert!(matches!(b.build(), Err(SdpError::NotDiagonal { block: 2, .. })));
+    let mut b = builder();
+    b.objective_low_rank(2, 1.0, vec![one(1.0); 2]);
+    assert!(matches!(b.build(), Err(SdpError::NotDiagonal { block: 2, .. })));
+}
+
+#[test]
+fn low_rank_vector_of_the_wrong_length() {
+    let mut b = builder();
+    let id = b.add_constraint(0.0);
+    b.constraint_low_rank(id, 0, 1.0, vec![one(1.0); 4]);
+    assert!(matches!(b.build(), Err(SdpError::LowRankLength { got: 4, expected: 3, .. })));
+}
+
+#[test]
+fn constraint_handle_of_another_builder() {
+    let mut other = builder();
+    other.add_constraint(0.0);
+    let foreign = other.add_constraint(0.0);
+    let mut b = builder();
+    b.constraint_entry(foreign, 0, 0, 0, one(1.0));
+    assert!(matches!(b.build(), Err(SdpError::ConstraintOutOfRange { index: 1, constraints: 0 })));
+}
+
+#[test]
+fn invalid_settings() {
+    let bad = [
+        Settings { tolerance_gap: 0.0, ..Settings::default() },
+        Settings { tolerance_feasibility: f64::NAN, ..Settings::default() },
+        Settings { step_fraction: 1.0, ..Settings::default() },
+        Settings { max_iterations: 0, ..Settings::default() },
+        Settings { threads: 0, ..Settings::default() },
+    ];
+    for settings in bad {
+        assert!(
+            matches!(settings.validate(), Err(SdpError::InvalidSetting { .. })),
+            "{settings:?}"
+        );
+    }
+}
+
+const SMALL: &str = "\"a comment\n2 =mdim\n2 =nblocks\n{2, -2}\n1.0 2.0\n0 1 1 1 1.0\n0 2 1 1 1.0\n1 1 1 1 1.0\n1 1 1 2 0.5\n2 1 2 2 1.0\n2 2 2 2 1.0\n";
+
+fn sdpa_error(text: &str) -> SdpaReason {
+    match sdpa::read(text) {
+        Err(SdpError::Sdpa { reason, .. }) => reason,
+        other => panic!("expected an SDPA error, got {other:?}"),
+    }
+}
+
+#[test]
+fn the_small_file_reads_and_round_trips() {
+    let problem = sdpa::read(SMALL).unwrap();
+    assert_eq!(problem.constraints(), 2);
+    assert_eq!(problem.blocks(), &[Block::symmetric(2), Block::diagonal(2)]);
+    assert_eq!(sdpa::read(&sdpa::write(&problem).unwrap()).unwrap(), problem);
+}
+
+#[test]
+fn truncated_sdpa_files() {
+    assert_eq!(sdpa_error(""), SdpaReason::Truncated("m"));
+    assert_eq!(sdpa_error("2\n"), SdpaReason::Truncated("nblocks"));
+    assert_eq!(sdpa_error("2\n2\n2\n"), SdpaReason::Truncated("block structure"));
+    assert_eq!(sdpa_error("2\n1\n2\n1.0\n"), SdpaReason::Truncated("c"));
+}
+
+#[test]
+fn corrupt_sdpa_files() {
+    assert_eq!(sdpa_error("two\n1\n2\n1.0 1.0\n"), SdpaReason::NotANumber);
+    assert_eq!(sdpa_error("-2\n1\n2\n"), SdpaReason::BadCount);
+    assert_eq!(sdpa_error("1\n0\n"), SdpaReason::BadCount);
+    assert_eq!(sdpa_error("1\n1\n0\n1.0\n"), SdpaReason::ZeroBlockSize);
+    assert_eq!(sdpa_error("1\n1\n2\n1.0\n0 1 1 1\n"), SdpaReason::EntryFields(4));
+    assert_eq!(sdpa_error("1\n1\n2\n1.0\n2 1 1 1 1.0\n"), SdpaReason::MatrixOutOfRange);
+    assert_eq!(sdpa_error("1\n1\n2\n1.0\n1 2 1 1 1.0\n"), SdpaReason::BlockOutOfRange);
+    assert_eq!(sdpa_error("1\n1\n2\n1.0\n1 1 3 1 1.0\n"), SdpaReason::IndexOutOfRange);
+    assert_eq!(sdpa_error("1\n1\n2\n1.0\n1 1 1 1 nan\n"), SdpaReason::NotFinite);
+    assert_eq!(sdpa_error("1\n1\n2\n1.0\n1 1 1 2 1.0\n1 1 1 2 2.0\n"), SdpaReason::Duplicate);
+}
+
+#[test]
+fn negative_block_sizes_in_the_wrong_place() {
+    // A diagonal (negative-size) block with an off-diagonal entry.
+    assert_eq!(sdpa_error("1\n1\n-3\n1.0\n1 1 1 2 1.0\n"), SdpaReason::OffDiagonalInDiagonalBlock);
+    // A negative count of blocks or constraints.
+    assert_eq!(sdpa_error("1\n-1\n-3\n1.0\n"), SdpaReason::BadCount);
+    assert_eq!(sdpa_error("-1\n1\n-3\n"), SdpaReason::BadCount);
+}
+
+#[test]
+fn complex_data_is_refused_by_the_writer() {
+    let mut b = builder();
+    b.objective_entry(0, 0, 1, c64::new(0.0, 1.0));
+    assert!(matches!(
+        sdpa::write(&b.build().unwrap()),
+        Err(SdpError::NotRealForSdpa { location: Location::Objective })
+    ));
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 2000, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// Deleting, replacing or inserting characters anywhere never panics the reader, and what
+    /// it accepts solves without panicking.
+    #[test]
+    fn mutated_files_never_panic(edits in prop::collection::vec((any::<prop::sample::Index>(), 0u8..3, prop::sample::select(vec!['0', '1', '-', ' ', '\n', '.', 'e', '9', 'x', '{'])), 1..6)) {
+        let mut text: Vec<char> = SMALL.chars().collect();
+        for (index, kind, ch) in edits {
+            if text.is_empty() { break; }
+            let at = index.index(text.len());
+            match kind {
+                0 => { text.remove(at); }
+                1 => text[at] = ch,
+                _ => text.insert(at, ch),
+            }
+        }
+        let text: String = text.into_iter().collect();
+        if let Ok(problem) = sdpa::read(&text) {
+            let settings = Settings { max_iterations: 30, ..Settings::default() };
+            let _ = settings.validate().unwrap().solve(&problem);
+        }
+    }
+}
