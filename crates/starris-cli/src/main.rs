@@ -2,6 +2,7 @@
 
 mod check;
 mod output;
+mod sdp;
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -40,6 +41,22 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Solve an SDP with the native interior-point solver and print status, objectives, gap,
+    /// iterations and time. SDPA sparse files (`.dat-s`) report SDPA's objectives and
+    /// statuses; `starris-sdp-problem/1` JSON files (`.json`) this crate's.
+    Sdp {
+        /// The problem file (`.dat-s` or `.json`).
+        file: PathBuf,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Relative gap and feasibility tolerance.
+        #[arg(long, default_value_t = 1e-8)]
+        tolerance: f64,
+        /// Iteration cap.
+        #[arg(long, default_value_t = 100)]
+        max_iterations: usize,
+    },
 }
 
 fn main() -> ExitCode {
@@ -65,6 +82,14 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 output::stdout(&(serde_json::to_string_pretty(&summary)? + "\n"))
             } else {
                 output::stdout(&summary.to_text())
+            }
+        }
+        Command::Sdp { file, json, tolerance, max_iterations } => {
+            let report = sdp::solve(&file, tolerance, max_iterations)?;
+            if json {
+                output::stdout(&(serde_json::to_string_pretty(&report)? + "\n"))
+            } else {
+                output::stdout(&report.to_text())
             }
         }
     }

@@ -171,6 +171,17 @@ pub enum SdpError {
         /// What is wrong.
         reason: SdpaReason,
     },
+    /// A JSON problem file that does not parse (syntax, missing or unknown fields, types).
+    #[error("JSON problem: cannot parse at line {line}, column {column}")]
+    Json {
+        /// Line (from 1).
+        line: usize,
+        /// Column (from 1).
+        column: usize,
+    },
+    /// A JSON problem file whose `format` is not `starris-sdp-problem/1`.
+    #[error("JSON problem: the format tag is not starris-sdp-problem/1")]
+    UnknownFormat,
     /// A problem with complex data cannot be written in the real SDPA format.
     #[error("{location}: complex data cannot be written in SDPA format")]
     NotRealForSdpa {

@@ -24,12 +24,27 @@
 //! (see [`Status`]). Complex blocks are handled natively (no real embedding): a complex
 //! n-block counts n in the barrier degree.
 //!
+//! ```
+//! use starris_sdp::{Block, ProblemBuilder, Settings, Status, c64};
+//! // minimise Re Tr(C X) s.t. Tr X = 1, X ⪰ 0 (Hermitian 2 × 2): the value is λ_min(C) = −1.
+//! let mut p = ProblemBuilder::new(vec![Block::hermitian(2)]);
+//! p.objective_entry(0, 0, 1, c64::new(0.0, 1.0)); // C = [[0, j], [−j, 0]]
+//! let trace = p.add_constraint(1.0);
+//! p.constraint_entry(trace, 0, 0, 0, c64::new(1.0, 0.0));
+//! p.constraint_entry(trace, 0, 1, 1, c64::new(1.0, 0.0));
+//! let solution = Settings::default().validate()?.solve(&p.build()?);
+//! assert_eq!(solution.status, Status::Optimal);
+//! assert!((solution.primal_objective + 1.0).abs() < 1e-7);
+//! # Ok::<(), starris_sdp::SdpError>(())
+//! ```
+//!
 //! Input is checked when a [`Problem`] is built ([`ProblemBuilder::build`]) or read
 //! ([`sdpa::read`]); settings when validated ([`Settings::validate`]). A solve never fails:
 //! infeasibility, iteration limits and numerical trouble are a [`Status`] in the [`Solution`].
 
 mod dense;
 mod error;
+pub mod json;
 mod operators;
 mod problem;
 pub mod sdpa;

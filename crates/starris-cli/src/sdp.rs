@@ -1,0 +1,109 @@
+//! `starris sdp`: solve one SDPA or JSON problem file with the native solver and report it.
+
+use std::path::Path;
+
+use anyhow::Context;
+use serde::Serialize;
+use starris_sdp::{Settings, Status, json, sdpa};
+
+/// What `starris sdp` prints.
+#[derive(Debug, Serialize)]
+pub(crate) struct Report {
+    file: String,
+    /// `sdpa` (objectives and statuses in SDPA's convention) or `starris` (this crate's).
+    convention: &'static str,
+    constraints: usize,
+    blocks: usize,
+    status: String,
+    primal_objective: f64,
+    dual_objective: f64,
+    relative_gap: f64,
+    primal_infeasibility: f64,
+    dual_infeasibility: f64,
+    iterations: usize,
+    time_s: f64,
+}
+
+/// Reads, solves and summarises `file`.
+pub(crate) fn solve(file: &Path, tolerance: f64, max_iterations: usize) -> anyhow::Result<Report> {
+    let text =
+        std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))?;
+    let is_json = file.extension().is_some_and(|e| e == "json");
+    let problem = if is_json { json::read(&text) } else { sdpa::read(&text) }
+        .with_context(|| format!("{} is not a valid problem", file.display()))?;
+    let settings = Settings {
+        tolerance_gap: tolerance,
+        tolerance_feasibility: tolerance,
+        max_iterations,
+        ..Settings::default()
+    };
+    let solution = settings.validate().context("invalid solver settings")?.solve(&problem);
+    let (primal_objective, dual_objective, status) = if is_json {
+        (solution.primal_objective, solution.dual_objective, status_name(&solution.status, false))
+    } else {
+        let (primal, dual) = sdpa::sdpa_objectives(&solution);
+        (primal, dual, status_name(&solution.status, true))
+    };
+    Ok(Report {
+        file: file.display().to_string(),
+        convention: if is_json { "starris" } else { "sdpa" },
+        constraints: problem.constraints(),
+        blocks: problem.blocks().len(),
+        status,
+        primal_objective,
+        dual_objective,
+        relative_gap: solution.accuracy.relative_gap,
+        primal_infeasibility: solution.accuracy.primal_infeasibility,
+        dual_infeasibility: solution.accuracy.dual_infeasibility,
+        iterations: solution.iterations,
+        time_s: solution.solve_time.as_secs_f64(),
+    })
+}
+
+/// The status in words; for SDPA files in SDPA's naming (its (P) is our dual).
+fn status_name(status: &Status, sdpa_convention: bool) -> String {
+    match (status, sdpa_convention) {
+        (Status::PrimalInfeasible { certificate_residual }, true) => {
+            format!("dual infeasible (SDPA's (D); certificate residual {certificate_residual:.1e})")
+        }
+        (Status::DualInfeasible { certificate_residual }, true) => {
+            format!(
+                "primal infeasible (SDPA's (P); certificate residual {certificate_residual:.1e})"
+            )
+        }
+        (Status::PrimalInfeasible { certificate_residual }, false) => {
+            format!("primal infeasible (certificate residual {certificate_residual:.1e})")
+        }
+        (Status::DualInfeasible { certificate_residual }, false) => {
+            format!("dual infeasible (certificate residual {certificate_residual:.1e})")
+        }
+        (Status::Optimal, _) => "optimal".into(),
+        (Status::NearOptimal { stopped, .. }, _) => format!("near optimal (stopped: {stopped:?})"),
+        (Status::IterationLimit { .. }, _) => "iteration limit".into(),
+        (Status::NumericalFailure { trouble, .. }, _) => format!("numerical failure ({trouble:?})"),
+    }
+}
+
+impl Report {
+    pub(crate) fn to_text(&self) -> String {
+        format!(
+            "{}: {} constraints, {} blocks ({} convention)\n\
+             status: {}\n\
+             primal objective {:.10e}, dual objective {:.10e}\n\
+             relative gap {:.2e}, primal infeasibility {:.2e}, dual infeasibility {:.2e}\n\
+             {} iterations in {:.3} ms\n",
+            self.file,
+            self.constraints,
+            self.blocks,
+            self.convention,
+            self.status,
+            self.primal_objective,
+            self.dual_objective,
+            self.relative_gap,
+            self.primal_infeasibility,
+            self.dual_infeasibility,
+            self.iterations,
+            self.time_s * 1e3
+        )
+    }
+}
