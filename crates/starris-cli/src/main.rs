@@ -56,6 +56,9 @@ enum Command {
         /// Iteration cap.
         #[arg(long, default_value_t = 100)]
         max_iterations: usize,
+        /// Also print the per-iteration trace (objectives, gap, residuals, μ, σ, step).
+        #[arg(long)]
+        trace: bool,
     },
 }
 
@@ -84,8 +87,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 output::stdout(&summary.to_text())
             }
         }
-        Command::Sdp { file, json, tolerance, max_iterations } => {
-            let report = sdp::solve(&file, tolerance, max_iterations)?;
+        Command::Sdp { file, json, tolerance, max_iterations, trace } => {
+            let report = sdp::solve(&file, tolerance, max_iterations, trace)?;
             if json {
                 output::stdout(&(serde_json::to_string_pretty(&report)? + "\n"))
             } else {

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use anyhow::Context;
 use serde::Serialize;
-use starris_sdp::{Settings, Status, json, sdpa};
+use starris_sdp::{Iteration, Settings, Status, json, sdpa};
 
 /// What `starris sdp` prints.
 #[derive(Debug, Serialize)]
@@ -22,10 +22,18 @@ pub(crate) struct Report {
     dual_infeasibility: f64,
     iterations: usize,
     time_s: f64,
+    /// The per-iteration trace, when asked for (in the solver's own convention).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    trace: Option<Vec<Iteration>>,
 }
 
 /// Reads, solves and summarises `file`.
-pub(crate) fn solve(file: &Path, tolerance: f64, max_iterations: usize) -> anyhow::Result<Report> {
+pub(crate) fn solve(
+    file: &Path,
+    tolerance: f64,
+    max_iterations: usize,
+    trace: bool,
+) -> anyhow::Result<Report> {
     let text =
         std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))?;
     let is_json = file.extension().is_some_and(|e| e == "json");
@@ -57,6 +65,7 @@ pub(crate) fn solve(file: &Path, tolerance: f64, max_iterations: usize) -> anyho
         dual_infeasibility: solution.accuracy.dual_infeasibility,
         iterations: solution.iterations,
         time_s: solution.solve_time.as_secs_f64(),
+        trace: trace.then(|| solution.trace.clone()),
     })
 }
 
@@ -86,7 +95,25 @@ fn status_name(status: &Status, sdpa_convention: bool) -> String {
 
 impl Report {
     pub(crate) fn to_text(&self) -> String {
-        format!(
+        let mut text = String::new();
+        if let Some(trace) = &self.trace {
+            text.push_str("iter   primal objective     dual objective     rel gap   p-infeas  d-infeas        mu   sigma   step\n");
+            for i in trace {
+                text.push_str(&format!(
+                    "{:4} {:+.10e} {:+.10e} {:9.2e} {:9.2e} {:9.2e} {:9.2e} {:7.3} {:6.3}\n",
+                    i.iteration,
+                    i.primal_objective,
+                    i.dual_objective,
+                    i.accuracy.relative_gap,
+                    i.accuracy.primal_infeasibility,
+                    i.accuracy.dual_infeasibility,
+                    i.mu,
+                    i.sigma,
+                    i.step_primal
+                ));
+            }
+        }
+        text + &format!(
             "{}: {} constraints, {} blocks ({} convention)\n\
              status: {}\n\
              primal objective {:.10e}, dual objective {:.10e}\n\

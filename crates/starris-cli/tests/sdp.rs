@@ -36,6 +36,14 @@ fn solves_a_tiny_sdpa_problem() {
         .unwrap();
     let text = String::from_utf8(text.stdout).unwrap();
     assert!(text.contains("status: optimal") && text.contains("iterations in"), "{text}");
+    let traced = Command::new(env!("CARGO_BIN_EXE_starris"))
+        .args(["sdp", path.to_str().unwrap(), "--trace"])
+        .output()
+        .unwrap();
+    let traced = String::from_utf8(traced.stdout).unwrap();
+    let rows =
+        traced.lines().filter(|l| l.trim_start().starts_with(|c: char| c.is_ascii_digit())).count();
+    assert!(traced.starts_with("iter ") && rows >= 2, "{traced}");
 }
 
 #[test]

@@ -115,7 +115,15 @@ pub(crate) fn hermitian_min_eigenvalue_bound(a: MatRef<'_, c64>, par: Par) -> Op
     }
     let diagonal: Vec<f64> = (0..n).map(|i| t[(i, i)].re).collect();
     let off_squared: Vec<f64> = (0..n - 1).map(|i| t[(i + 1, i)].norm_sqr()).collect();
-    if diagonal.iter().chain(&off_squared).any(|v| !v.is_finite()) {
+    tridiagonal_min_eigenvalue_bound(&diagonal, &off_squared)
+}
+
+/// A lower bound, tight to 1e-12 of the spectral range, on the smallest eigenvalue of the real
+/// symmetric tridiagonal matrix with `diagonal` and squared off-diagonal `off_squared`
+/// (Gershgorin interval, then bisection with Sturm counts).
+fn tridiagonal_min_eigenvalue_bound(diagonal: &[f64], off_squared: &[f64]) -> Option<f64> {
+    let n = diagonal.len();
+    if diagonal.iter().chain(off_squared).any(|v| !v.is_finite()) {
         return None;
     }
     // Gershgorin interval, then bisection on "fewer than one eigenvalue below x".

@@ -110,6 +110,15 @@ pub enum Trouble {
 }
 
 /// How a solve ended. Infeasible, limited and troubled solves are statuses, not errors.
+///
+/// Infeasibility is declared by certificate tests on the iterates (as CSDP and SDPT3 do):
+/// * primal infeasible when bᵀy > 0, the primal residual is above its tolerance and
+///   ‖𝒜*(y) + Z‖_F / bᵀy ≤ `tolerance_infeasibility`. Then ŷ = y / bᵀy has bᵀŷ = 1 and
+///   −𝒜*(ŷ) = Ẑ − (𝒜*(ŷ) + Ẑ) with Ẑ = Z / bᵀy ⪰ 0, so −𝒜*(ŷ) ⪰ −residual · I: a Farkas
+///   certificate up to the residual reported;
+/// * dual infeasible when ⟨C, X⟩ < 0, the dual residual is above its tolerance and
+///   ‖𝒜(X)‖ / (−⟨C, X⟩) ≤ `tolerance_infeasibility`: X̂ = X / (−⟨C, X⟩) ⪰ 0 has ⟨C, X̂⟩ = −1
+///   and ‖𝒜(X̂)‖ ≤ residual.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub enum Status {
     /// Gap and residuals within their tolerances.
@@ -121,12 +130,13 @@ pub enum Status {
         /// Why it stopped.
         stopped: Trouble,
     },
-    /// The primal is infeasible: y/bᵀy certifies it (bᵀy = 1, −𝒜*y ⪰ −residual·I in norm).
+    /// The primal is infeasible: y / bᵀy is the certificate (see above).
     PrimalInfeasible {
         /// ‖𝒜*(y) + Z‖_F / bᵀy, the certificate's residual.
         certificate_residual: f64,
     },
-    /// The dual is infeasible (the primal unbounded if feasible): X/(−⟨C,X⟩) certifies it.
+    /// The dual is infeasible (the primal unbounded if feasible): X / (−⟨C, X⟩) is the
+    /// certificate (see above).
     DualInfeasible {
         /// ‖𝒜(X)‖ / (−⟨C,X⟩), the certificate's residual.
         certificate_residual: f64,
@@ -346,6 +356,8 @@ impl Solver {
             // Its step feeds Mehrotra's σ = (μ_aff/μ)³. (A coarse step from a few Cholesky
             // tests was tried: it saved 10% on P3 but cost gpp100 and hinf1 their accuracy.)
             // μ_aff uses each side's own step (one common step here cost gpp100 its accuracy).
+            // Its σ is a heuristic, but cheaper estimates of these steps were tried and cost
+            // gpp100 its accuracy too: a few Cholesky tests, and Lanczos (also slower at n = 41).
             let (alpha_p, alpha_d) = match (
                 max_step(&x, &factors.lx, &predictor.dx, par),
                 max_step(&z, &factors.lz, &predictor.dz, par),
