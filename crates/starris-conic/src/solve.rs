@@ -1,0 +1,146 @@
+//! Solving a model: settings, backends, statuses, and values by handle.
+
+use std::time::Duration;
+
+use crate::error::ConicError;
+use crate::model::{Affine, Model, Var};
+
+/// Which solver runs the model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Backend {
+    /// Chosen by the model's cones: Clarabel for linear, second-order, hyperbolic and
+    /// exponential cones.
+    Auto,
+    /// Clarabel (interior point for LP, SOCP and exponential-cone programs).
+    Clarabel,
+}
+
+/// Settings for [`Model::solve`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    /// The backend.
+    pub backend: Backend,
+    /// Relative duality gap tolerance.
+    pub tolerance_gap: f64,
+    /// Feasibility tolerance.
+    pub tolerance_feasibility: f64,
+    /// Iteration cap.
+    pub max_iterations: u32,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            backend: Backend::Auto,
+            tolerance_gap: 1e-8,
+            tolerance_feasibility: 1e-8,
+            max_iterations: 200,
+        }
+    }
+}
+
+impl Settings {
+    pub(crate) fn check(&self) -> Result<(), ConicError> {
+        for (field, value) in [
+            ("tolerance_gap", self.tolerance_gap),
+            ("tolerance_feasibility", self.tolerance_feasibility),
+        ] {
+            if !(value.is_finite() && value > 0.0 && value < 1.0) {
+                return Err(ConicError::InvalidSetting { field, value });
+            }
+        }
+        if self.max_iterations == 0 {
+            return Err(ConicError::InvalidSetting { field: "max_iterations", value: 0.0 });
+        }
+        Ok(())
+    }
+}
+
+/// How a solve ended. Every Clarabel outcome maps to exactly one of these.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    /// Solved to the tolerances.
+    Optimal,
+    /// Solved to Clarabel's reduced tolerances only (its `AlmostSolved`).
+    AlmostOptimal,
+    /// The constraints admit no point (a certificate was found).
+    Infeasible,
+    /// Infeasible to the reduced tolerances only.
+    AlmostInfeasible,
+    /// The objective is unbounded on the feasible set (a certificate was found).
+    Unbounded,
+    /// Unbounded to the reduced tolerances only.
+    AlmostUnbounded,
+    /// The iteration cap was reached.
+    IterationLimit,
+    /// A time limit was reached.
+    TimeLimit,
+    /// The solver stopped for lack of progress (Clarabel's `InsufficientProgress`): the
+    /// values are the last iterate and may be inaccurate.
+    InsufficientProgress,
+    /// Numerical trouble (or a solver that reports no outcome).
+    NumericalError,
+}
+
+impl Status {
+    /// Optimal or almost optimal: the values can be used as a solution.
+    pub fn is_solved(&self) -> bool {
+        matches!(self, Status::Optimal | Status::AlmostOptimal)
+    }
+}
+
+/// The outcome of a solve.
+#[derive(Debug, Clone)]
+pub struct Solution {
+    pub(crate) model: u64,
+    /// How it ended.
+    pub status: Status,
+    /// The objective value at the returned point (in the model's sense: maximised objectives
+    /// are not negated); NaN for infeasible and unbounded outcomes, whose values are
+    /// certificates rather than points.
+    pub objective: f64,
+    /// The backend's dual objective, in the same sense and units as `objective` (NaN where
+    /// `objective` is).
+    pub dual_objective: f64,
+    /// The values of all variables, by index.
+    pub(crate) values: Vec<f64>,
+    /// The backend that ran.
+    pub backend: Backend,
+    /// Iterations of the backend.
+    pub iterations: u32,
+    /// The backend's solve time.
+    pub solve_time: Duration,
+}
+
+impl Solution {
+    /// The value of a variable.
+    pub fn value(&self, v: Var) -> Result<f64, ConicError> {
+        if v.model != self.model || v.index >= self.values.len() {
+            return Err(ConicError::ForeignHandle { what: "variable" });
+        }
+        Ok(self.values[v.index])
+    }
+
+    /// The value of an affine expression.
+    pub fn evaluate(&self, e: &Affine) -> Result<f64, ConicError> {
+        if e.mixed || e.model.is_some_and(|m| m != self.model) {
+            return Err(ConicError::ForeignHandle { what: "variable" });
+        }
+        e.terms.iter().try_fold(e.constant, |sum, &(j, a)| {
+            self.values
+                .get(j)
+                .map(|x| sum + a * x)
+                .ok_or(ConicError::ForeignHandle { what: "variable" })
+        })
+    }
+}
+
+impl Model {
+    /// Solves the model with the chosen backend.
+    pub fn solve(&self, settings: &Settings) -> Result<Solution, ConicError> {
+        settings.check()?;
+        match settings.backend {
+            Backend::Auto | Backend::Clarabel => crate::clarabel_backend::solve(self, settings),
+        }
+    }
+}
