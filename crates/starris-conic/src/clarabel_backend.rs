@@ -69,6 +69,22 @@ fn map_status(status: SolverStatus) -> Status {
 }
 
 pub(crate) fn solve(model: &Model, settings: &Settings) -> Result<Solution, ConicError> {
+    if let Some((name, _, _)) = model.matrices.first() {
+        return Err(ConicError::Unsupported {
+            backend: "clarabel",
+            cone: "PSD matrix variable",
+            name: name.clone(),
+        });
+    }
+    for (name, constraint) in &model.constraints {
+        if matches!(constraint, Constraint::Psd(_)) {
+            return Err(ConicError::Unsupported {
+                backend: "clarabel",
+                cone: "PSD",
+                name: name.clone(),
+            });
+        }
+    }
     let n = model.variables.len();
     let mut rows = Rows {
         rows: 0,
@@ -83,12 +99,7 @@ pub(crate) fn solve(model: &Model, settings: &Settings) -> Result<Solution, Coni
         .iter()
         .enumerate()
         .filter(|(_, (_, d))| *d == Domain::NonNegative)
-        .map(|(j, _)| Affine {
-            model: Some(model.id),
-            mixed: false,
-            terms: vec![(j, 1.0)],
-            constant: 0.0,
-        })
+        .map(|(j, _)| Affine { model: Some(model.id), terms: vec![(j, 1.0)], ..Affine::default() })
         .collect();
     if !nonnegative.is_empty() {
         rows.cone(&nonnegative, NonnegativeConeT(nonnegative.len()));
@@ -105,6 +116,7 @@ pub(crate) fn solve(model: &Model, settings: &Settings) -> Result<Solution, Coni
                 let len = e.len();
                 rows.cone(&e, SecondOrderConeT(len));
             }
+            Constraint::Psd(_) => unreachable!("refused above"),
             Constraint::BelowLog(t, u) => {
                 // Clarabel's K_exp = cl{(x, y, z): y e^{x/y} ≤ z, y > 0}; (t, 1, u): e^t ≤ u.
                 rows.cone(&[t.clone(), Affine::constant(1.0), u.clone()], ExponentialConeT());
@@ -140,6 +152,7 @@ pub(crate) fn solve(model: &Model, settings: &Settings) -> Result<Solution, Coni
         objective: f64::NAN,
         dual_objective: f64::NAN,
         values: result.x.clone(),
+        matrix_values: Vec::new(),
         backend: Backend::Clarabel,
         iterations: result.iterations,
         solve_time: Duration::from_secs_f64(result.solve_time.max(0.0)),

@@ -22,6 +22,40 @@ pub enum ConicError {
         /// The constraint name.
         name: String,
     },
+    /// A matrix variable of size zero.
+    #[error("matrix variable {name} has size zero")]
+    EmptyMatrix {
+        /// Its name.
+        name: String,
+    },
+    /// A matrix term outside its matrix (index, vector length) or complex on a real matrix.
+    #[error("{at}: a matrix term does not fit its {size} × {size} matrix")]
+    MatrixShape {
+        /// The constraint name, or "objective".
+        at: String,
+        /// The matrix size.
+        size: usize,
+    },
+    /// A PSD constraint whose matrix of expressions is not square.
+    #[error("PSD constraint {name} is {rows} × {cols}, not square")]
+    NotSquare {
+        /// The constraint name.
+        name: String,
+        /// Rows.
+        rows: usize,
+        /// Columns of the first row that differs.
+        cols: usize,
+    },
+    /// A PSD constraint whose matrix of expressions is not symmetric.
+    #[error("PSD constraint {name} is not symmetric at ({row}, {col})")]
+    NotSymmetric {
+        /// The constraint name.
+        name: String,
+        /// Row.
+        row: usize,
+        /// Column.
+        col: usize,
+    },
     /// A backend that cannot take one of the model's cones.
     #[error("backend {backend} cannot take the {cone} constraint {name}")]
     Unsupported {

@@ -3,6 +3,8 @@
 use std::ops::{Add, Mul, Neg, Sub};
 use std::sync::atomic::{AtomicU64, Ordering};
 
+use starris_sdp::c64;
+
 use crate::error::ConicError;
 
 /// Identities of models, so that a handle used with another model is refused. (The counter is
@@ -25,7 +27,44 @@ pub enum Domain {
     NonNegative,
 }
 
-/// An affine expression Σ a_j x_j + c in the variables of one model.
+/// The kind of a matrix variable; every matrix variable is positive semidefinite.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum MatrixKind {
+    /// Complex Hermitian, X ⪰ 0.
+    Hermitian,
+    /// Real symmetric, X ⪰ 0.
+    Symmetric,
+}
+
+/// A positive semidefinite matrix variable of one model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct MatVar {
+    pub(crate) model: u64,
+    pub(crate) index: usize,
+    pub(crate) size: usize,
+    pub(crate) kind: MatrixKind,
+}
+
+/// One term Re Tr(A X) of an expression in a matrix variable X, with A Hermitian.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum MatrixTerm {
+    /// A has `value` at (row, col) and its conjugate at (col, row); row ≤ col.
+    Entry { matrix: usize, row: usize, col: usize, value: c64 },
+    /// A = weight · v vᴴ.
+    LowRank { matrix: usize, weight: f64, vector: Vec<c64> },
+}
+
+impl MatrixTerm {
+    fn scaled(mut self, c: f64) -> MatrixTerm {
+        match &mut self {
+            MatrixTerm::Entry { value, .. } => *value *= c,
+            MatrixTerm::LowRank { weight, .. } => *weight *= c,
+        }
+        self
+    }
+}
+
+/// An affine expression Σ a_j x_j + Σ Re Tr(A_k X_k) + c in the variables of one model.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Affine {
     /// The model of the variables (None for a constant).
@@ -33,6 +72,7 @@ pub struct Affine {
     /// Set when variables of two models were combined.
     pub(crate) mixed: bool,
     pub(crate) terms: Vec<(usize, f64)>,
+    pub(crate) matrix_terms: Vec<MatrixTerm>,
     pub(crate) constant: f64,
 }
 
@@ -72,7 +112,7 @@ impl Affine {
 
 impl From<Var> for Affine {
     fn from(v: Var) -> Affine {
-        Affine { model: Some(v.model), mixed: false, terms: vec![(v.index, 1.0)], constant: 0.0 }
+        Affine { model: Some(v.model), terms: vec![(v.index, 1.0)], ..Affine::default() }
     }
 }
 
@@ -89,6 +129,7 @@ impl<T: Into<Affine>> Add<T> for Affine {
         (self.model, self.mixed) =
             Affine::merge_model((self.model, self.mixed), (other.model, other.mixed));
         self.terms.extend(other.terms);
+        self.matrix_terms.extend(other.matrix_terms);
         self.constant += other.constant;
         self
     }
@@ -112,6 +153,7 @@ impl Mul<f64> for Affine {
     type Output = Affine;
     fn mul(mut self, c: f64) -> Affine {
         self.terms.iter_mut().for_each(|t| t.1 *= c);
+        self.matrix_terms = self.matrix_terms.into_iter().map(|t| t.scaled(c)).collect();
         self.constant *= c;
         self
     }
@@ -145,6 +187,70 @@ impl Mul<Var> for f64 {
     }
 }
 
+impl MatVar {
+    fn term(&self, term: MatrixTerm) -> Affine {
+        Affine { model: Some(self.model), matrix_terms: vec![term], ..Affine::default() }
+    }
+
+    /// The size n of the n × n matrix.
+    pub fn size(&self) -> usize {
+        self.size
+    }
+
+    /// Re X_{row,col} (rows and columns from 0). Out-of-range indices are refused when the
+    /// expression is added to the model.
+    pub fn re(&self, row: usize, col: usize) -> Affine {
+        let (r, c) = (row.min(col), row.max(col));
+        let value = if r == c { 1.0 } else { 0.5 };
+        self.term(MatrixTerm::Entry {
+            matrix: self.index,
+            row: r,
+            col: c,
+            value: c64::new(value, 0.0),
+        })
+    }
+
+    /// Im X_{row,col} (0 on the diagonal and for real symmetric matrices).
+    pub fn im(&self, row: usize, col: usize) -> Affine {
+        // Re Tr(A X) with A_{col,row} = −j/2 (and A_{row,col} = j/2) is Im X_{row,col}.
+        let (r, c, sign) = if row <= col { (row, col, 1.0) } else { (col, row, -1.0) };
+        if r == c || self.kind == MatrixKind::Symmetric {
+            return Affine { model: Some(self.model), ..Affine::default() };
+        }
+        self.term(MatrixTerm::Entry {
+            matrix: self.index,
+            row: r,
+            col: c,
+            value: c64::new(0.0, sign * 0.5),
+        })
+    }
+
+    /// Tr X.
+    pub fn trace(&self) -> Affine {
+        (0..self.size).fold(Affine { model: Some(self.model), ..Affine::default() }, |sum, i| {
+            sum + self.re(i, i)
+        })
+    }
+
+    /// Re Tr(A X) for Hermitian A given by its upper-triangle entries (row ≤ col, value at
+    /// (row, col), the conjugate at (col, row)).
+    pub fn inner(&self, entries: &[(usize, usize, c64)]) -> Affine {
+        entries.iter().fold(
+            Affine { model: Some(self.model), ..Affine::default() },
+            |sum, &(row, col, value)| {
+                let (r, c, v) =
+                    if row <= col { (row, col, value) } else { (col, row, value.conj()) };
+                sum + self.term(MatrixTerm::Entry { matrix: self.index, row: r, col: c, value: v })
+            },
+        )
+    }
+
+    /// weight · vᴴ X v = Re Tr(weight · v vᴴ X).
+    pub fn quadratic(&self, weight: f64, v: Vec<c64>) -> Affine {
+        self.term(MatrixTerm::LowRank { matrix: self.index, weight, vector: v })
+    }
+}
+
 impl Var {
     /// The constraint `self = other`.
     pub fn equals(self, other: impl Into<Affine>) -> Constraint {
@@ -173,6 +279,9 @@ pub enum Constraint {
     Hyperbolic(Affine, Affine, Vec<Affine>),
     /// t ≤ ln(u) (so u > 0), through the exponential cone (t, 1, u).
     BelowLog(Affine, Affine),
+    /// The real symmetric matrix of expressions, given row by row, is ⪰ 0 (a linear matrix
+    /// inequality; it must be square and symmetric).
+    Psd(Vec<Vec<Affine>>),
 }
 
 impl Constraint {
@@ -200,6 +309,7 @@ impl Constraint {
             }
             Constraint::Hyperbolic(x, y, z) => [x, y].into_iter().chain(z).collect(),
             Constraint::BelowLog(t, u) => vec![t, u],
+            Constraint::Psd(rows) => rows.iter().flatten().collect(),
         }
     }
 }
@@ -225,6 +335,7 @@ pub enum Sense {
 pub struct Model {
     pub(crate) id: u64,
     pub(crate) variables: Vec<(String, Domain)>,
+    pub(crate) matrices: Vec<(String, MatrixKind, usize)>,
     pub(crate) constraints: Vec<(String, Constraint)>,
     pub(crate) objective: (Sense, Affine),
 }
@@ -241,6 +352,7 @@ impl Model {
         Model {
             id: NEXT_MODEL.fetch_add(1, Ordering::Relaxed),
             variables: Vec::new(),
+            matrices: Vec::new(),
             constraints: Vec::new(),
             objective: (Sense::Minimise, Affine::constant(0.0)),
         }
@@ -255,6 +367,20 @@ impl Model {
     /// `len` new scalar variables named `name[0]`, `name[1]`, ….
     pub fn vector(&mut self, name: &str, len: usize, domain: Domain) -> Vec<Var> {
         (0..len).map(|i| self.variable(&format!("{name}[{i}]"), domain)).collect()
+    }
+
+    /// A new n × n positive semidefinite matrix variable (complex Hermitian or real symmetric).
+    pub fn matrix(
+        &mut self,
+        name: &str,
+        size: usize,
+        kind: MatrixKind,
+    ) -> Result<MatVar, ConicError> {
+        if size == 0 {
+            return Err(ConicError::EmptyMatrix { name: name.to_string() });
+        }
+        self.matrices.push((name.to_string(), kind, size));
+        Ok(MatVar { model: self.id, index: self.matrices.len() - 1, size, kind })
     }
 
     /// Number of scalar variables.
@@ -285,6 +411,39 @@ impl Model {
         if e.terms.iter().any(|t| t.0 >= self.variables.len()) {
             return Err(ConicError::ForeignHandle { what: "variable" });
         }
+        for term in &e.matrix_terms {
+            let (matrix, finite) = match term {
+                MatrixTerm::Entry { matrix, value, .. } => {
+                    (*matrix, value.re.is_finite() && value.im.is_finite())
+                }
+                MatrixTerm::LowRank { matrix, weight, vector } => (
+                    *matrix,
+                    weight.is_finite()
+                        && vector.iter().all(|v| v.re.is_finite() && v.im.is_finite()),
+                ),
+            };
+            let Some(&(_, kind, size)) = self.matrices.get(matrix) else {
+                return Err(ConicError::ForeignHandle { what: "matrix" });
+            };
+            if !finite {
+                return Err(ConicError::NotFinite { at: at.to_string() });
+            }
+            let fits = match term {
+                MatrixTerm::Entry { row, col, value, .. } => {
+                    *col < size
+                        && *row <= *col
+                        && (kind == MatrixKind::Hermitian || value.im == 0.0)
+                        && (row != col || value.im == 0.0)
+                }
+                MatrixTerm::LowRank { vector, .. } => {
+                    vector.len() == size
+                        && (kind == MatrixKind::Hermitian || vector.iter().all(|v| v.im == 0.0))
+                }
+            };
+            if !fits {
+                return Err(ConicError::MatrixShape { at: at.to_string(), size });
+            }
+        }
         Ok(())
     }
 
@@ -297,9 +456,31 @@ impl Model {
             Constraint::Zero(v) | Constraint::NonNegative(v) => v.is_empty(),
             Constraint::SecondOrder(v) => v.is_empty(),
             Constraint::Hyperbolic(..) | Constraint::BelowLog(..) => false,
+            Constraint::Psd(rows) => rows.is_empty(),
         };
         if empty {
             return Err(ConicError::EmptyConstraint { name: name.to_string() });
+        }
+        if let Constraint::Psd(rows) = &constraint {
+            let n = rows.len();
+            if let Some(row) = rows.iter().find(|r| r.len() != n) {
+                return Err(ConicError::NotSquare {
+                    name: name.to_string(),
+                    rows: n,
+                    cols: row.len(),
+                });
+            }
+            for i in 0..n {
+                for j in 0..i {
+                    if rows[i][j] != rows[j][i] {
+                        return Err(ConicError::NotSymmetric {
+                            name: name.to_string(),
+                            row: i,
+                            col: j,
+                        });
+                    }
+                }
+            }
         }
         self.constraints.push((name.to_string(), constraint));
         Ok(ConstraintId { model: self.id, index: self.constraints.len() - 1 })

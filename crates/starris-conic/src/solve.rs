@@ -2,17 +2,21 @@
 
 use std::time::Duration;
 
+use starris_sdp::{Mat, c64};
+
 use crate::error::ConicError;
-use crate::model::{Affine, Model, Var};
+use crate::model::{Affine, Constraint, MatVar, MatrixTerm, Model, Var};
 
 /// Which solver runs the model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Backend {
-    /// Chosen by the model's cones: Clarabel for linear, second-order, hyperbolic and
-    /// exponential cones.
+    /// Chosen by the model's cones: the native SDP solver when the model has matrix variables
+    /// or PSD constraints, Clarabel otherwise.
     Auto,
-    /// Clarabel (interior point for LP, SOCP and exponential-cone programs).
+    /// Clarabel (interior point for LP, SOCP and exponential-cone programs; no PSD here).
     Clarabel,
+    /// starris-sdp (linear, second-order, hyperbolic and PSD constraints; no exponential cone).
+    NativeSdp,
 }
 
 /// Settings for [`Model::solve`].
@@ -104,6 +108,8 @@ pub struct Solution {
     pub dual_objective: f64,
     /// The values of all variables, by index.
     pub(crate) values: Vec<f64>,
+    /// The values of all matrix variables, by index (native backend only).
+    pub(crate) matrix_values: Vec<Mat<c64>>,
     /// The backend that ran.
     pub backend: Backend,
     /// Iterations of the backend.
@@ -121,17 +127,53 @@ impl Solution {
         Ok(self.values[v.index])
     }
 
+    /// The value of a matrix variable (native backend only).
+    pub fn matrix_value(&self, x: MatVar) -> Result<&Mat<c64>, ConicError> {
+        if x.model != self.model {
+            return Err(ConicError::ForeignHandle { what: "matrix" });
+        }
+        self.matrix_values.get(x.index).ok_or(ConicError::ForeignHandle { what: "matrix" })
+    }
+
     /// The value of an affine expression.
     pub fn evaluate(&self, e: &Affine) -> Result<f64, ConicError> {
         if e.mixed || e.model.is_some_and(|m| m != self.model) {
             return Err(ConicError::ForeignHandle { what: "variable" });
         }
-        e.terms.iter().try_fold(e.constant, |sum, &(j, a)| {
+        let mut total = e.terms.iter().try_fold(e.constant, |sum, &(j, a)| {
             self.values
                 .get(j)
                 .map(|x| sum + a * x)
                 .ok_or(ConicError::ForeignHandle { what: "variable" })
-        })
+        })?;
+        for term in &e.matrix_terms {
+            let index = match term {
+                MatrixTerm::Entry { matrix, .. } | MatrixTerm::LowRank { matrix, .. } => *matrix,
+            };
+            let x = self
+                .matrix_values
+                .get(index)
+                .ok_or(ConicError::ForeignHandle { what: "matrix" })?;
+            total += match term {
+                // Re Tr(A X) with A_{rc} = v and A_{cr} = conj v.
+                MatrixTerm::Entry { row, col, value, .. } if row == col => {
+                    (value * x[(*col, *row)]).re
+                }
+                MatrixTerm::Entry { row, col, value, .. } => {
+                    (value * x[(*col, *row)]).re + (value.conj() * x[(*row, *col)]).re
+                }
+                MatrixTerm::LowRank { weight, vector, .. } => {
+                    let mut q = c64::new(0.0, 0.0);
+                    for i in 0..vector.len() {
+                        for j in 0..vector.len() {
+                            q += vector[i].conj() * x[(i, j)] * vector[j];
+                        }
+                    }
+                    weight * q.re
+                }
+            };
+        }
+        Ok(total)
     }
 }
 
@@ -139,8 +181,15 @@ impl Model {
     /// Solves the model with the chosen backend.
     pub fn solve(&self, settings: &Settings) -> Result<Solution, ConicError> {
         settings.check()?;
-        match settings.backend {
-            Backend::Auto | Backend::Clarabel => crate::clarabel_backend::solve(self, settings),
+        let needs_psd = !self.matrices.is_empty()
+            || self.constraints.iter().any(|(_, c)| matches!(c, Constraint::Psd(_)));
+        match (settings.backend, needs_psd) {
+            (Backend::Auto, false) | (Backend::Clarabel, _) => {
+                crate::clarabel_backend::solve(self, settings)
+            }
+            (Backend::Auto, true) | (Backend::NativeSdp, _) => {
+                crate::native_backend::solve(self, settings)
+            }
         }
     }
 }

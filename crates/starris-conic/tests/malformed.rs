@@ -69,3 +69,54 @@ fn invalid_settings() {
         );
     }
 }
+
+#[test]
+fn psd_constraint_on_a_non_square_or_asymmetric_matrix() {
+    let mut m = Model::new();
+    let t = m.variable("t", Domain::Free);
+    let row = vec![Affine::from(t), 1.0.into()];
+    assert!(matches!(
+        m.add("wide", Constraint::Psd(vec![row.clone()])),
+        Err(ConicError::NotSquare { rows: 1, cols: 2, .. })
+    ));
+    assert!(matches!(
+        m.add("asymmetric", Constraint::Psd(vec![row, vec![0.0.into(), 1.0.into()]])),
+        Err(ConicError::NotSymmetric { row: 1, col: 0, .. })
+    ));
+}
+
+#[test]
+fn exponential_cone_sent_to_the_sdp_backend() {
+    let mut m = Model::new();
+    let (t, u) = (m.variable("t", Domain::Free), m.variable("u", Domain::Free));
+    m.add("log", Constraint::below_log(t, u)).unwrap();
+    m.maximise(t).unwrap();
+    let settings = Settings { backend: starris_conic::Backend::NativeSdp, ..Settings::default() };
+    assert!(matches!(
+        m.solve(&settings),
+        Err(ConicError::Unsupported { backend: "starris-sdp", cone: "exponential", .. })
+    ));
+}
+
+#[test]
+fn matrix_variables_sent_to_clarabel_and_bad_matrix_terms() {
+    let mut m = Model::new();
+    let x = m.matrix("X", 2, starris_conic::MatrixKind::Symmetric).unwrap();
+    m.minimise(x.trace()).unwrap();
+    let settings = Settings { backend: starris_conic::Backend::Clarabel, ..Settings::default() };
+    assert!(matches!(m.solve(&settings), Err(ConicError::Unsupported { backend: "clarabel", .. })));
+    assert!(matches!(
+        m.matrix("empty", 0, starris_conic::MatrixKind::Hermitian),
+        Err(ConicError::EmptyMatrix { .. })
+    ));
+    assert!(matches!(
+        m.add("outside", x.re(0, 2).equals(0.0)),
+        Err(ConicError::MatrixShape { size: 2, .. })
+    ));
+    let complex = x.inner(&[(0, 1, starris_conic::c64::new(0.0, 1.0))]);
+    assert!(matches!(m.add("complex", complex.equals(0.0)), Err(ConicError::MatrixShape { .. })));
+    assert!(matches!(
+        m.add("short", x.quadratic(1.0, vec![starris_conic::c64::new(1.0, 0.0)]).equals(0.0)),
+        Err(ConicError::MatrixShape { .. })
+    ));
+}

@@ -1,0 +1,272 @@
+//! The native backend: a model compiled to starris-sdp's standard form (one LP block for the
+//! scalars and slacks, one block per matrix variable, one per cone written as a matrix).
+//!
+//! Free scalars are split, x = x⁺ − x⁻; inequalities get slacks; ‖x‖ ≤ t and x·y ≥ ‖z‖² become
+//! the arrow matrices [[t, xᵀ], [x, t I]] ⪰ 0 and [[x, zᵀ], [z, y I]] ⪰ 0 (a 2 × 2 diagonal
+//! [[x, 0], [0, y]] when z is empty); a linear matrix inequality gets its own block with one
+//! equality per entry. Exponential cones are refused: the SDP solver has no such cone.
+
+use std::collections::BTreeMap;
+
+use starris_sdp::{Block, BlockValue, ConstraintId, Mat, ProblemBuilder, Trouble, c64};
+
+use crate::error::ConicError;
+use crate::model::{Affine, Constraint, Domain, MatrixKind, MatrixTerm, Model, Sense};
+use crate::solve::{Backend, Settings, Solution, Status};
+
+#[derive(Clone, Copy)]
+enum Slot {
+    Free(usize, usize),
+    NonNegative(usize),
+}
+
+/// Where a term of an expression goes in the SDP: (block, row, col) entries and low-rank terms.
+#[derive(Default)]
+struct Row {
+    entries: BTreeMap<(usize, usize, usize), c64>,
+    low_rank: Vec<(usize, f64, Vec<c64>)>,
+}
+
+impl Row {
+    fn entry(&mut self, block: usize, row: usize, col: usize, value: c64) {
+        *self.entries.entry((block, row, col)).or_default() += value;
+    }
+
+    /// Adds `scale · (the expression without its constant)`.
+    fn expression(&mut self, e: &Affine, scale: f64, slots: &[Slot], matrix_block: &[usize]) {
+        for &(j, a) in &e.terms {
+            match slots[j] {
+                Slot::Free(plus, minus) => {
+                    self.entry(0, plus, plus, c64::new(scale * a, 0.0));
+                    self.entry(0, minus, minus, c64::new(-scale * a, 0.0));
+                }
+                Slot::NonNegative(p) => self.entry(0, p, p, c64::new(scale * a, 0.0)),
+            }
+        }
+        for term in &e.matrix_terms {
+            match term {
+                MatrixTerm::Entry { matrix, row, col, value } => {
+                    self.entry(matrix_block[*matrix], *row, *col, value * scale)
+                }
+                MatrixTerm::LowRank { matrix, weight, vector } => {
+                    self.low_rank.push((matrix_block[*matrix], weight * scale, vector.clone()))
+                }
+            }
+        }
+    }
+
+    fn add_to(self, builder: &mut ProblemBuilder, id: ConstraintId) {
+        for ((block, row, col), value) in self.entries {
+            if value != c64::new(0.0, 0.0) {
+                builder.constraint_entry(id, block, row, col, value);
+            }
+        }
+        for (block, weight, vector) in self.low_rank {
+            builder.constraint_low_rank(id, block, weight, vector);
+        }
+    }
+}
+
+fn map_status(status: starris_sdp::Status) -> Status {
+    match status {
+        starris_sdp::Status::Optimal => Status::Optimal,
+        starris_sdp::Status::NearOptimal { .. } => Status::AlmostOptimal,
+        starris_sdp::Status::PrimalInfeasible { .. } => Status::Infeasible,
+        starris_sdp::Status::DualInfeasible { .. } => Status::Unbounded,
+        starris_sdp::Status::IterationLimit { .. } => Status::IterationLimit,
+        starris_sdp::Status::NumericalFailure { trouble: Trouble::Stalled, .. } => {
+            Status::InsufficientProgress
+        }
+        starris_sdp::Status::NumericalFailure { .. } => Status::NumericalError,
+    }
+}
+
+pub(crate) fn solve(model: &Model, settings: &Settings) -> Result<Solution, ConicError> {
+    for (name, constraint) in &model.constraints {
+        if matches!(constraint, Constraint::BelowLog(..)) {
+            return Err(ConicError::Unsupported {
+                backend: "starris-sdp",
+                cone: "exponential",
+                name: name.clone(),
+            });
+        }
+    }
+    // The LP block: split free scalars, non-negative scalars, one slack per inequality.
+    // Position 0 is a scalar fixed to 1 (its own equality) so that the block is never empty.
+    let mut lp = 1;
+    let slots: Vec<Slot> = model
+        .variables
+        .iter()
+        .map(|(_, domain)| match domain {
+            Domain::Free => {
+                lp += 2;
+                Slot::Free(lp - 2, lp - 1)
+            }
+            Domain::NonNegative => {
+                lp += 1;
+                Slot::NonNegative(lp - 1)
+            }
+        })
+        .collect();
+    let mut blocks = vec![Block::diagonal(0)];
+    let matrix_block: Vec<usize> = model
+        .matrices
+        .iter()
+        .map(|&(_, kind, size)| {
+            blocks.push(match kind {
+                MatrixKind::Hermitian => Block::hermitian(size),
+                MatrixKind::Symmetric => Block::symmetric(size),
+            });
+            blocks.len() - 1
+        })
+        .collect();
+    // Rows: (rhs, Row). Built before the blocks of cones are known, so the cone blocks are
+    // appended as they are met.
+    let mut rows: Vec<(f64, Row)> = Vec::new();
+    let mut fixed = Row::default();
+    fixed.entry(0, 0, 0, c64::new(1.0, 0.0));
+    rows.push((1.0, fixed));
+    let equal =
+        |rows: &mut Vec<(f64, Row)>, e: &Affine, extra: Option<(usize, usize, usize, f64)>| {
+            let mut row = Row::default();
+            row.expression(e, 1.0, &slots, &matrix_block);
+            if let Some((block, r, c, v)) = extra {
+                row.entry(block, r, c, c64::new(v, 0.0));
+            }
+            rows.push((-e.constant, row));
+        };
+    // S_{r,c} = e for a symmetric cone block S: ⟨A, S⟩ − (e without constant) = constant.
+    let matrix_entry =
+        |rows: &mut Vec<(f64, Row)>, block: usize, r: usize, c: usize, e: &Affine| {
+            let mut row = Row::default();
+            row.expression(e, -1.0, &slots, &matrix_block);
+            row.entry(block, r, c, c64::new(if r == c { 1.0 } else { 0.5 }, 0.0));
+            rows.push((e.constant, row));
+        };
+    let zero = Affine::default();
+    for (_, constraint) in &model.constraints {
+        match constraint {
+            Constraint::Zero(es) => es.iter().for_each(|e| equal(&mut rows, e, None)),
+            Constraint::NonNegative(es) => {
+                for e in es {
+                    lp += 1;
+                    equal(&mut rows, e, Some((0, lp - 1, lp - 1, -1.0)));
+                }
+            }
+            Constraint::SecondOrder(_) | Constraint::Hyperbolic(..) | Constraint::Psd(..) => {
+                // The matrix of expressions the cone block must equal.
+                let matrix: Vec<Vec<&Affine>> = match constraint {
+                    Constraint::SecondOrder(es) => {
+                        arrow(&es[0], &es[0], &es[1..].iter().collect::<Vec<_>>(), &zero)
+                    }
+                    Constraint::Hyperbolic(x, y, z) if z.is_empty() => {
+                        vec![vec![x, &zero], vec![&zero, y]]
+                    }
+                    Constraint::Hyperbolic(x, y, z) => {
+                        arrow(x, y, &z.iter().collect::<Vec<_>>(), &zero)
+                    }
+                    Constraint::Psd(m) => m.iter().map(|row| row.iter().collect()).collect(),
+                    _ => unreachable!("matched above"),
+                };
+                blocks.push(Block::symmetric(matrix.len()));
+                let block = blocks.len() - 1;
+                for c in 0..matrix.len() {
+                    for r in 0..=c {
+                        matrix_entry(&mut rows, block, r, c, matrix[r][c]);
+                    }
+                }
+            }
+            Constraint::BelowLog(..) => unreachable!("refused above"),
+        }
+    }
+    blocks[0] = Block::diagonal(lp);
+
+    let (sense, objective) = &model.objective;
+    let sign = if *sense == Sense::Maximise { -1.0 } else { 1.0 };
+    let mut builder = ProblemBuilder::new(blocks);
+    let mut c = Row::default();
+    c.expression(objective, sign, &slots, &matrix_block);
+    for ((block, r, col), v) in c.entries {
+        if v != c64::new(0.0, 0.0) {
+            builder.objective_entry(block, r, col, v);
+        }
+    }
+    for (block, w, v) in c.low_rank {
+        builder.objective_low_rank(block, w, v);
+    }
+    for (rhs, row) in rows {
+        let id = builder.add_constraint(rhs);
+        row.add_to(&mut builder, id);
+    }
+    let problem = builder
+        .build()
+        .map_err(|e| ConicError::Backend { backend: "starris-sdp", message: e.to_string() })?;
+    let sdp_settings = starris_sdp::Settings {
+        tolerance_gap: settings.tolerance_gap,
+        tolerance_feasibility: settings.tolerance_feasibility,
+        max_iterations: settings.max_iterations as usize,
+        ..starris_sdp::Settings::default()
+    };
+    let solver = sdp_settings
+        .validate()
+        .map_err(|e| ConicError::Backend { backend: "starris-sdp", message: e.to_string() })?;
+    let result = solver.solve(&problem);
+    let status = map_status(result.status);
+    let lp_values = match &result.x[0] {
+        BlockValue::Diagonal(d) => d.clone(),
+        BlockValue::Matrix(_) => unreachable!("block 0 is diagonal"),
+    };
+    let values = slots
+        .iter()
+        .map(|slot| match *slot {
+            Slot::Free(plus, minus) => lp_values[plus] - lp_values[minus],
+            Slot::NonNegative(p) => lp_values[p],
+        })
+        .collect();
+    let matrix_values: Vec<Mat<c64>> = matrix_block
+        .iter()
+        .map(|&b| match &result.x[b] {
+            BlockValue::Matrix(m) => m.clone(),
+            BlockValue::Diagonal(_) => unreachable!("matrix blocks are full"),
+        })
+        .collect();
+    let mut solution = Solution {
+        model: model.id,
+        status,
+        objective: f64::NAN,
+        dual_objective: f64::NAN,
+        values,
+        matrix_values,
+        backend: Backend::NativeSdp,
+        iterations: result.iterations as u32,
+        solve_time: result.solve_time,
+    };
+    if !matches!(status, Status::Infeasible | Status::Unbounded) {
+        solution.objective = solution.evaluate(objective)?;
+        solution.dual_objective = sign * result.dual_objective + objective.constant;
+    }
+    Ok(solution)
+}
+
+/// [[a, zᵀ], [z, b I]] as a matrix of expression references.
+fn arrow<'a>(
+    a: &'a Affine,
+    b: &'a Affine,
+    z: &[&'a Affine],
+    zero: &'a Affine,
+) -> Vec<Vec<&'a Affine>> {
+    let n = z.len() + 1;
+    (0..n)
+        .map(|r| {
+            (0..n)
+                .map(|c| match (r, c) {
+                    (0, 0) => a,
+                    (0, c) => z[c - 1],
+                    (r, 0) => z[r - 1],
+                    (r, c) if r == c => b,
+                    _ => zero,
+                })
+                .collect()
+        })
+        .collect()
+}
