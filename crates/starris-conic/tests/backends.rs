@@ -1,7 +1,9 @@
 //! Models both backends accept give the same optimum (to 1e-6) and the same infeasible and
 //! unbounded statuses.
 
-use starris_conic::{Backend, Constraint, Domain, Model, Settings, Status};
+mod common;
+
+use starris_conic::{Backend, Domain, Model, Settings, Status};
 
 fn both(model: &Model) -> [starris_conic::Solution; 2] {
     [Backend::Clarabel, Backend::NativeSdp]
@@ -24,37 +26,17 @@ fn assert_agree(model: &Model, expected: f64) {
 
 #[test]
 fn linear_program() {
-    let mut m = Model::new();
-    let x = m.variable("x", Domain::NonNegative);
-    let y = m.variable("y", Domain::NonNegative);
-    m.add("a", (x + y).at_most(4.0)).unwrap();
-    m.add("b", (x + y * 3.0).at_most(6.0)).unwrap();
-    m.add("c", x.at_most(3.0)).unwrap();
-    m.maximise(x * 3.0 + y * 2.0).unwrap();
-    assert_agree(&m, 11.0);
+    assert_agree(&common::vertex_lp().0, 11.0);
 }
 
 #[test]
 fn second_order_cone_program() {
-    let mut m = Model::new();
-    let (x, y) = (m.variable("x", Domain::Free), m.variable("y", Domain::Free));
-    m.add("ball", Constraint::norm_at_most(vec![x - 1.0, y - 2.0], 2.0)).unwrap();
-    m.maximise(x * 3.0 + y * 4.0).unwrap();
-    assert_agree(&m, 21.0);
+    assert_agree(&common::ball_direction(), 21.0);
 }
 
 #[test]
 fn hyperbolic_program() {
-    let mut m = Model::new();
-    let (w, x, y) = (
-        m.variable("w", Domain::Free),
-        m.variable("x", Domain::Free),
-        m.variable("y", Domain::Free),
-    );
-    m.add("budget", (x + y).equals(2.0)).unwrap();
-    m.add("mean", Constraint::hyperbolic(x, y, vec![w.into()])).unwrap();
-    m.maximise(w).unwrap();
-    assert_agree(&m, 1.0);
+    assert_agree(&common::geometric_mean().0, 1.0);
 }
 
 #[test]

@@ -1,5 +1,7 @@
 //! Hyperbolic constraints x·y ≥ ‖z‖² (x, y ≥ 0): a reciprocal, a geometric mean, infeasibility.
 
+mod common;
+
 use starris_conic::{Constraint, Domain, Model, Settings, Status};
 
 #[test]
@@ -17,16 +19,7 @@ fn reciprocal_bound() {
 
 #[test]
 fn geometric_mean() {
-    // maximise w s.t. w² ≤ x·y, x + y = 2: w = 1 at x = y = 1.
-    let mut m = Model::new();
-    let (w, x, y) = (
-        m.variable("w", Domain::Free),
-        m.variable("x", Domain::Free),
-        m.variable("y", Domain::Free),
-    );
-    m.add("budget", (x + y).equals(2.0)).unwrap();
-    m.add("mean", Constraint::hyperbolic(x, y, vec![w.into()])).unwrap();
-    m.maximise(w).unwrap();
+    let (m, x) = common::geometric_mean();
     let s = m.solve(&Settings::default()).unwrap();
     assert_eq!(s.status, Status::Optimal);
     assert!((s.objective - 1.0).abs() < 1e-7);

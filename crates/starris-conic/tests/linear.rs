@@ -1,17 +1,12 @@
 //! Linear cones: equalities and inequalities, non-negative variables, infeasible and unbounded LPs.
 
+mod common;
+
 use starris_conic::{Affine, Backend, Domain, Model, Settings, Status};
 
 #[test]
 fn a_small_lp_with_a_known_vertex() {
-    // maximise 3x + 2y s.t. x + y ≤ 4, x + 3y ≤ 6, x ≤ 3, x, y ≥ 0: optimum 11 at (3, 1).
-    let mut m = Model::new();
-    let x = m.variable("x", Domain::NonNegative);
-    let y = m.variable("y", Domain::NonNegative);
-    m.add("a", (x + y).at_most(4.0)).unwrap();
-    m.add("b", (x + y * 3.0).at_most(6.0)).unwrap();
-    m.add("c", x.at_most(3.0)).unwrap();
-    m.maximise(x * 3.0 + y * 2.0).unwrap();
+    let (m, x, y) = common::vertex_lp();
     let s = m.solve(&Settings::default()).unwrap();
     assert_eq!(s.status, Status::Optimal);
     assert_eq!(s.backend, Backend::Clarabel);

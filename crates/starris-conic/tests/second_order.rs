@@ -1,5 +1,7 @@
 //! Second-order cones: a norm ball, a distance to a point, an infeasible pair of balls.
 
+mod common;
+
 use starris_conic::{Affine, Constraint, Domain, Model, Settings, Status};
 
 #[test]
@@ -22,12 +24,7 @@ fn closest_point_of_a_line_to_the_origin() {
 
 #[test]
 fn farthest_point_of_a_ball_along_a_direction() {
-    // maximise 3x + 4y s.t. ‖(x − 1, y − 2)‖ ≤ 2: optimum 3 + 8 + 2·5 = 21.
-    let mut m = Model::new();
-    let (x, y) = (m.variable("x", Domain::Free), m.variable("y", Domain::Free));
-    m.add("ball", Constraint::norm_at_most(vec![x - 1.0, y - 2.0], 2.0)).unwrap();
-    m.maximise(x * 3.0 + y * 4.0).unwrap();
-    let s = m.solve(&Settings::default()).unwrap();
+    let s = common::ball_direction().solve(&Settings::default()).unwrap();
     assert_eq!(s.status, Status::Optimal);
     assert!((s.objective - 21.0).abs() < 1e-7, "{}", s.objective);
 }

@@ -62,6 +62,36 @@ fn full_entries(data: &BlockData) -> Vec<(usize, usize, c64)> {
     entries
 }
 
+/// m += scale · v vᴴ.
+fn add_rank_one(m: &mut Mat<c64>, v: &[c64], scale: f64) {
+    for (j, vj) in v.iter().enumerate() {
+        let vj = vj.conj() * scale;
+        for (mij, vi) in m.col_as_slice_mut(j).iter_mut().zip(v) {
+            *mij += vi * vj;
+        }
+    }
+}
+
+/// Re Tr(A W) = Σ Re(A_rc W_cr) over the full entries of A.
+fn re_trace_with_entries(entries: &[(usize, usize, c64)], w: &Mat<c64>) -> f64 {
+    entries
+        .iter()
+        .map(|&(r, c, v)| {
+            let x = w[(c, r)];
+            v.re * x.re - v.im * x.im
+        })
+        .sum()
+}
+
+/// vᴴ W v.
+fn quadratic_form(v: &[c64], w: &Mat<c64>) -> c64 {
+    (0..v.len())
+        .map(|j| {
+            w.col_as_slice(j).iter().zip(v).map(|(wij, vi)| vi.conj() * wij).sum::<c64>() * v[j]
+        })
+        .sum()
+}
+
 /// Adds `scale · data` to a dense block.
 fn add_scaled(dst: &mut Dense, data: &BlockData, scale: f64) {
     match dst {
@@ -70,13 +100,7 @@ fn add_scaled(dst: &mut Dense, data: &BlockData, scale: f64) {
                 m[(r, c)] += v * scale;
             }
             for (w, v) in &data.low_rank {
-                let s = w * scale;
-                for j in 0..v.len() {
-                    let vj = v[j].conj() * s;
-                    for i in 0..v.len() {
-                        m[(i, j)] += v[i] * vj;
-                    }
-                }
+                add_rank_one(m, v, w * scale);
             }
         }
         Dense::Diagonal(d) => {
@@ -152,13 +176,7 @@ impl Compiled {
             m[(r, c)] += v;
         }
         for &(w, column) in &part.low_rank {
-            let v = block.pool.col(column);
-            for j in 0..n {
-                let vj = v[j].conj() * w;
-                for i in 0..n {
-                    m[(i, j)] += v[i] * vj;
-                }
-            }
+            add_rank_one(&mut m, block.pool.col_as_slice(column), w);
         }
         m
     }
@@ -172,11 +190,7 @@ impl Compiled {
                     // vᴴ W v for every pool vector.
                     let wv = mul(wm.as_ref(), block.pool.as_ref(), Par::Seq);
                     for part in &block.parts {
-                        let mut total = 0.0;
-                        for &(r, c, v) in &part.full_entries {
-                            let x = wm[(c, r)];
-                            total += v.re * x.re - v.im * x.im;
-                        }
+                        let mut total = re_trace_with_entries(&part.full_entries, wm);
                         for &(weight, column) in &part.low_rank {
                             let v = block.pool.col(column);
                             let mut q = c64::new(0.0, 0.0);
@@ -213,14 +227,7 @@ impl Compiled {
                                 m[(r, c)] += v * yi;
                             }
                             for &(w, column) in &part.low_rank {
-                                let v = block.pool.col_as_slice(column);
-                                let s = w * yi;
-                                for (j, vj) in v.iter().enumerate() {
-                                    let vj = vj.conj() * s;
-                                    for (mij, vi) in m.col_as_slice_mut(j).iter_mut().zip(v) {
-                                        *mij += vi * vj;
-                                    }
-                                }
+                                add_rank_one(m, block.pool.col_as_slice(column), w * yi);
                             }
                         }
                     }
@@ -294,22 +301,9 @@ impl Compiled {
                 mul_into(&mut ax, dense.as_ref(), x.as_ref(), false, par);
                 mul_into(&mut g, z_inv.as_ref(), ax.as_ref(), false, par);
                 for other in &block.parts[a..] {
-                    let mut total = 0.0;
-                    for &(r, s, v) in &other.full_entries {
-                        let gv = g[(s, r)];
-                        total += v.re * gv.re - v.im * gv.im;
-                    }
+                    let mut total = re_trace_with_entries(&other.full_entries, &g);
                     for &(w, column) in &other.low_rank {
-                        let v = block.pool.col(column);
-                        let mut q = c64::new(0.0, 0.0);
-                        for col in 0..block.size {
-                            let mut gv = c64::new(0.0, 0.0);
-                            for row in 0..block.size {
-                                gv += g[(row, col)] * v[row].conj();
-                            }
-                            q += gv * v[col];
-                        }
-                        total += w * q.re;
+                        total += w * quadratic_form(block.pool.col_as_slice(column), &g).re;
                     }
                     add_symmetric(schur, i, other.constraint, total);
                 }
