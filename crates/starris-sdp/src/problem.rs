@@ -101,6 +101,8 @@ pub struct ProblemBuilder {
     objective: Vec<(usize, Term)>,
     constraints: Vec<Vec<(usize, Term)>>,
     rhs: Vec<f64>,
+    /// The first handle given that no constraint of this builder has, reported by `build`.
+    unknown_handle: Option<usize>,
 }
 
 #[derive(Debug, Clone)]
@@ -168,10 +170,11 @@ impl ProblemBuilder {
     }
 
     fn push(&mut self, id: ConstraintId, block: usize, term: Term) -> &mut Self {
-        // An unknown handle is kept and reported by `build` (index past the end).
         match self.constraints.get_mut(id.0) {
             Some(terms) => terms.push((block, term)),
-            None => self.objective.push((usize::MAX - id.0, term)),
+            None => {
+                self.unknown_handle.get_or_insert(id.0);
+            }
         }
         self
     }
@@ -183,14 +186,11 @@ impl ProblemBuilder {
                 return Err(SdpError::EmptyBlock { block });
             }
         }
-        let constraints = self.constraints.len();
-        for &(block, _) in &self.objective {
-            if block > usize::MAX / 2 {
-                return Err(SdpError::ConstraintOutOfRange {
-                    index: usize::MAX - block,
-                    constraints,
-                });
-            }
+        if let Some(index) = self.unknown_handle {
+            return Err(SdpError::ConstraintOutOfRange {
+                index,
+                constraints: self.constraints.len(),
+            });
         }
         for (i, &value) in self.rhs.iter().enumerate() {
             if !value.is_finite() {

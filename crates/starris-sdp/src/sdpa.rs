@@ -153,9 +153,9 @@ pub fn read(text: &str) -> Result<Problem, SdpError> {
             builder.constraint_entry(ids[matrix - 1], block, r, c, v);
         }
     }
-    // Every check the builder makes was made above with a line number; any other refusal is
-    // reported against the end of the file.
-    builder.build().map_err(|_| fail(text.lines().count(), SdpaReason::NotANumber))
+    // The checks above carry line numbers; the builder's own (none expected to fire after
+    // them) keep their typed reason.
+    builder.build()
 }
 
 /// Dense upper-triangle entries of one block's data, low-rank terms expanded.
