@@ -1,0 +1,22 @@
+//! NOMA power allocation, the third block of the letter's Algorithm 4: problem P7 (maximise
+//! Σ_n Σ_k R_kn over the powers, s.t. the budget 7g and the power order 7i) solved by
+//! Algorithm 3, successive convex approximation on P8 in ψ_i = Σ_{j ≥ i} p_π(j) (eq. 21–22).
+//!
+//! The slots separate, so each slot is solved alone ([`optimise_slot`]). With SIC and the gain
+//! order (7h), the sum rate telescopes (MODEL.md §5) and the equal split p = P_max/K is optimal
+//! ([`equal_split`]); the SCA must converge there from any feasible start, which the tests check.
+//! P7 is concave in ψ, so a returned [`KktCertificate`] proves a slot's powers globally optimal.
+//!
+//! Everything is in the noise-normalised form of `starris-channel` (gains |g|²/σ², noise 1)
+//! unless the caller passes another noise power.
+
+mod error;
+mod kkt;
+mod sca;
+
+pub use error::PowerError;
+pub use kkt::KktCertificate;
+pub use sca::{
+    PowerSettings, SlotPower, SlotProblem, SlotStatus, SlotTraceEntry, equal_split, optimise_slot,
+    optimise_slots, surrogate_bps_hz,
+};

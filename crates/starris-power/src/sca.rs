@@ -1,0 +1,388 @@
+//! Algorithm 3 for one slot: P8 in ψ built with starris-conic (exponential cones), iterated,
+//! accelerated by a projected extrapolation and finished by a certified active-set crossover.
+
+use starris_channel::{DecodingOrder, sic_rates_bps_hz};
+use starris_conic::{Affine, Constraint, Domain, Model, Settings};
+
+use crate::error::PowerError;
+use crate::kkt::{KktCertificate, certify, crossover_candidates, gain_in_rate_bps_hz};
+
+/// Settings of the SCA loop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PowerSettings {
+    /// Stop when the exact sum rate improves by less than this, relative (the letter's δ').
+    pub relative_tolerance: f64,
+    /// Iteration cap (P8 solves per slot).
+    pub max_iterations: usize,
+    /// Relative gap and feasibility tolerance handed to the conic solver for each P8.
+    pub solver_tolerance: f64,
+}
+
+impl Default for PowerSettings {
+    fn default() -> Self {
+        PowerSettings { relative_tolerance: 1e-10, max_iterations: 50, solver_tolerance: 1e-10 }
+    }
+}
+
+impl PowerSettings {
+    /// Checks every field; the error names the first one out of range.
+    pub fn validate(&self) -> Result<(), PowerError> {
+        let positive = |field, value: f64| {
+            if value.is_finite() && value > 0.0 && value < 1.0 {
+                Ok(())
+            } else {
+                Err(PowerError::InvalidSetting { field, value })
+            }
+        };
+        positive("relative_tolerance", self.relative_tolerance)?;
+        positive("solver_tolerance", self.solver_tolerance)?;
+        if self.max_iterations == 0 {
+            return Err(PowerError::InvalidSetting { field: "max_iterations", value: 0.0 });
+        }
+        Ok(())
+    }
+}
+
+/// How a slot's optimisation ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SlotStatus {
+    /// The returned powers carry a KKT certificate of P7 (a concave problem in ψ, so they are
+    /// globally optimal); see [`SlotPower::certificate`].
+    Optimal,
+    /// The SCA stopped improving by the relative tolerance, but no KKT certificate was found.
+    Converged,
+    /// The iteration cap was reached; the powers are the best found.
+    IterationLimit,
+    /// The conic solver did not solve a P8; the powers are the best found before it.
+    SolverTrouble(starris_conic::Status),
+}
+
+/// One SCA iteration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlotTraceEntry {
+    /// Σ_k R̄_k of P8's solution (the surrogate of letter eq. 21, expanded at the iterate).
+    pub surrogate_bps_hz: f64,
+    /// Σ_k R_k at the iterate after this step (exact SIC rates).
+    pub exact_bps_hz: f64,
+    /// The extrapolation factor kept along the SCA step (1: the plain step, 0: none kept).
+    pub extrapolation: f64,
+    /// Whether the step was accepted (it raised the exact sum rate).
+    pub accepted: bool,
+}
+
+/// The powers of one slot and how they were found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SlotPower {
+    /// p_k by user index, in watts (or the caller's power unit).
+    pub powers_w: Vec<f64>,
+    /// The exact sum rate at `powers_w`.
+    pub sum_rate_bps_hz: f64,
+    /// How it ended.
+    pub status: SlotStatus,
+    /// The KKT certificate of `powers_w` when the crossover found one.
+    pub certificate: Option<KktCertificate>,
+    /// One entry per solved P8.
+    pub trace: Vec<SlotTraceEntry>,
+}
+
+/// The closed-form optimum of P7 under the orders (7h) and (7i): p_k = P_max / K
+/// (MODEL.md §5: every ψ_k reaches its bound (K − k + 1) P_max / K at once).
+pub fn equal_split(users: usize, max_power_w: f64) -> Vec<f64> {
+    vec![max_power_w / users as f64; users]
+}
+
+/// Σ_i R̄_i: the first-order lower bound of the sum rate in ψ (positions of the decoding order,
+/// ψ_{K+1} = 0) expanded at ψ⁰ (letter eq. 21), with `gains` in order, weakest first.
+pub fn surrogate_bps_hz(gains: &[f64], psi: &[f64], psi0: &[f64], noise: f64) -> f64 {
+    let k = gains.len();
+    let next = |v: &[f64], i: usize| if i + 1 < k { v[i + 1] } else { 0.0 };
+    (0..k)
+        .map(|i| {
+            let g = gains[i];
+            let at0 = g * next(psi0, i) + noise;
+            (g * psi[i] + noise).log2()
+                - at0.log2()
+                - std::f64::consts::LOG2_E * g / at0 * (next(psi, i) - next(psi0, i))
+        })
+        .sum()
+}
+
+/// ψ_i = Σ_{j ≥ i} p_j for powers in decoding order.
+pub(crate) fn psi_of(p: &[f64]) -> Vec<f64> {
+    let mut psi = vec![0.0; p.len()];
+    for i in (0..p.len()).rev() {
+        psi[i] = p[i] + psi.get(i + 1).copied().unwrap_or(0.0);
+    }
+    psi
+}
+
+/// A feasible point near `p` (powers in order): pooled where they increase (the pool-adjacent-
+/// violators step of isotonic regression), clipped at 0 and scaled into the budget. Used only to
+/// propose extrapolated points; every proposal is judged by the exact sum rate.
+fn feasible_map(p: &[f64], budget: f64) -> Vec<f64> {
+    // Blocks of (sum, count), merged while a later block's mean exceeds an earlier one's.
+    let mut blocks: Vec<(f64, usize)> = Vec::with_capacity(p.len());
+    for &value in p {
+        blocks.push((value, 1));
+        while blocks.len() >= 2 {
+            let (s2, c2) = blocks[blocks.len() - 1];
+            let (s1, c1) = blocks[blocks.len() - 2];
+            if s2 / c2 as f64 > s1 / c1 as f64 {
+                blocks.pop();
+                let last = blocks.len() - 1;
+                blocks[last] = (s1 + s2, c1 + c2);
+            } else {
+                break;
+            }
+        }
+    }
+    let mut out: Vec<f64> = blocks
+        .iter()
+        .flat_map(|&(sum, count)| std::iter::repeat_n((sum / count as f64).max(0.0), count))
+        .collect();
+    let total: f64 = out.iter().sum();
+    if total > budget {
+        out.iter_mut().for_each(|v| *v *= budget / total);
+    }
+    out
+}
+
+/// Checks the inputs of [`optimise_slot`] and returns the gains in decoding order.
+fn checked_gains_in_order(
+    gains: &[f64],
+    order: &DecodingOrder,
+    max_power_w: f64,
+    start_w: &[f64],
+    noise: f64,
+    settings: &PowerSettings,
+) -> Result<Vec<f64>, PowerError> {
+    let users = order.len();
+    check_values("gains", gains, users)?;
+    check_values("start_w", start_w, users)?;
+    settings.validate()?;
+    if !(max_power_w.is_finite() && max_power_w > 0.0) {
+        return Err(PowerError::Budget { value: max_power_w });
+    }
+    if !(noise.is_finite() && noise > 0.0) {
+        return Err(PowerError::NotFinite { field: "noise", index: 0, value: noise });
+    }
+    let g: Vec<f64> = order.as_slice().iter().map(|&u| gains[u]).collect();
+    for position in 0..users.saturating_sub(1) {
+        if g[position] > g[position + 1] {
+            return Err(PowerError::GainsAgainstOrder {
+                position,
+                weaker: g[position],
+                stronger: g[position + 1],
+            });
+        }
+    }
+    let slack = 1e-12 * max_power_w;
+    let p0: Vec<f64> = order.as_slice().iter().map(|&u| start_w[u]).collect();
+    if p0.iter().sum::<f64>() > max_power_w + slack {
+        return Err(PowerError::InfeasibleStart { reason: "the powers exceed the budget" });
+    }
+    if p0.windows(2).any(|w| w[0] + slack < w[1]) {
+        return Err(PowerError::InfeasibleStart {
+            reason: "the powers increase along the decoding order",
+        });
+    }
+    Ok(g)
+}
+
+fn check_values(field: &'static str, values: &[f64], expected: usize) -> Result<(), PowerError> {
+    if values.len() != expected {
+        return Err(PowerError::Length { field, got: values.len(), expected });
+    }
+    for (index, &value) in values.iter().enumerate() {
+        if !(value.is_finite() && value >= 0.0) {
+            return Err(PowerError::NotFinite { field, index, value });
+        }
+    }
+    Ok(())
+}
+
+/// One P8 (letter eq. 22) expanded at ψ⁰, solved; returns ψ or the solver's status.
+fn solve_p8(
+    g: &[f64],
+    psi0: &[f64],
+    max_power_w: f64,
+    noise: f64,
+    settings: &PowerSettings,
+) -> Result<Result<Vec<f64>, starris_conic::Status>, PowerError> {
+    let users = g.len();
+    let mut model = Model::new();
+    let psi = model.vector("psi", users, Domain::Free);
+    let t = model.vector("t", users, Domain::Free);
+    model.add("budget (8b)", psi[0].at_most(max_power_w))?;
+    let at = |j: usize| if j < users { Affine::from(psi[j]) } else { Affine::constant(0.0) };
+    for i in 0..users {
+        // (8c): ψ_i − ψ_{i+1} ≥ ψ_{i+1} − ψ_{i+2} (ψ_{K+1} = ψ_{K+2} = 0), and ψ_K ≥ 0.
+        let order_row = at(i) - at(i + 1) * 2.0 + at(i + 2);
+        model.add(&format!("order {i}"), order_row.at_least(0.0))?;
+        model.add(&format!("log {i}"), Constraint::below_log(t[i], psi[i] * g[i] + noise))?;
+    }
+    let mut objective = Affine::constant(0.0);
+    for i in 0..users {
+        objective = objective + t[i] * std::f64::consts::LOG2_E;
+        if i + 1 < users {
+            let slope = std::f64::consts::LOG2_E * g[i] / (g[i] * psi0[i + 1] + noise);
+            objective = objective - psi[i + 1] * slope;
+        }
+    }
+    model.maximise(objective)?;
+    let solution = model.solve(&Settings {
+        tolerance_gap: settings.solver_tolerance,
+        tolerance_feasibility: settings.solver_tolerance,
+        ..Settings::default()
+    })?;
+    if !solution.status.is_solved() {
+        return Ok(Err(solution.status));
+    }
+    Ok(Ok(psi.iter().map(|&v| solution.value(v)).collect::<Result<_, _>>()?))
+}
+
+/// Solves P7 for one slot by Algorithm 3 from the feasible `start_w`.
+///
+/// Two additions to the letter, neither of which changes the fixed point:
+/// - *Extrapolation.* The plain iteration advances ψ_{k+1} by at most σ²(1/g_k − 1/g_{k+1})
+///   per step (the surrogate's maximiser along ψ_{k+1}), so close gains need millions of steps.
+///   Points `map(p + t d)` along the SCA step d, t = 1, 2, 4, …, are tried (`map` pools, clips
+///   and scales into the feasible set) and the best by the exact sum rate is kept.
+/// - *Crossover.* An interior-point P8 stops inside the active order constraints by about
+///   gap / slope, and near the optimum the slope is tiny for close gains. The iterate's nearly
+///   equal powers are merged at a few relative thresholds (at most 1e-4) and a candidate is
+///   kept only with a KKT certificate of P7 ([`KktCertificate`]), which proves it globally optimal.
+///
+/// `gains` are |g_k|² by user (noise-normalised with `noise` = 1, or in any consistent unit),
+/// `order` the slot's decoding order, weakest first; the gains must follow it (7h). The start
+/// must satisfy the budget and the power order (7i).
+pub fn optimise_slot(
+    gains: &[f64],
+    order: &DecodingOrder,
+    max_power_w: f64,
+    start_w: &[f64],
+    noise: f64,
+    settings: &PowerSettings,
+) -> Result<SlotPower, PowerError> {
+    let g = checked_gains_in_order(gains, order, max_power_w, start_w, noise, settings)?;
+    let pi = order.as_slice();
+    let users = pi.len();
+    let exact = |p_in_order: &[f64]| -> Result<f64, PowerError> {
+        let mut by_user = vec![0.0; users];
+        for (i, &u) in pi.iter().enumerate() {
+            by_user[u] = p_in_order[i];
+        }
+        Ok(sic_rates_bps_hz(gains, &by_user, order, noise)?.iter().sum())
+    };
+    let mut best_p: Vec<f64> = pi.iter().map(|&u| start_w[u]).collect();
+    let mut best_rate = exact(&best_p)?;
+    let mut trace = Vec::new();
+    let mut status = SlotStatus::IterationLimit;
+    let mut certificate = None;
+    for _ in 0..settings.max_iterations {
+        // A certified point is the global optimum of the concave P7, so it is taken as is
+        // (its exact rate can differ from the iterate's only by rounding).
+        if let Some((p, found)) = certified_crossover(&g, &best_p, max_power_w, noise) {
+            (certificate, best_rate, best_p) = (Some(found), exact(&p)?, p);
+            status = SlotStatus::Optimal;
+            break;
+        }
+        let psi0 = psi_of(&best_p);
+        let new_psi = match solve_p8(&g, &psi0, max_power_w, noise, settings)? {
+            Ok(psi) => psi,
+            Err(solver_status) => {
+                status = SlotStatus::SolverTrouble(solver_status);
+                break;
+            }
+        };
+        let step_p: Vec<f64> =
+            (0..users).map(|i| new_psi[i] - new_psi.get(i + 1).copied().unwrap_or(0.0)).collect();
+        let surrogate = surrogate_bps_hz(&g, &new_psi, &psi0, noise);
+        let direction: Vec<f64> = step_p.iter().zip(&best_p).map(|(a, b)| a - b).collect();
+        // Exact gains of map(p + t d) are compared in their accurate difference form
+        // (`gain_in_rate_bps_hz`), not as differences of two nearly equal sum rates.
+        let (mut kept, mut kept_gain, mut kept_t) = (None, 0.0, 0.0);
+        let mut t = 1.0;
+        while t <= 2f64.powi(52) {
+            let candidate = feasible_map(
+                &best_p.iter().zip(&direction).map(|(b, d)| b + t * d).collect::<Vec<_>>(),
+                max_power_w,
+            );
+            let gain = gain_in_rate_bps_hz(&g, &candidate, &best_p, noise);
+            if gain <= kept_gain {
+                break;
+            }
+            let saturated = kept.as_ref() == Some(&candidate);
+            (kept, kept_gain, kept_t) = (Some(candidate), gain, t);
+            if saturated {
+                break;
+            }
+            t *= 2.0;
+        }
+        let accepted = kept.is_some();
+        if let Some(p) = kept {
+            best_rate = exact(&p)?;
+            best_p = p;
+        }
+        trace.push(SlotTraceEntry {
+            surrogate_bps_hz: surrogate,
+            exact_bps_hz: best_rate,
+            extrapolation: kept_t,
+            accepted,
+        });
+        if kept_gain <= settings.relative_tolerance * best_rate.abs().max(1.0) {
+            status = SlotStatus::Converged;
+            if let Some((p, found)) = certified_crossover(&g, &best_p, max_power_w, noise) {
+                (certificate, best_rate, best_p) = (Some(found), exact(&p)?, p);
+                status = SlotStatus::Optimal;
+            }
+            break;
+        }
+    }
+    let mut powers_w = vec![0.0; users];
+    for (i, &u) in pi.iter().enumerate() {
+        powers_w[u] = best_p[i];
+    }
+    Ok(SlotPower { powers_w, sum_rate_bps_hz: best_rate, status, certificate, trace })
+}
+
+/// The first crossover candidate of `p` that carries a KKT certificate.
+fn certified_crossover(
+    g: &[f64],
+    p: &[f64],
+    budget: f64,
+    noise: f64,
+) -> Option<(Vec<f64>, KktCertificate)> {
+    crossover_candidates(p, budget)
+        .into_iter()
+        .find_map(|candidate| certify(g, &candidate, budget, noise).map(|c| (candidate, c)))
+}
+
+/// One slot of a power block: its gains by user, decoding order and feasible start.
+#[derive(Debug, Clone, Copy)]
+pub struct SlotProblem<'a> {
+    /// |g_k|² by user.
+    pub gains: &'a [f64],
+    /// The slot's decoding order, weakest first.
+    pub order: &'a DecodingOrder,
+    /// A feasible start, by user.
+    pub start_w: &'a [f64],
+}
+
+/// The power block of Algorithm 4: [`optimise_slot`] on every slot (the slots separate).
+/// The first refused slot's error is returned with its index.
+pub fn optimise_slots(
+    slots: &[SlotProblem<'_>],
+    max_power_w: f64,
+    noise: f64,
+    settings: &PowerSettings,
+) -> Result<Vec<SlotPower>, (usize, PowerError)> {
+    slots
+        .iter()
+        .enumerate()
+        .map(|(n, slot)| {
+            optimise_slot(slot.gains, slot.order, max_power_w, slot.start_w, noise, settings)
+                .map_err(|error| (n, error))
+        })
+        .collect()
+}
