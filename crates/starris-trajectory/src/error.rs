@@ -1,0 +1,56 @@
+//! The crate's one error type: trajectory problems refused before any solver runs.
+
+/// Why a trajectory problem was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TrajectoryError {
+    /// A list of the wrong length (slot decisions, trajectory points, powers).
+    #[error("{field} has length {got}, expected {expected}")]
+    Length {
+        /// The field.
+        field: &'static str,
+        /// Its length.
+        got: usize,
+        /// The expected length.
+        expected: usize,
+    },
+    /// NaN or infinite where a finite number is needed.
+    #[error("{field}[{index}] = {value} is not finite")]
+    NotFinite {
+        /// The field.
+        field: &'static str,
+        /// The entry.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// The starting trajectory breaks a constraint of P4 (endpoints, step length, side).
+    #[error("the starting trajectory is infeasible: {what} violated by {violation_m} m")]
+    InfeasibleStart {
+        /// Which constraint.
+        what: &'static str,
+        /// By how much, in metres.
+        violation_m: f64,
+    },
+    /// The starting gains of a slot contradict its decoding order (7h).
+    #[error("slot {slot}: the gains contradict the decoding order by {violation}")]
+    GainOrder {
+        /// The slot (from 0).
+        slot: usize,
+        /// The largest violation, in normalised gain units.
+        violation: f64,
+    },
+    /// Invalid settings.
+    #[error("setting {field} = {value} is out of range")]
+    InvalidSetting {
+        /// The setting.
+        field: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// The channel model refused a query (a bad coefficient length, order or power).
+    #[error(transparent)]
+    Channel(#[from] starris_channel::ChannelError),
+    /// The modelling layer refused P6 (a defect of this crate if it happens).
+    #[error(transparent)]
+    Conic(#[from] starris_conic::ConicError),
+}

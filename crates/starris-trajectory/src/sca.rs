@@ -1,0 +1,494 @@
+//! Algorithm 2: the SCA loop on P6 with a trust region, every step judged by the exact sum rate.
+
+use starris_channel::{ChannelModel, DecodingOrder, SlotDecision, ValidScenario, evaluate_rates};
+use starris_conic::{Affine, Constraint, Domain, Model, Settings, Status, Var};
+
+use crate::bounds::{Exponents, GainModel};
+use crate::constraints::trajectory_violation;
+use crate::error::TrajectoryError;
+
+/// Settings of Algorithm 2, checked by [`TrajectorySettings::validate`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrajectorySettings {
+    /// Stop when an accepted step raises the exact objective by less than this, relative
+    /// (the letter's δ).
+    pub relative_tolerance: f64,
+    /// Cap on P6 solves.
+    pub max_iterations: usize,
+    /// The first trust radius ‖q_n − q_n⁰‖ ≤ r, in metres.
+    pub initial_trust_radius_m: f64,
+    /// Stop when a rejected step halves the radius below this, in metres.
+    pub min_trust_radius_m: f64,
+    /// The radius never grows beyond this, in metres.
+    pub max_trust_radius_m: f64,
+    /// P6 keeps its step-length and side constraints this far inside, in metres, so that the
+    /// solver's feasibility tolerance cannot push a returned point over them.
+    pub margin_m: f64,
+    /// Gap and feasibility tolerance handed to the conic solver.
+    pub solver_tolerance: f64,
+}
+
+impl Default for TrajectorySettings {
+    fn default() -> Self {
+        TrajectorySettings {
+            relative_tolerance: 1e-6,
+            max_iterations: 60,
+            initial_trust_radius_m: 10.0,
+            min_trust_radius_m: 1e-2,
+            max_trust_radius_m: 100.0,
+            margin_m: 1e-6,
+            solver_tolerance: 1e-9,
+        }
+    }
+}
+
+impl TrajectorySettings {
+    /// Checks every field; the error names the first one out of range.
+    pub fn validate(&self) -> Result<(), TrajectoryError> {
+        let check = |field, value: f64, ok: bool| {
+            if value.is_finite() && ok {
+                Ok(())
+            } else {
+                Err(TrajectoryError::InvalidSetting { field, value })
+            }
+        };
+        let r = self;
+        check("relative_tolerance", r.relative_tolerance, r.relative_tolerance > 0.0)?;
+        check("solver_tolerance", r.solver_tolerance, r.solver_tolerance > 0.0)?;
+        check("margin_m", r.margin_m, r.margin_m >= 0.0)?;
+        check("min_trust_radius_m", r.min_trust_radius_m, r.min_trust_radius_m > 0.0)?;
+        check(
+            "initial_trust_radius_m",
+            r.initial_trust_radius_m,
+            r.initial_trust_radius_m >= r.min_trust_radius_m,
+        )?;
+        check(
+            "max_trust_radius_m",
+            r.max_trust_radius_m,
+            r.max_trust_radius_m >= r.initial_trust_radius_m,
+        )?;
+        if r.max_iterations == 0 {
+            return Err(TrajectoryError::InvalidSetting { field: "max_iterations", value: 0.0 });
+        }
+        Ok(())
+    }
+}
+
+/// How Algorithm 2 ended. The first two are normal stops at a point the trust region cannot
+/// improve; the returned trajectory is feasible in every case.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TrajectoryStatus {
+    /// An accepted step improved the exact objective by less than the relative tolerance.
+    Converged,
+    /// Rejected steps shrank the trust radius below its floor.
+    TrustRegionFloor,
+    /// The iteration cap was reached.
+    IterationLimit,
+}
+
+/// What happened to one P6 step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepOutcome {
+    /// The exact objective did not decrease and the gain order held: the step was taken.
+    Accepted,
+    /// The exact objective decreased at the candidate.
+    ObjectiveDecreased,
+    /// The conic solver did not solve P6.
+    SolverFailed(Status),
+}
+
+/// One P6 solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrajectoryStep {
+    /// The trust radius of this step, in metres.
+    pub trust_radius_m: f64,
+    /// The surrogate's prediction of the objective at the candidate: the exact objective at the
+    /// expansion point plus the linear gain of P6 (NaN when the solver failed).
+    pub surrogate_bps_hz: f64,
+    /// Σ_n Σ_k R_kn at the candidate (NaN when the solver failed).
+    pub exact_bps_hz: f64,
+    /// Slots whose decoding order was re-sorted at the candidate (their exact gains broke it).
+    pub resorted_slots: usize,
+    /// What happened.
+    pub outcome: StepOutcome,
+}
+
+/// The result of Algorithm 2.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrajectoryResult {
+    /// q_1 … q_{N+1}, in metres.
+    pub trajectory_m: Vec<[f64; 2]>,
+    /// Σ_n Σ_k R_kn at the start.
+    pub initial_objective_bps_hz: f64,
+    /// Σ_n Σ_k R_kn at `trajectory_m`.
+    pub objective_bps_hz: f64,
+    /// The slots' decisions at `trajectory_m`: the coefficients as given, the decoding orders
+    /// and power assignments re-sorted where accepted steps broke the gain order (7h).
+    pub decisions: Vec<SlotDecision>,
+    /// How it ended.
+    pub status: TrajectoryStatus,
+    /// One entry per P6 solve.
+    pub trace: Vec<TrajectoryStep>,
+}
+
+/// The exact objective at a trajectory and the largest gain-order violation over the slots.
+fn exact_objective(
+    model: &ChannelModel,
+    decisions: &[SlotDecision],
+    trajectory_m: &[[f64; 2]],
+) -> Result<(f64, f64, usize), TrajectoryError> {
+    let report = evaluate_rates(model, trajectory_m, decisions)?;
+    let mut worst = (0.0, 0);
+    for (n, decision) in decisions.iter().enumerate() {
+        let gains = model.slot(n, trajectory_m[n])?.gains(&decision.coefficients)?;
+        let violation = decision.order.gain_order_violation(&gains);
+        if violation > worst.0 {
+            worst = (violation, n);
+        }
+    }
+    Ok((report.objective_bps_hz, worst.0, worst.1))
+}
+
+/// The decisions re-sorted for a candidate trajectory: every slot whose exact gains break its
+/// decoding order gets the order of its gains, and its powers (the same values) re-assigned
+/// non-increasing along the new order so that (7i) still holds. Returns them and how many
+/// slots changed.
+fn resorted(
+    model: &ChannelModel,
+    decisions: &[SlotDecision],
+    trajectory_m: &[[f64; 2]],
+) -> Result<(Vec<SlotDecision>, usize), TrajectoryError> {
+    let mut out = decisions.to_vec();
+    let mut changed = 0;
+    for (n, decision) in out.iter_mut().enumerate() {
+        let gains = model.slot(n, trajectory_m[n])?.gains(&decision.coefficients)?;
+        if decision.order.gain_order_violation(&gains) > 0.0 {
+            let order = DecodingOrder::by_gain(&gains);
+            let mut powers: Vec<f64> = decision.powers_w.clone();
+            powers.sort_by(|a, b| b.total_cmp(a));
+            for (position, &user) in order.as_slice().iter().enumerate() {
+                decision.powers_w[user] = powers[position];
+            }
+            decision.order = order;
+            changed += 1;
+        }
+    }
+    Ok((out, changed))
+}
+
+fn check_inputs(
+    model: &ChannelModel,
+    decisions: &[SlotDecision],
+    start_m: &[[f64; 2]],
+) -> Result<(), TrajectoryError> {
+    let s = model.scenario();
+    if decisions.len() != s.slots() {
+        return Err(TrajectoryError::Length {
+            field: "decisions",
+            got: decisions.len(),
+            expected: s.slots(),
+        });
+    }
+    if start_m.len() != s.slots() + 1 {
+        return Err(TrajectoryError::Length {
+            field: "start_m",
+            got: start_m.len(),
+            expected: s.slots() + 1,
+        });
+    }
+    for (index, value) in start_m.iter().flatten().enumerate() {
+        if !value.is_finite() {
+            return Err(TrajectoryError::NotFinite { field: "start_m", index, value: *value });
+        }
+    }
+    let v = trajectory_violation(s, start_m);
+    for (what, violation_m) in
+        [("endpoints (7b)", v.endpoints_m), ("step length (7c)", v.step_m), ("side", v.side_m)]
+    {
+        if violation_m > 1e-9 {
+            return Err(TrajectoryError::InfeasibleStart { what, violation_m });
+        }
+    }
+    Ok(())
+}
+
+/// The data P6 needs for one free slot, evaluated at the expansion point.
+struct SlotExpansion {
+    /// l⁰, the UAV–surface distance.
+    l0_m: f64,
+    /// j⁰_k, the UAV–user distances.
+    j0_m: Vec<f64>,
+    /// Per user: (W, L, J, S⁰).
+    terms: Vec<(f64, f64, f64, f64)>,
+}
+
+fn expand_slot(
+    model: &ChannelModel,
+    decision: &SlotDecision,
+    slot: usize,
+    q_m: [f64; 2],
+) -> Result<SlotExpansion, TrajectoryError> {
+    let s = model.scenario();
+    let (o1, o2, _) = s.exponents();
+    let e = Exponents { uav_user: o1, uav_surface: o2 };
+    let channel = model.slot(slot, q_m)?;
+    let combined = channel.combined(&decision.coefficients)?;
+    let l0_m = starris_channel::geometry::uav_surface_distance_m(s, q_m);
+    let j0_m: Vec<f64> =
+        (0..s.users()).map(|k| starris_channel::geometry::uav_user_distance_m(s, q_m, k)).collect();
+    let noise = model.noise_power();
+    let pi = decision.order.as_slice();
+    let mut after = vec![0.0; s.users()]; // Σ of the powers decoded after each user.
+    let mut running = 0.0;
+    for &k in pi.iter().rev() {
+        after[k] = running;
+        running += decision.powers_w[k];
+    }
+    let terms = (0..s.users())
+        .map(|k| {
+            let a = (combined[k] - channel.direct[k]) * l0_m.powf(o2 / 2.0);
+            let b = channel.direct[k] * j0_m[k].powf(o1 / 2.0);
+            let gain_model = GainModel {
+                cascade: a.norm_sqr(),
+                cross: 2.0 * (a * b.conj()).re,
+                direct: b.norm_sqr(),
+            };
+            let s0 = combined[k].norm_sqr() / noise;
+            let (l_slope, j_slope) = gain_model.slopes(e, l0_m, j0_m[k]);
+            // ∂R/∂S for R = log2(1 + p / (a + σ²/S)), in the noise-normalised S (letter's W).
+            let (p, x) = (decision.powers_w[k], 1.0 / s0);
+            let w = p / std::f64::consts::LN_2 / ((after[k] + x) * (after[k] + p + x) * s0 * s0);
+            (w, l_slope / noise, j_slope / noise, s0)
+        })
+        .collect();
+    Ok(SlotExpansion { l0_m, j0_m, terms })
+}
+
+/// A P6 outcome: the candidate trajectory and the surrogate's predicted gain, or the status of
+/// a solve that failed.
+type P6Outcome = Result<(Vec<[f64; 2]>, f64), Status>;
+
+/// P6 at `current_m` with trust radius `radius_m`.
+fn solve_p6(
+    model: &ChannelModel,
+    decisions: &[SlotDecision],
+    current_m: &[[f64; 2]],
+    radius_m: f64,
+    settings: &TrajectorySettings,
+) -> Result<P6Outcome, TrajectoryError> {
+    let s: &ValidScenario = model.scenario();
+    let slots = s.slots();
+    let (omega_r, z_r, altitude) = (s.surface_position_m(), s.surface_height_m(), s.altitude_m());
+    let mut m = Model::new();
+    // q_n for the free points 1…N−1; q_0 and q_N are the fixed endpoints.
+    let free: Vec<[Var; 2]> = (1..slots)
+        .map(|n| {
+            [m.variable(&format!("x{n}"), Domain::Free), m.variable(&format!("y{n}"), Domain::Free)]
+        })
+        .collect();
+    let point = |n: usize| -> [Affine; 2] {
+        if n == 0 || n == slots {
+            [Affine::constant(current_m[n][0]), Affine::constant(current_m[n][1])]
+        } else {
+            [free[n - 1][0].into(), free[n - 1][1].into()]
+        }
+    };
+    for n in 0..slots {
+        let ([x0, y0], [x1, y1]) = (point(n), point(n + 1));
+        m.add(
+            &format!("step {n} (7c)"),
+            Constraint::norm_at_most(vec![x1 - x0, y1 - y0], s.max_step_m() - settings.margin_m),
+        )?;
+    }
+    let mut objective = Affine::constant(0.0);
+    for n in 1..slots {
+        let q0 = current_m[n];
+        let [x, y] = [free[n - 1][0], free[n - 1][1]];
+        let expansion = expand_slot(model, &decisions[n], n, q0)?;
+        m.add(
+            &format!("trust {n}"),
+            Constraint::norm_at_most(vec![x - q0[0], y - q0[1]], radius_m),
+        )?;
+        if s.stay_on_reflection_side() {
+            m.add(&format!("side {n}"), x.at_least(omega_r[0] + settings.margin_m))?;
+        }
+        // l_n ≥ ‖(q_n − ω_R, H − z_R)‖ through ‖v‖² ≤ 2 l⁰ l − (l⁰)² (letter eq. 20d), capped
+        // by the farthest point of the trust region so that P6 stays bounded when L < 0.
+        let l = m.variable(&format!("l{n}"), Domain::Free);
+        let l0 = expansion.l0_m;
+        m.add(
+            &format!("l {n}"),
+            Constraint::hyperbolic(
+                2.0 * l0,
+                l - l0 / 2.0,
+                vec![x - omega_r[0], y - omega_r[1], Affine::constant(altitude - z_r)],
+            ),
+        )?;
+        let far = starris_channel::distance(q0, omega_r) + radius_m;
+        m.add(&format!("l cap {n}"), l.at_most((far * far + (altitude - z_r).powi(2)).sqrt()))?;
+        let mut tangents = Vec::with_capacity(s.users());
+        for k in 0..s.users() {
+            let j = m.variable(&format!("j{n},{k}"), Domain::Free);
+            let j0 = expansion.j0_m[k];
+            let omega_k = s.user_position_m(k);
+            m.add(
+                &format!("j {n},{k}"),
+                Constraint::hyperbolic(
+                    2.0 * j0,
+                    j - j0 / 2.0,
+                    vec![x - omega_k[0], y - omega_k[1], Affine::constant(altitude)],
+                ),
+            )?;
+            let far = starris_channel::distance(q0, omega_k) + radius_m;
+            m.add(&format!("j cap {n},{k}"), j.at_most((far * far + altitude * altitude).sqrt()))?;
+            let (w, l_slope, j_slope, s0) = expansion.terms[k];
+            // The rate's tangent (letter eq. 16, with the factor W the printed P6 drops).
+            objective = objective + (l - l0) * (-w * l_slope) + (j - j0) * (-w * j_slope);
+            // O_kn, the linearised gain (eq. 17), for the order constraints (20c).
+            tangents.push(Affine::constant(s0) - (l - l0) * l_slope - (j - j0) * j_slope);
+        }
+        let pi = decisions[n].order.as_slice();
+        for pair in pi.windows(2) {
+            m.add(
+                &format!("order {n},{}", pair[0]),
+                (tangents[pair[1]].clone() - tangents[pair[0]].clone()).at_least(0.0),
+            )?;
+        }
+    }
+    m.maximise(objective)?;
+    let solution = m.solve(&Settings {
+        tolerance_gap: settings.solver_tolerance,
+        tolerance_feasibility: settings.solver_tolerance,
+        ..Settings::default()
+    })?;
+    if !solution.status.is_solved() {
+        return Ok(Err(solution.status));
+    }
+    let mut candidate = current_m.to_vec();
+    for n in 1..slots {
+        candidate[n] = [solution.value(free[n - 1][0])?, solution.value(free[n - 1][1])?];
+    }
+    // The objective is the linear gain Σ −W (L (l − l⁰) + J (j − j⁰)) itself.
+    Ok(Ok((candidate, solution.objective)))
+}
+
+/// Pulls a candidate back along the segment to the (feasible) current trajectory until it
+/// meets P4's convex constraints exactly; the feasible part of the segment is an interval
+/// containing the current point, found by bisection.
+fn repair(s: &ValidScenario, current_m: &[[f64; 2]], candidate_m: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
+    let at = |t: f64| -> Vec<[f64; 2]> {
+        current_m
+            .iter()
+            .zip(&candidate_m)
+            .map(|(a, b)| [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])])
+            .collect()
+    };
+    let ok = |q: &[[f64; 2]]| {
+        let v = trajectory_violation(s, q);
+        v.step_m == 0.0 && v.side_m == 0.0
+    };
+    if ok(&candidate_m) {
+        return candidate_m;
+    }
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if ok(&at(mid)) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    at(lo)
+}
+
+/// Runs Algorithm 2 from the feasible `start_m` (N + 1 points) with every slot's coefficients,
+/// powers and decoding order held (`decisions`, one per slot), on a noise-normalised or raw
+/// `model` alike.
+///
+/// Each P6 (letter eq. 20, with the corrections of MODEL.md §4) linearises the gains in the
+/// slack distances l_n, j_kn with C, F, G held at the expansion point (the letter's phase
+/// alignment), adds a trust region ‖q_n − q_n⁰‖ ≤ r, and is solved by Clarabel. A candidate is
+/// accepted only when the exact objective, recomputed from the channel model at the new points
+/// with the coefficients held, does not decrease. A slot whose exact gains at the candidate break
+/// its decoding order (7h) is re-sorted before that evaluation, its power values re-assigned
+/// non-increasing along the new order (7i), so every evaluated point is feasible for P; the
+/// result carries the decisions in force ([`TrajectoryResult::decisions`]). On acceptance
+/// the radius doubles when the step realised at least half its predicted gain; on rejection it
+/// halves.
+pub fn optimise_trajectory(
+    model: &ChannelModel,
+    decisions: &[SlotDecision],
+    start_m: &[[f64; 2]],
+    settings: &TrajectorySettings,
+) -> Result<TrajectoryResult, TrajectoryError> {
+    settings.validate()?;
+    check_inputs(model, decisions, start_m)?;
+    let (initial, violation, slot) = exact_objective(model, decisions, start_m)?;
+    if violation > 0.0 {
+        return Err(TrajectoryError::GainOrder { slot, violation });
+    }
+    let mut current = start_m.to_vec();
+    let mut held = decisions.to_vec();
+    let mut value = initial;
+    let mut radius = settings.initial_trust_radius_m;
+    let mut trace = Vec::new();
+    let mut status = TrajectoryStatus::IterationLimit;
+    for _ in 0..settings.max_iterations {
+        let (candidate, predicted) = match solve_p6(model, &held, &current, radius, settings)? {
+            Ok(found) => found,
+            Err(solver_status) => {
+                trace.push(TrajectoryStep {
+                    trust_radius_m: radius,
+                    surrogate_bps_hz: f64::NAN,
+                    exact_bps_hz: f64::NAN,
+                    resorted_slots: 0,
+                    outcome: StepOutcome::SolverFailed(solver_status),
+                });
+                radius *= 0.5;
+                if radius < settings.min_trust_radius_m {
+                    status = TrajectoryStatus::TrustRegionFloor;
+                    break;
+                }
+                continue;
+            }
+        };
+        let candidate = repair(model.scenario(), &current, candidate);
+        let (candidate_decisions, resorted_slots) = resorted(model, &held, &candidate)?;
+        let (exact, _, _) = exact_objective(model, &candidate_decisions, &candidate)?;
+        let outcome =
+            if exact < value { StepOutcome::ObjectiveDecreased } else { StepOutcome::Accepted };
+        trace.push(TrajectoryStep {
+            trust_radius_m: radius,
+            surrogate_bps_hz: value + predicted,
+            exact_bps_hz: exact,
+            resorted_slots,
+            outcome,
+        });
+        if outcome == StepOutcome::Accepted {
+            let improvement = exact - value;
+            (current, value, held) = (candidate, exact, candidate_decisions);
+            if improvement <= settings.relative_tolerance * value.abs().max(1.0) {
+                status = TrajectoryStatus::Converged;
+                break;
+            }
+            if improvement >= 0.5 * predicted {
+                radius = (2.0 * radius).min(settings.max_trust_radius_m);
+            }
+        } else {
+            radius *= 0.5;
+            if radius < settings.min_trust_radius_m {
+                status = TrajectoryStatus::TrustRegionFloor;
+                break;
+            }
+        }
+    }
+    Ok(TrajectoryResult {
+        trajectory_m: current,
+        initial_objective_bps_hz: initial,
+        objective_bps_hz: value,
+        decisions: held,
+        status,
+        trace,
+    })
+}

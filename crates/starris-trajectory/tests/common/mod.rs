@@ -1,0 +1,39 @@
+//! Shared setup of the trajectory tests: the default scenario with held coefficients and
+//! equal powers along the straight line.
+
+use starris_channel::{
+    ChannelModel, DecodingOrder, Fading, Normalisation, Scenario, SlotCoefficients, SlotDecision,
+    SurfaceKind, ValidScenario, geometry::straight_line_m,
+};
+
+/// The scenario, its normalised energy-splitting model, the straight line and decisions with
+/// β = 1/2, θ = 0 on both sides, equal powers and each slot's order sorted by its gains there.
+pub(crate) fn held_decisions(
+    scenario: Scenario,
+) -> (ValidScenario, ChannelModel, Vec<[f64; 2]>, Vec<SlotDecision>) {
+    let s = scenario.validate().unwrap();
+    let fading = Fading::for_scenario(&s);
+    let model = ChannelModel::new(
+        &s,
+        SurfaceKind::EnergySplitting,
+        &fading,
+        Normalisation::NoiseNormalised,
+    )
+    .unwrap();
+    let line = straight_line_m(&s);
+    let m = model.elements_per_side();
+    let (half, zero) = (vec![0.5; m], vec![0.0; m]);
+    let coefficients = SlotCoefficients::from_polar((&half, &zero), (&half, &zero));
+    let powers = vec![s.max_power_w() / s.users() as f64; s.users()];
+    let decisions = (0..s.slots())
+        .map(|n| {
+            let gains = model.slot(n, line[n]).unwrap().gains(&coefficients).unwrap();
+            SlotDecision {
+                coefficients: coefficients.clone(),
+                powers_w: powers.clone(),
+                order: DecodingOrder::by_gain(&gains),
+            }
+        })
+        .collect();
+    (s, model, line, decisions)
+}
