@@ -179,6 +179,25 @@ pub struct SlotDecision {
     pub order: DecodingOrder,
 }
 
+impl SlotDecision {
+    /// Re-sorts the decoding order to `gains` (this slot's |g_k|² under these coefficients) when
+    /// they break it (7h), re-assigning the same power values non-increasing along the new order
+    /// so that (7i) still holds. Returns whether anything changed.
+    pub fn resort_to_gains(&mut self, gains: &[f64]) -> bool {
+        if self.order.gain_order_violation(gains) == 0.0 {
+            return false;
+        }
+        let order = DecodingOrder::by_gain(gains);
+        let mut powers = self.powers_w.clone();
+        powers.sort_by(|a, b| b.total_cmp(a));
+        for (position, &user) in order.as_slice().iter().enumerate() {
+            self.powers_w[user] = powers[position];
+        }
+        self.order = order;
+        true
+    }
+}
+
 /// Evaluates every rate of a configuration: `trajectory_m` holds the N + 1 points q_n (rates use
 /// q_1…q_N) and `slots` the N per-slot decisions.
 pub fn evaluate_rates(

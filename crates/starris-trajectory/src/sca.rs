@@ -1,6 +1,6 @@
 //! Algorithm 2: the SCA loop on P6 with a trust region, every step judged by the exact sum rate.
 
-use starris_channel::{ChannelModel, DecodingOrder, SlotDecision, ValidScenario, evaluate_rates};
+use starris_channel::{ChannelModel, SlotDecision, ValidScenario, evaluate_rates};
 use starris_conic::{Affine, Constraint, Domain, Model, Settings, Status, Var};
 
 use crate::bounds::{Exponents, GainModel};
@@ -162,16 +162,7 @@ fn resorted(
     let mut changed = 0;
     for (n, decision) in out.iter_mut().enumerate() {
         let gains = model.slot(n, trajectory_m[n])?.gains(&decision.coefficients)?;
-        if decision.order.gain_order_violation(&gains) > 0.0 {
-            let order = DecodingOrder::by_gain(&gains);
-            let mut powers: Vec<f64> = decision.powers_w.clone();
-            powers.sort_by(|a, b| b.total_cmp(a));
-            for (position, &user) in order.as_slice().iter().enumerate() {
-                decision.powers_w[user] = powers[position];
-            }
-            decision.order = order;
-            changed += 1;
-        }
+        changed += usize::from(decision.resort_to_gains(&gains));
     }
     Ok((out, changed))
 }

@@ -1,0 +1,46 @@
+//! Criterion benchmarks of Algorithm 1 (energy splitting) on the default scenario along the
+//! straight line with equal powers: one mid-flight slot (n = 15) at M = 10…50, and the whole
+//! 30-slot block at M = 40 on one and on two threads.
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use starris_channel::{Scenario, SurfaceKind};
+use starris_srocr::{BeamformingSettings, SlotInput};
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+fn srocr(c: &mut Criterion) {
+    let beamformer = BeamformingSettings::default().validate().unwrap();
+    let mut group = c.benchmark_group("srocr");
+    group.sample_size(10);
+    for elements in [10, 20, 30, 40, 50] {
+        let mut scenario = Scenario::paper();
+        scenario.surface.elements = elements;
+        let (model, line, decisions) =
+            common::straight_line(scenario, SurfaceKind::EnergySplitting);
+        let channel = model.slot(15, line[15]).unwrap();
+        let d = &decisions[15];
+        let input = SlotInput {
+            channel: &channel,
+            kind: SurfaceKind::EnergySplitting,
+            start: &d.coefficients,
+            powers_w: &d.powers_w,
+            order: &d.order,
+            noise: 1.0,
+        };
+        group.bench_with_input(BenchmarkId::new("slot", elements), &input, |b, input| {
+            b.iter(|| beamformer.optimise_slot(input).unwrap())
+        });
+    }
+    let (model, line, decisions) =
+        common::straight_line(Scenario::paper(), SurfaceKind::EnergySplitting);
+    for threads in [1, 2] {
+        group.bench_function(BenchmarkId::new("block_M40_N30_threads", threads), |b| {
+            b.iter(|| beamformer.optimise_slots(&model, &line, &decisions, threads).unwrap())
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, srocr);
+criterion_main!(benches);

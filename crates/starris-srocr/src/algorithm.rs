@@ -1,0 +1,589 @@
+//! Algorithm 1 for one slot (SCA on the Taylor point, SROCR on the rank), the three surface
+//! kinds, and the parallel map over slots.
+
+use std::time::{Duration, Instant};
+
+use starris_channel::{
+    ChannelModel, Complex64, DecodingOrder, SlotChannel, SlotCoefficients, SlotDecision,
+    SurfaceKind, sic_rates_bps_hz,
+};
+use starris_conic::c64;
+
+use crate::error::SrocrError;
+use crate::extract::{coefficients_from, principal};
+use crate::p3::{Diagonal, P3Input, P3User, solve};
+
+/// Settings of Algorithm 1; [`BeamformingSettings::validate`] turns them into the
+/// [`Beamformer`] that runs it.
+///
+/// | field | default | meaning |
+/// |---|---|---|
+/// | `rank_tolerance` (υ) | 1e-4 | stop once λ_max/Tr ≥ 1 − υ on every side … |
+/// | `objective_tolerance` | 1e-6 | … and the SDP objective changed by less than this, relative |
+/// | `delta_floor` | 1e-6 | stop when halving Δ takes it below this |
+/// | `initial_delta` | `None` | Δ⁰; `None`: 0.5 (1 − λ_max/Tr) of the relaxed solution, per side |
+/// | `max_iterations` | 50 | cap on P3 solves per run |
+/// | `solver_tolerance` | 1e-8 | relative gap and residual tolerance of each SDP |
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BeamformingSettings {
+    /// υ: the rank criterion |1 − λ_max/Tr| ≤ υ.
+    pub rank_tolerance: f64,
+    /// Relative change of the SDP objective below which it has converged.
+    pub objective_tolerance: f64,
+    /// Floor of the SROCR step Δ.
+    pub delta_floor: f64,
+    /// Δ⁰ (the same on both sides); `None` for the rule in the table.
+    pub initial_delta: Option<f64>,
+    /// Cap on P3 solves per run (mode selection runs twice).
+    pub max_iterations: usize,
+    /// Tolerance of each SDP.
+    pub solver_tolerance: f64,
+}
+
+impl Default for BeamformingSettings {
+    fn default() -> Self {
+        BeamformingSettings {
+            rank_tolerance: 1e-4,
+            objective_tolerance: 1e-6,
+            delta_floor: 1e-6,
+            initial_delta: None,
+            max_iterations: 50,
+            solver_tolerance: 1e-8,
+        }
+    }
+}
+
+impl BeamformingSettings {
+    /// Checks every field; the error names the first one out of range.
+    pub fn validate(self) -> Result<Beamformer, SrocrError> {
+        let check = |field, value: f64, ok: bool| {
+            if value.is_finite() && ok {
+                Ok(())
+            } else {
+                Err(SrocrError::InvalidSetting { field, value })
+            }
+        };
+        check(
+            "rank_tolerance",
+            self.rank_tolerance,
+            self.rank_tolerance > 0.0 && self.rank_tolerance < 1.0,
+        )?;
+        check("objective_tolerance", self.objective_tolerance, self.objective_tolerance > 0.0)?;
+        check("delta_floor", self.delta_floor, self.delta_floor > 0.0)?;
+        if let Some(delta) = self.initial_delta {
+            check("initial_delta", delta, delta > 0.0 && delta <= 1.0)?;
+        }
+        check(
+            "solver_tolerance",
+            self.solver_tolerance,
+            self.solver_tolerance > 0.0 && self.solver_tolerance < 1e-2,
+        )?;
+        if self.max_iterations == 0 {
+            return Err(SrocrError::InvalidSetting { field: "max_iterations", value: 0.0 });
+        }
+        Ok(Beamformer { settings: self })
+    }
+}
+
+/// How a slot's beamforming ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SrocrStatus {
+    /// λ_max/Tr ≥ 1 − υ on every side and the SDP objective converged.
+    Converged,
+    /// An infeasible step halved Δ below its floor; the best rank-one point found is returned.
+    DeltaFloor,
+    /// The iteration cap was reached.
+    IterationLimit,
+    /// The first (relaxed) P3 could not be solved; the start is returned.
+    SolverTrouble(starris_conic::Status),
+    /// The surface kind has nothing to optimise (no surface).
+    NothingToOptimise,
+}
+
+/// One P3 solve of Algorithm 1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SrocrStep {
+    /// α per side (reflection, transmission) used in this solve; 0 is the plain relaxation,
+    /// NaN for a side without a matrix.
+    pub alpha: [f64; 2],
+    /// The conic status.
+    pub status: starris_conic::Status,
+    /// The surrogate sum rate Σ R̄_k of the solution (NaN if unsolved).
+    pub sdp_objective_bps_hz: f64,
+    /// λ_max/Tr per side of the solution (NaN if unsolved).
+    pub rank_ratio: [f64; 2],
+    /// The exact sum rate of the extracted rank-one point (NaN if unsolved).
+    pub exact_bps_hz: f64,
+}
+
+/// The beamforming of one slot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SlotBeamforming {
+    /// The coefficients found (the start when nothing better was found).
+    pub coefficients: SlotCoefficients,
+    /// The decoding order in force at `coefficients`: the caller's, re-sorted (with the power
+    /// values re-assigned non-increasing along it) if the new gains broke it.
+    pub decision: SlotDecision,
+    /// The exact sum rate at the start.
+    pub exact_before_bps_hz: f64,
+    /// The exact sum rate at `coefficients` (≥ `exact_before_bps_hz`).
+    pub exact_after_bps_hz: f64,
+    /// The last solved SDP objective (NaN if none).
+    pub sdp_objective_bps_hz: f64,
+    /// α per side at the end.
+    pub alpha: [f64; 2],
+    /// λ_max/Tr per side of the last solved SDP.
+    pub rank_ratio: [f64; 2],
+    /// P3 solves.
+    pub iterations: usize,
+    /// How it ended.
+    pub status: SrocrStatus,
+    /// True when no extracted point beat the start and the start was returned.
+    pub fell_back: bool,
+    /// Wall time.
+    pub time: Duration,
+    /// One entry per P3 solve.
+    pub trace: Vec<SrocrStep>,
+}
+
+/// One slot to beamform.
+#[derive(Debug, Clone, Copy)]
+pub struct SlotInput<'a> {
+    /// The slot's channels at the UAV position (noise-normalised or raw, with `noise`).
+    pub channel: &'a SlotChannel,
+    /// The surface kind (the channel's array lengths must match it).
+    pub kind: SurfaceKind,
+    /// The starting coefficients, feasible for `kind`.
+    pub start: &'a SlotCoefficients,
+    /// Powers (by user), order (weakest first), held; the start's gains must follow the order.
+    pub powers_w: &'a [f64],
+    /// The decoding order.
+    pub order: &'a DecodingOrder,
+    /// σ² in the channel's units (1 when noise-normalised).
+    pub noise: f64,
+}
+
+/// Runs Algorithm 1; built by [`BeamformingSettings::validate`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Beamformer {
+    settings: BeamformingSettings,
+}
+
+/// Side index of the lifted matrices.
+fn side_index(side: starris_channel::Side) -> usize {
+    match side {
+        starris_channel::Side::Reflection => 0,
+        starris_channel::Side::Transmission => 1,
+    }
+}
+
+/// The exact sum rate of coefficients (re-sorting the order if their gains break it).
+fn exact(
+    input: &SlotInput<'_>,
+    coefficients: &SlotCoefficients,
+) -> Result<(f64, SlotDecision), SrocrError> {
+    let gains = input.channel.gains(coefficients)?;
+    let mut decision = SlotDecision {
+        coefficients: coefficients.clone(),
+        powers_w: input.powers_w.to_vec(),
+        order: input.order.clone(),
+    };
+    decision.resort_to_gains(&gains);
+    let rate =
+        sic_rates_bps_hz(&gains, &decision.powers_w, &decision.order, input.noise)?.iter().sum();
+    Ok((rate, decision))
+}
+
+/// Which elements each side's matrix covers, and its diagonal rule.
+struct Layout {
+    /// Active element indices per side (into the side's coefficient vector).
+    active: [Vec<usize>; 2],
+    diagonal: Diagonal,
+    /// Element count per side.
+    elements: usize,
+}
+
+/// The outcome of one SROCR run.
+struct Run {
+    best: SlotCoefficients,
+    best_rate: f64,
+    improved: bool,
+    sdp_objective: f64,
+    alpha: [f64; 2],
+    rank_ratio: [f64; 2],
+    status: SrocrStatus,
+    trace: Vec<SrocrStep>,
+}
+
+impl Beamformer {
+    /// The settings it runs with.
+    pub fn settings(&self) -> &BeamformingSettings {
+        &self.settings
+    }
+
+    /// Algorithm 1 on one slot for its surface kind (MODEL.md §3 and §6): energy splitting with
+    /// β free; mode selection as energy splitting, β rounded to {0, 1}, then the phases re-solved
+    /// with that diagonal fixed; the conventional pair with unit-modulus phases. The result is
+    /// never worse than the start by the exact sum rate.
+    pub fn optimise_slot(&self, input: &SlotInput<'_>) -> Result<SlotBeamforming, SrocrError> {
+        let started = Instant::now();
+        let users = input.order.len();
+        if input.powers_w.len() != users || input.channel.direct.len() != users {
+            return Err(SrocrError::Length {
+                field: "powers_w",
+                got: input.powers_w.len(),
+                expected: users,
+            });
+        }
+        let (before, start_decision) = exact(input, input.start)?;
+        let elements = input.start.reflection.len();
+        let mut runs = Vec::new();
+        match input.kind {
+            SurfaceKind::NoSurface => {}
+            SurfaceKind::EnergySplitting => {
+                let all: Vec<usize> = (0..elements).collect();
+                let layout =
+                    Layout { active: [all.clone(), all], diagonal: Diagonal::Coupled, elements };
+                runs.push(self.run(input, &layout, input.start, before)?);
+            }
+            SurfaceKind::ConventionalPair => {
+                let all: Vec<usize> = (0..elements).collect();
+                let layout =
+                    Layout { active: [all.clone(), all], diagonal: Diagonal::Unit, elements };
+                runs.push(self.run(input, &layout, input.start, before)?);
+            }
+            SurfaceKind::ModeSelection => {
+                let all: Vec<usize> = (0..elements).collect();
+                let split =
+                    Layout { active: [all.clone(), all], diagonal: Diagonal::Coupled, elements };
+                let relaxed = self.run(input, &split, input.start, f64::NEG_INFINITY)?;
+                // Round each element to the side that got most of its energy, keep the phases.
+                let beta_r = relaxed.best.beta(starris_channel::Side::Reflection);
+                let to_reflection: Vec<bool> = beta_r.iter().map(|&b| b >= 0.5).collect();
+                let rounded = round_modes(&relaxed.best, &to_reflection);
+                let (rounded_rate, _) = exact(input, &rounded)?;
+                let active = [
+                    (0..elements).filter(|&m| to_reflection[m]).collect(),
+                    (0..elements).filter(|&m| !to_reflection[m]).collect(),
+                ];
+                let layout = Layout { active, diagonal: Diagonal::Unit, elements };
+                let mut phases = self.run(input, &layout, &rounded, rounded_rate.max(before))?;
+                phases.trace.splice(0..0, relaxed.trace);
+                if !phases.improved && rounded_rate > before {
+                    (phases.best, phases.best_rate, phases.improved) =
+                        (rounded, rounded_rate, true);
+                }
+                runs.push(phases);
+            }
+        }
+        let Some(run) = runs.pop() else {
+            return Ok(SlotBeamforming {
+                coefficients: input.start.clone(),
+                decision: start_decision,
+                exact_before_bps_hz: before,
+                exact_after_bps_hz: before,
+                sdp_objective_bps_hz: f64::NAN,
+                alpha: [f64::NAN; 2],
+                rank_ratio: [f64::NAN; 2],
+                iterations: 0,
+                status: SrocrStatus::NothingToOptimise,
+                fell_back: false,
+                time: started.elapsed(),
+                trace: Vec::new(),
+            });
+        };
+        let (coefficients, after, decision) = if run.improved && run.best_rate >= before {
+            let (rate, decision) = exact(input, &run.best)?;
+            (run.best, rate, decision)
+        } else {
+            (input.start.clone(), before, start_decision)
+        };
+        Ok(SlotBeamforming {
+            fell_back: !(run.improved && run.best_rate >= before),
+            coefficients,
+            decision,
+            exact_before_bps_hz: before,
+            exact_after_bps_hz: after,
+            sdp_objective_bps_hz: run.sdp_objective,
+            alpha: run.alpha,
+            rank_ratio: run.rank_ratio,
+            iterations: run.trace.len(),
+            status: run.status,
+            time: started.elapsed(),
+            trace: run.trace,
+        })
+    }
+
+    /// One SROCR run from `start` over `layout`, keeping the best extracted point whose exact
+    /// rate beats `floor`.
+    fn run(
+        &self,
+        input: &SlotInput<'_>,
+        layout: &Layout,
+        start: &SlotCoefficients,
+        floor: f64,
+    ) -> Result<Run, SrocrError> {
+        // The order and powers in force at the start (the caller's unless the start breaks it).
+        let (_, in_force) = exact(input, start)?;
+        let (order, powers_w) = (&in_force.order, &in_force.powers_w[..]);
+        let s = &self.settings;
+        let users = order.len();
+        let sides: Vec<usize> = input.channel.sides.iter().map(|&p| side_index(p)).collect();
+        let sizes = [0, 1].map(|p| {
+            if layout.active[p].is_empty() && layout.diagonal == Diagonal::Unit {
+                0
+            } else {
+                layout.active[p].len() + 1
+            }
+        });
+        // The users' lifted rows restricted to the active elements, and the interference.
+        let position: Vec<usize> = {
+            let mut pos = vec![0; users];
+            for (i, &k) in order.as_slice().iter().enumerate() {
+                pos[k] = i;
+            }
+            pos
+        };
+        let p3_users: Vec<P3User> = (0..users)
+            .map(|k| {
+                let p = sides[k];
+                let lifted = input.channel.lifted(k);
+                let mut w: Vec<c64> = layout.active[p].iter().map(|&m| lifted[m].conj()).collect();
+                w.push(lifted[lifted.len() - 1].conj());
+                let interference_w =
+                    order.as_slice()[position[k] + 1..].iter().map(|&u| powers_w[u]).sum();
+                P3User { side: p, w, power_w: powers_w[k], interference_w }
+            })
+            .collect();
+        // Users on a side without a matrix see only their direct link (constant in P3).
+        let mut taylor: Vec<f64> = input.channel.gains(start)?;
+        let mut best = start.clone();
+        let mut best_rate = floor;
+        let mut improved = false;
+        let mut alpha = [0.0, 0.0];
+        let mut delta = [f64::NAN; 2];
+        let mut e_max: [Vec<c64>; 2] = [Vec::new(), Vec::new()];
+        let mut ratio = [f64::NAN; 2];
+        let mut sdp_objective = f64::NAN;
+        let mut previous_objective = f64::NAN;
+        let mut trace = Vec::new();
+        let mut status = SrocrStatus::IterationLimit;
+        for iteration in 0..s.max_iterations {
+            let srocr = [0, 1]
+                .map(|p| (sizes[p] > 0 && alpha[p] > 0.0).then(|| (alpha[p], e_max[p].as_slice())));
+            let outcome = solve(&P3Input {
+                sizes,
+                diagonal: layout.diagonal,
+                users: &p3_users,
+                order: order.as_slice(),
+                taylor_gains: &taylor,
+                srocr,
+                tolerance: s.solver_tolerance,
+            })?;
+            let used_alpha = [0, 1].map(|p| if sizes[p] > 0 { alpha[p] } else { f64::NAN });
+            let solution = match outcome {
+                Ok(solution) => solution,
+                Err(conic_status) => {
+                    trace.push(SrocrStep {
+                        alpha: used_alpha,
+                        status: conic_status,
+                        sdp_objective_bps_hz: f64::NAN,
+                        rank_ratio: [f64::NAN; 2],
+                        exact_bps_hz: f64::NAN,
+                    });
+                    // Without an SROCR constraint to loosen, a failed step is the solver's.
+                    if iteration == 0 || alpha.iter().all(|&a| a == 0.0) {
+                        status = SrocrStatus::SolverTrouble(conic_status);
+                        break;
+                    }
+                    // Keep the previous E, halve Δ (MODEL.md §3).
+                    let mut floor_hit = false;
+                    for p in 0..2 {
+                        if sizes[p] > 0 && alpha[p] > 0.0 {
+                            delta[p] *= 0.5;
+                            floor_hit |= delta[p] < s.delta_floor;
+                            alpha[p] = (ratio[p] + delta[p]).min(1.0);
+                        }
+                    }
+                    if floor_hit {
+                        status = SrocrStatus::DeltaFloor;
+                        break;
+                    }
+                    continue;
+                }
+            };
+            let mut u_sides: [Vec<c64>; 2] = [Vec::new(), Vec::new()];
+            for p in 0..2 {
+                if sizes[p] == 0 {
+                    continue;
+                }
+                let Some(found) = principal(&solution.matrices[p]) else {
+                    return Ok(Run {
+                        best,
+                        best_rate,
+                        improved,
+                        sdp_objective,
+                        alpha,
+                        rank_ratio: ratio,
+                        status: SrocrStatus::SolverTrouble(starris_conic::Status::NumericalError),
+                        trace,
+                    });
+                };
+                ratio[p] = found.rank_ratio;
+                e_max[p] = found.unit;
+                u_sides[p] = coefficients_from(&found.vector);
+            }
+            let candidate = assemble(layout, &u_sides);
+            let (rate, _) = exact(input, &candidate)?;
+            if rate > best_rate {
+                (best, best_rate, improved) = (candidate, rate, true);
+            }
+            trace.push(SrocrStep {
+                alpha: used_alpha,
+                status: starris_conic::Status::Optimal,
+                sdp_objective_bps_hz: solution.objective_bps_hz,
+                rank_ratio: [0, 1].map(|p| if sizes[p] > 0 { ratio[p] } else { f64::NAN }),
+                exact_bps_hz: rate,
+            });
+            sdp_objective = solution.objective_bps_hz;
+            // Users on a side without a matrix keep their start gain (their direct link).
+            for (k, gain) in solution.gains.iter().enumerate() {
+                if sizes[p3_users[k].side] > 0 {
+                    taylor[k] = gain.max(f64::MIN_POSITIVE);
+                }
+            }
+            // SROCR only where the solution is not yet rank one: a side whose solution already
+            // has λ_max/Tr ≥ 1 − υ gets no constraint in the next step (α = 0). With α → 1 the
+            // constraint pins E to the previous e_max and the Taylor-point SCA can only creep
+            // (seen on small cases: +1e-4 bit/s/Hz per step, ending 4% below a search).
+            for p in 0..2 {
+                if sizes[p] == 0 {
+                    continue;
+                }
+                if 1.0 - ratio[p] <= s.rank_tolerance {
+                    alpha[p] = 0.0;
+                    continue;
+                }
+                if delta[p].is_nan() {
+                    delta[p] = s.initial_delta.unwrap_or(0.5 * (1.0 - ratio[p])).max(s.delta_floor);
+                }
+                alpha[p] = (ratio[p] + delta[p]).min(1.0);
+            }
+            let rank_one = (0..2).all(|p| sizes[p] == 0 || 1.0 - ratio[p] <= s.rank_tolerance);
+            let settled = (sdp_objective - previous_objective).abs()
+                <= s.objective_tolerance * sdp_objective.abs().max(1.0);
+            previous_objective = sdp_objective;
+            if rank_one && settled {
+                status = SrocrStatus::Converged;
+                break;
+            }
+        }
+        Ok(Run {
+            best,
+            best_rate,
+            improved,
+            sdp_objective,
+            alpha,
+            rank_ratio: ratio,
+            status,
+            trace,
+        })
+    }
+
+    /// The beamforming block of Algorithm 4: [`Beamformer::optimise_slot`] on every slot of a
+    /// trajectory, on a pool of `threads` threads (slots are independent).
+    pub fn optimise_slots(
+        &self,
+        model: &ChannelModel,
+        trajectory_m: &[[f64; 2]],
+        decisions: &[SlotDecision],
+        threads: usize,
+    ) -> Result<Vec<SlotBeamforming>, SrocrError> {
+        use rayon::prelude::*;
+        let slots = model.scenario().slots();
+        if decisions.len() != slots {
+            return Err(SrocrError::Length {
+                field: "decisions",
+                got: decisions.len(),
+                expected: slots,
+            });
+        }
+        if trajectory_m.len() != slots + 1 {
+            return Err(SrocrError::Length {
+                field: "trajectory_m",
+                got: trajectory_m.len(),
+                expected: slots + 1,
+            });
+        }
+        if threads == 0 {
+            return Err(SrocrError::Threads { threads, reason: "at least one thread is needed" });
+        }
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|_| {
+            SrocrError::Threads { threads, reason: "the thread pool could not be built" }
+        })?;
+        pool.install(|| {
+            (0..slots)
+                .into_par_iter()
+                .map(|n| {
+                    let channel = model.slot(n, trajectory_m[n])?;
+                    let d = &decisions[n];
+                    self.optimise_slot(&SlotInput {
+                        channel: &channel,
+                        kind: model.kind(),
+                        start: &d.coefficients,
+                        powers_w: &d.powers_w,
+                        order: &d.order,
+                        noise: model.noise_power(),
+                    })
+                })
+                .collect()
+        })
+    }
+}
+
+/// Coefficients from the extracted u per side: β clipped to [0, 1] and, for energy splitting,
+/// renormalised so that β^r + β^t = 1; unit modulus on active elements and 0 elsewhere otherwise.
+fn assemble(layout: &Layout, u_sides: &[Vec<c64>; 2]) -> SlotCoefficients {
+    let mut sides = [
+        vec![Complex64::new(0.0, 0.0); layout.elements],
+        vec![Complex64::new(0.0, 0.0); layout.elements],
+    ];
+    match layout.diagonal {
+        Diagonal::Coupled => {
+            for m in 0..layout.elements {
+                let (ur, ut) = (u_sides[0][m], u_sides[1][m]);
+                let (br, bt) = (ur.norm_sqr().min(1.0), ut.norm_sqr().min(1.0));
+                let total = br + bt;
+                let (br, bt) = if total > 0.0 { (br / total, bt / total) } else { (0.5, 0.5) };
+                sides[0][m] = Complex64::from_polar(br.sqrt(), ur.arg());
+                sides[1][m] = Complex64::from_polar(bt.sqrt(), ut.arg());
+            }
+        }
+        Diagonal::Unit => {
+            for p in 0..2 {
+                for (i, &m) in layout.active[p].iter().enumerate() {
+                    sides[p][m] = Complex64::from_polar(1.0, u_sides[p][i].arg());
+                }
+            }
+        }
+    }
+    let [reflection, transmission] = sides;
+    SlotCoefficients { reflection, transmission }
+}
+
+/// Mode selection from energy-splitting coefficients: each element wholly to one side, with the
+/// phase it had there.
+fn round_modes(split: &SlotCoefficients, to_reflection: &[bool]) -> SlotCoefficients {
+    let unit = |u: Complex64, on: bool| {
+        if on { Complex64::from_polar(1.0, u.arg()) } else { Complex64::new(0.0, 0.0) }
+    };
+    SlotCoefficients {
+        reflection: split.reflection.iter().zip(to_reflection).map(|(&u, &r)| unit(u, r)).collect(),
+        transmission: split
+            .transmission
+            .iter()
+            .zip(to_reflection)
+            .map(|(&u, &r)| unit(u, !r))
+            .collect(),
+    }
+}

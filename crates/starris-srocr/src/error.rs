@@ -1,0 +1,38 @@
+//! The crate's one error type: beamforming problems refused before any solver runs.
+
+/// Why a beamforming problem was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SrocrError {
+    /// Invalid settings.
+    #[error("setting {field} = {value} is out of range")]
+    InvalidSetting {
+        /// The setting.
+        field: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// A list of the wrong length (slots, powers, coefficients).
+    #[error("{field} has length {got}, expected {expected}")]
+    Length {
+        /// The field.
+        field: &'static str,
+        /// Its length.
+        got: usize,
+        /// The expected length.
+        expected: usize,
+    },
+    /// A thread count of zero, or a pool that could not be built.
+    #[error("cannot run on {threads} threads: {reason}")]
+    Threads {
+        /// The count asked for.
+        threads: usize,
+        /// Why not.
+        reason: &'static str,
+    },
+    /// The channel model refused a query (bad coefficients, powers or order).
+    #[error(transparent)]
+    Channel(#[from] starris_channel::ChannelError),
+    /// The modelling layer refused P3 (a defect of this crate if it happens).
+    #[error(transparent)]
+    Conic(#[from] starris_conic::ConicError),
+}

@@ -1,0 +1,151 @@
+//! One P3 (MODEL.md §3, letter eq. 13 with the SROCR constraint) built with starris-conic in the
+//! form of SDP-NOTES.md, solved by the native SDP backend.
+
+use starris_conic::{
+    Affine, Backend, Constraint, Domain, MatVar, MatrixKind, Model, Settings, c64,
+};
+
+use crate::error::SrocrError;
+use crate::taylor::{rate_bound, rate_slopes};
+
+/// How the diagonal of the lifted matrices is constrained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Diagonal {
+    /// Energy splitting: [E^r]_mm + [E^t]_mm = 1 over the shared elements.
+    Coupled,
+    /// Unit modulus on each side's own elements: [E^p]_mm = 1 (the conventional pair, and mode
+    /// selection on the elements assigned to the side).
+    Unit,
+}
+
+/// The users as P3 sees them: the lifted row restricted to the side's active elements.
+#[derive(Debug, Clone)]
+pub(crate) struct P3User {
+    /// Index of the side's matrix (0 reflection, 1 transmission).
+    pub side: usize,
+    /// w = conj(v) for S = wᴴ E w, v = [c_active, h].
+    pub w: Vec<c64>,
+    /// p_k.
+    pub power_w: f64,
+    /// Σ of the powers decoded after k.
+    pub interference_w: f64,
+}
+
+/// One P3 to solve.
+pub(crate) struct P3Input<'a> {
+    /// The size (active elements + 1) of each side's matrix; 0 for a side without one.
+    pub sizes: [usize; 2],
+    pub diagonal: Diagonal,
+    pub users: &'a [P3User],
+    /// The decoding order, weakest first.
+    pub order: &'a [usize],
+    /// S⁰_k, the Taylor point's gains.
+    pub taylor_gains: &'a [f64],
+    /// Per side: (α, e_max) when the SROCR constraint is on.
+    pub srocr: [Option<(f64, &'a [c64])>; 2],
+    pub tolerance: f64,
+}
+
+/// A solved P3.
+pub(crate) struct P3Solution {
+    /// The lifted matrices (an empty matrix for a side without one).
+    pub matrices: [starris_conic::Mat<c64>; 2],
+    /// S_k = Tr(V_k E) at the solution.
+    pub gains: Vec<f64>,
+    /// Σ_k R̄_k, the surrogate sum rate at the solution (bit/s/Hz).
+    pub objective_bps_hz: f64,
+}
+
+pub(crate) fn solve(
+    input: &P3Input<'_>,
+) -> Result<Result<P3Solution, starris_conic::Status>, SrocrError> {
+    let mut m = Model::new();
+    let matrices: Vec<Option<MatVar>> = (0..2)
+        .map(|p| {
+            (input.sizes[p] > 0)
+                .then(|| {
+                    m.matrix(
+                        if p == 0 { "E_r" } else { "E_t" },
+                        input.sizes[p],
+                        MatrixKind::Hermitian,
+                    )
+                })
+                .transpose()
+        })
+        .collect::<Result<_, _>>()?;
+    for (p, e) in matrices.iter().enumerate() {
+        if let Some(e) = e {
+            let last = input.sizes[p] - 1;
+            m.add(&format!("last {p}"), e.re(last, last).equals(1.0))?;
+            if input.diagonal == Diagonal::Unit {
+                for i in 0..last {
+                    m.add(&format!("unit {p},{i}"), e.re(i, i).equals(1.0))?;
+                }
+            }
+            if let Some((alpha, e_max)) = input.srocr[p] {
+                m.add(
+                    &format!("srocr {p}"),
+                    (e.quadratic(1.0, e_max.to_vec()) - e.trace() * alpha).at_least(0.0),
+                )?;
+            }
+        }
+    }
+    if let (Diagonal::Coupled, Some(r), Some(t)) = (input.diagonal, matrices[0], matrices[1]) {
+        for i in 0..input.sizes[0] - 1 {
+            m.add(&format!("split {i}"), (r.re(i, i) + t.re(i, i)).equals(1.0))?;
+        }
+    }
+    let gain = |k: usize| -> Affine {
+        let user = &input.users[k];
+        // A user on a side without a matrix (mode selection with no element there) keeps its
+        // direct link only: S = |h|², the last entry of w.
+        let direct = user.w.last().map_or(0.0, |h| h.norm_sqr());
+        matrices[user.side].map_or(Affine::constant(direct), |e| e.quadratic(1.0, user.w.clone()))
+    };
+    let mut objective = Affine::constant(0.0);
+    let mut constant = 0.0;
+    for (k, user) in input.users.iter().enumerate() {
+        if user.power_w <= 0.0 {
+            continue; // no power, no rate, whatever the coefficients
+        }
+        let s0 = input.taylor_gains[k];
+        let (a0, b0) = (1.0 / (user.power_w * s0), user.interference_w * s0 + 1.0);
+        let (slope_a, slope_b) = rate_slopes(a0, b0);
+        // A_k ≥ 1/(p_k S_k) as the 2 × 2 block [[A_k, 1], [1, p_k S_k]] ⪰ 0; B_k = I_k S_k + 1
+        // at the optimum, so it is substituted.
+        let a = m.variable(&format!("A{k}"), Domain::NonNegative);
+        m.add(
+            &format!("A {k}"),
+            Constraint::hyperbolic(a, gain(k) * user.power_w, vec![Affine::constant(1.0)]),
+        )?;
+        objective = objective + a * slope_a + gain(k) * (slope_b * user.interference_w);
+        constant += rate_bound(a0, b0) + slope_a * a0 + slope_b * b0 - slope_b;
+    }
+    for pair in input.order.windows(2) {
+        m.add(&format!("order {}", pair[0]), (gain(pair[1]) - gain(pair[0])).at_least(0.0))?;
+    }
+    m.minimise(objective)?;
+    let solution = m.solve(&Settings {
+        backend: Backend::NativeSdp,
+        tolerance_gap: input.tolerance,
+        tolerance_feasibility: input.tolerance,
+        ..Settings::default()
+    })?;
+    if !solution.status.is_solved() {
+        return Ok(Err(solution.status));
+    }
+    let value = |p: usize| -> Result<starris_conic::Mat<c64>, SrocrError> {
+        Ok(match matrices[p] {
+            Some(e) => solution.matrix_value(e)?.clone(),
+            None => starris_conic::Mat::zeros(0, 0),
+        })
+    };
+    let gains = (0..input.users.len())
+        .map(|k| solution.evaluate(&gain(k)))
+        .collect::<Result<Vec<f64>, _>>()?;
+    Ok(Ok(P3Solution {
+        matrices: [value(0)?, value(1)?],
+        gains,
+        objective_bps_hz: constant - solution.objective,
+    }))
+}

@@ -1,0 +1,295 @@
+//! Algorithm 1: its bounds, the rank-one extraction, small cases against a search of the exact
+//! sum rate, and the default scenario along the straight line for the three surface kinds.
+
+mod common;
+
+use proptest::prelude::*;
+use starris_channel::{
+    Complex64, DecodingOrder, Fading, Normalisation, Scenario, Side, SlotCoefficients, SurfaceKind,
+    User, sic_rates_bps_hz,
+};
+use starris_conic::{Mat, c64};
+use starris_srocr::{
+    BeamformingSettings, SlotInput, SrocrError, coefficients_from, principal, rate_bound,
+    rate_tangent,
+};
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 5000, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// log2(1 + 1/(AB)) is jointly convex on A, B > 0, so its tangent plane at (A⁰, B⁰) is below
+    /// it everywhere (letter eq. 12), over twelve orders of magnitude, and equal at the point.
+    #[test]
+    fn taylor_plane_is_a_lower_bound(
+        la in -6.0f64..6.0, lb in -6.0f64..6.0, la0 in -6.0f64..6.0, lb0 in -6.0f64..6.0,
+    ) {
+        let (a, b, a0, b0) = (10f64.powf(la), 10f64.powf(lb), 10f64.powf(la0), 10f64.powf(lb0));
+        let exact = rate_bound(a, b);
+        prop_assert!(rate_tangent(a0, b0, a, b) <= exact + 1e-12 * (1.0 + exact));
+        prop_assert!((rate_tangent(a0, b0, a0, b0) - rate_bound(a0, b0)).abs() <= 1e-14 * (1.0 + rate_bound(a0, b0)));
+    }
+
+    /// E = e eᴴ with e = [u; 1] gives back u to 1e-12 and λ_max / Tr = 1.
+    #[test]
+    fn rank_one_extraction_is_exact(
+        parts in prop::collection::vec((0.0f64..1.0, -3.2f64..3.2), 1..41),
+    ) {
+        let mut e: Vec<c64> = parts.iter().map(|&(r, t)| c64::from_polar(r, t)).collect();
+        e.push(c64::new(1.0, 0.0));
+        let n = e.len();
+        let lifted = Mat::from_fn(n, n, |i, j| e[i] * e[j].conj());
+        let found = principal(&lifted).unwrap();
+        prop_assert!((found.rank_ratio - 1.0).abs() <= 1e-12);
+        let u = coefficients_from(&found.vector);
+        for (got, want) in u.iter().zip(&e) {
+            prop_assert!((got - want).norm() <= 1e-12, "{got} vs {want}");
+        }
+        prop_assert!((found.vector[n - 1] - c64::new(1.0, 0.0)).norm() <= 1e-12);
+    }
+}
+
+/// One slot with `elements` elements and three users (one reflecting, two transmitting) a few
+/// metres from a low surface, with a steeper UAV–user path loss (o₁ = 4), so that the cascade is
+/// comparable to the direct links and the coefficients matter.
+fn small_slot(
+    elements: usize,
+    kind: SurfaceKind,
+) -> (starris_channel::SlotChannel, Vec<f64>, usize) {
+    let mut scenario = Scenario::paper();
+    scenario.surface.elements = elements;
+    scenario.surface.height_m = 2.0;
+    scenario.propagation.exponent_uav_user = 4.0;
+    scenario.uav.slots = 1;
+    scenario.uav.start_m = [5.0, -5.0];
+    scenario.uav.end_m = [5.0, 5.0];
+    scenario.users = vec![
+        User { name: "R1".into(), side: Side::Reflection, position_m: [3.0, 2.0] },
+        User { name: "T1".into(), side: Side::Transmission, position_m: [-3.0, -2.0] },
+        User { name: "T2".into(), side: Side::Transmission, position_m: [-2.0, 3.0] },
+    ];
+    let s = scenario.validate().unwrap();
+    let fading = Fading::for_scenario(&s);
+    let model =
+        starris_channel::ChannelModel::new(&s, kind, &fading, Normalisation::NoiseNormalised)
+            .unwrap();
+    let channel = model.slot(0, s.start_m()).unwrap();
+    (channel, vec![s.max_power_w() / 3.0; 3], model.elements_per_side())
+}
+
+/// The exact sum rate of a feasible point of P1 for the slot's decoding order, −∞ where the
+/// gains break that order (7h).
+fn exact_rate(
+    channel: &starris_channel::SlotChannel,
+    powers: &[f64],
+    order: &DecodingOrder,
+    c: &SlotCoefficients,
+) -> f64 {
+    let gains = channel.gains(c).unwrap();
+    if order.gain_order_violation(&gains) > 0.0 {
+        return f64::NEG_INFINITY;
+    }
+    sic_rates_bps_hz(&gains, powers, order, 1.0).unwrap().iter().sum()
+}
+
+/// Energy-splitting coefficients from a parameter vector [β_1…β_M, θ^r_1…, θ^t_1…].
+fn es_point(x: &[f64], m: usize) -> SlotCoefficients {
+    SlotCoefficients::from_polar(
+        (&x[..m], &x[m..2 * m]),
+        (&x[..m].iter().map(|b| 1.0 - b).collect::<Vec<_>>(), &x[2 * m..]),
+    )
+}
+
+/// The best exact sum rate found by coordinate search (each coordinate over a grid of 48 values,
+/// then refined by halving the grid step around the best, sweeps until no gain) from `starts`
+/// random starting points: a multi-start local method over β and θ.
+fn multistart_best(
+    channel: &starris_channel::SlotChannel,
+    powers: &[f64],
+    order: &DecodingOrder,
+    m: usize,
+    starts: usize,
+) -> f64 {
+    let mut state = 0x9e3779b97f4a7c15u64;
+    let mut uniform = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let tau = std::f64::consts::TAU;
+    let mut best = f64::NEG_INFINITY;
+    for _ in 0..starts {
+        let mut x: Vec<f64> =
+            (0..3 * m).map(|i| if i < m { uniform() } else { tau * uniform() }).collect();
+        let mut value = exact_rate(channel, powers, order, &es_point(&x, m));
+        loop {
+            let before = value;
+            for i in 0..3 * m {
+                let (lo, hi) = if i < m { (0.0, 1.0) } else { (0.0, tau) };
+                let mut step = (hi - lo) / 48.0;
+                let mut centre = x[i];
+                for round in 0..6 {
+                    let count = if round == 0 { 48 } else { 8 };
+                    for j in 0..=count {
+                        let candidate = if round == 0 {
+                            lo + step * j as f64
+                        } else {
+                            centre + step * (j as f64 - count as f64 / 2.0)
+                        };
+                        let candidate = if i < m {
+                            candidate.clamp(0.0, 1.0)
+                        } else {
+                            candidate.rem_euclid(tau)
+                        };
+                        let mut y = x.clone();
+                        y[i] = candidate;
+                        let v = exact_rate(channel, powers, order, &es_point(&y, m));
+                        if v > value {
+                            (value, x) = (v, y);
+                        }
+                    }
+                    centre = x[i];
+                    step /= 4.0;
+                }
+            }
+            if value <= before + 1e-12 {
+                break;
+            }
+        }
+        best = best.max(value);
+    }
+    best
+}
+
+/// Small cases (M = 2, 4, 6; one slot): Algorithm 1 for energy splitting reaches within 1% of
+/// the best exact sum rate of a 20-start coordinate search over β and θ (feasible points of P1
+/// for the slot's decoding order only), and improves on its start.
+#[test]
+fn small_cases_match_a_multistart_search() {
+    let beamformer = BeamformingSettings::default().validate().unwrap();
+    for m in [2, 4, 6] {
+        let (channel, powers, per_side) = small_slot(m, SurfaceKind::EnergySplitting);
+        let start = common::start_coefficients(SurfaceKind::EnergySplitting, per_side);
+        let order = DecodingOrder::by_gain(&channel.gains(&start).unwrap());
+        let result = beamformer
+            .optimise_slot(&SlotInput {
+                channel: &channel,
+                kind: SurfaceKind::EnergySplitting,
+                start: &start,
+                powers_w: &powers,
+                order: &order,
+                noise: 1.0,
+            })
+            .unwrap();
+        let searched = multistart_best(&channel, &powers, &order, per_side, 20);
+        let ours = exact_rate(&channel, &powers, &order, &result.coefficients);
+        assert!((ours - result.exact_after_bps_hz).abs() <= 1e-12 * ours);
+        // Measured: M = 2: 6.89342 vs 6.89342; M = 4: 7.58437 vs 7.58405; M = 6: 8.12247 vs
+        // 8.12180 (from a start of 5.85 to 5.99).
+        assert!(ours >= 0.99 * searched, "M = {m}: SROCR {ours} vs search {searched}");
+        assert!(result.exact_after_bps_hz > result.exact_before_bps_hz, "M = {m}: {result:?}");
+    }
+}
+
+/// The default scenario along the straight line (M = 40, equal powers): the rank criterion on
+/// at least 95% of slots, never worse than the start on any slot, better on the total; then
+/// energy splitting ≥ mode selection ≥ the conventional pair on the 30-slot average.
+#[test]
+fn default_scenario_along_the_straight_line() {
+    let beamformer = BeamformingSettings::default().validate().unwrap();
+    let mut averages = Vec::new();
+    for kind in
+        [SurfaceKind::EnergySplitting, SurfaceKind::ModeSelection, SurfaceKind::ConventionalPair]
+    {
+        let (model, line, decisions) = common::straight_line(Scenario::paper(), kind);
+        let slots = beamformer.optimise_slots(&model, &line, &decisions, 2).unwrap();
+        for (n, slot) in slots.iter().enumerate() {
+            assert!(slot.exact_after_bps_hz >= slot.exact_before_bps_hz, "{kind:?}: {slot:?}");
+            // The stored rate is the exact rate of the stored coefficients, order and powers.
+            let gains = model.slot(n, line[n]).unwrap().gains(&slot.coefficients).unwrap();
+            assert_eq!(slot.decision.order.gain_order_violation(&gains), 0.0);
+            let rate: f64 =
+                sic_rates_bps_hz(&gains, &slot.decision.powers_w, &slot.decision.order, 1.0)
+                    .unwrap()
+                    .iter()
+                    .sum();
+            assert!((rate - slot.exact_after_bps_hz).abs() <= 1e-12 * rate);
+        }
+        let before: f64 = slots.iter().map(|s| s.exact_before_bps_hz).sum();
+        let after: f64 = slots.iter().map(|s| s.exact_after_bps_hz).sum();
+        assert!(after > before + 1.0, "{kind:?}: {before} -> {after}");
+        if kind == SurfaceKind::EnergySplitting {
+            let rank_one =
+                slots.iter().filter(|s| s.rank_ratio.iter().all(|r| *r >= 1.0 - 1e-4)).count();
+            assert!(
+                rank_one * 100 >= 95 * slots.len(),
+                "{rank_one} of {} slots rank one",
+                slots.len()
+            );
+        }
+        averages.push(after / slots.len() as f64);
+    }
+    assert!(averages[0] >= averages[1] && averages[1] >= averages[2], "{averages:?}");
+}
+
+#[test]
+fn invalid_settings_are_refused() {
+    for (settings, field) in [
+        (BeamformingSettings { rank_tolerance: 0.0, ..Default::default() }, "rank_tolerance"),
+        (BeamformingSettings { max_iterations: 0, ..Default::default() }, "max_iterations"),
+        (BeamformingSettings { initial_delta: Some(2.0), ..Default::default() }, "initial_delta"),
+        (
+            BeamformingSettings { solver_tolerance: f64::NAN, ..Default::default() },
+            "solver_tolerance",
+        ),
+    ] {
+        assert!(
+            matches!(settings.validate(), Err(SrocrError::InvalidSetting { field: f, .. }) if f == field)
+        );
+    }
+}
+
+#[test]
+fn malformed_inputs_are_refused() {
+    let beamformer = BeamformingSettings::default().validate().unwrap();
+    let (model, line, decisions) =
+        common::straight_line(Scenario::paper(), SurfaceKind::EnergySplitting);
+    assert!(matches!(
+        beamformer.optimise_slots(&model, &line, &decisions[1..], 1),
+        Err(SrocrError::Length { field: "decisions", .. })
+    ));
+    assert!(matches!(
+        beamformer.optimise_slots(&model, &line[1..], &decisions, 1),
+        Err(SrocrError::Length { field: "trajectory_m", .. })
+    ));
+    assert!(matches!(
+        beamformer.optimise_slots(&model, &line, &decisions, 0),
+        Err(SrocrError::Threads { threads: 0, .. })
+    ));
+    let channel = model.slot(0, line[0]).unwrap();
+    let d = &decisions[0];
+    let short =
+        SlotCoefficients { reflection: vec![Complex64::new(1.0, 0.0); 3], transmission: vec![] };
+    let error = beamformer
+        .optimise_slot(&SlotInput {
+            channel: &channel,
+            kind: SurfaceKind::EnergySplitting,
+            start: &short,
+            powers_w: &d.powers_w,
+            order: &d.order,
+            noise: 1.0,
+        })
+        .unwrap_err();
+    assert!(matches!(error, SrocrError::Channel(_)), "{error}");
+    let error = beamformer
+        .optimise_slot(&SlotInput {
+            channel: &channel,
+            kind: SurfaceKind::EnergySplitting,
+            start: &d.coefficients,
+            powers_w: &[f64::NAN; 5],
+            order: &d.order,
+            noise: 1.0,
+        })
+        .unwrap_err();
+    assert!(matches!(error, SrocrError::Channel(_)), "{error}");
+}
