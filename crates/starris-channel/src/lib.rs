@@ -35,7 +35,7 @@ pub use error::{ChannelError, Reason, Side};
 pub use fading::Fading;
 pub use num_complex::Complex64;
 pub use rates::{
-    DecodingOrder, RateReport, SlotDecision, evaluate_rates, sic_rates_bps_hz,
+    DecodingOrder, RateReport, SlotDecision, decisions_along, evaluate_rates, sic_rates_bps_hz,
     telescoped_sum_rate_bps_hz,
 };
 pub use scenario::{

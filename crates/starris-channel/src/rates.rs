@@ -198,6 +198,34 @@ impl SlotDecision {
     }
 }
 
+/// One decision per slot along `trajectory_m` (N + 1 points) with the same coefficients and
+/// powers everywhere and each slot's decoding order sorted by its gains there: the usual start
+/// of the optimisation blocks (and of Algorithm 4 on the straight line).
+pub fn decisions_along(
+    model: &ChannelModel,
+    trajectory_m: &[[f64; 2]],
+    coefficients: &SlotCoefficients,
+    powers_w: &[f64],
+) -> Result<Vec<SlotDecision>, ChannelError> {
+    let slots = model.scenario().slots();
+    if trajectory_m.len() != slots + 1 {
+        return Err(ChannelError::invalid(
+            "trajectory_m",
+            Reason::Length { got: trajectory_m.len(), expected: slots + 1 },
+        ));
+    }
+    (0..slots)
+        .map(|n| {
+            let gains = model.slot(n, trajectory_m[n])?.gains(coefficients)?;
+            Ok(SlotDecision {
+                coefficients: coefficients.clone(),
+                powers_w: powers_w.to_vec(),
+                order: DecodingOrder::by_gain(&gains),
+            })
+        })
+        .collect()
+}
+
 /// Evaluates every rate of a configuration: `trajectory_m` holds the N + 1 points q_n (rates use
 /// q_1…q_N) and `slots` the N per-slot decisions.
 pub fn evaluate_rates(

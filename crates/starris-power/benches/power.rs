@@ -4,7 +4,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use starris_channel::{
-    ChannelModel, DecodingOrder, Fading, Normalisation, Scenario, SlotCoefficients, SurfaceKind,
+    ChannelModel, Fading, Normalisation, Scenario, SlotCoefficients, SurfaceKind, decisions_along,
     geometry::straight_line_m,
 };
 use starris_power::{PowerSettings, SlotProblem, equal_split, optimise_slots};
@@ -23,10 +23,12 @@ fn power(c: &mut Criterion) {
     let m = model.elements_per_side();
     let (half, zero) = (vec![0.5; m], vec![0.0; m]);
     let coefficients = SlotCoefficients::from_polar((&half, &zero), (&half, &zero));
+    let powers = equal_split(s.users(), s.max_power_w());
+    let decisions = decisions_along(&model, &line, &coefficients, &powers).unwrap();
     let gains: Vec<Vec<f64>> = (0..s.slots())
         .map(|n| model.slot(n, line[n]).unwrap().gains(&coefficients).unwrap())
         .collect();
-    let orders: Vec<DecodingOrder> = gains.iter().map(|g| DecodingOrder::by_gain(g)).collect();
+    let orders: Vec<_> = decisions.into_iter().map(|d| d.order).collect();
     let budget = s.max_power_w();
     let weakest: Vec<Vec<f64>> = orders
         .iter()
@@ -36,7 +38,7 @@ fn power(c: &mut Criterion) {
             p
         })
         .collect();
-    let equal = equal_split(s.users(), budget);
+    let equal = powers;
     let settings = PowerSettings::default();
     let mut group = c.benchmark_group("power");
     for (name, starts) in [

@@ -368,7 +368,7 @@ impl Beamformer {
         let mut previous_objective = f64::NAN;
         let mut trace = Vec::new();
         let mut status = SrocrStatus::IterationLimit;
-        for iteration in 0..s.max_iterations {
+        'steps: for iteration in 0..s.max_iterations {
             let srocr = [0, 1]
                 .map(|p| (sizes[p] > 0 && alpha[p] > 0.0).then(|| (alpha[p], e_max[p].as_slice())));
             let outcome = solve(&P3Input {
@@ -418,16 +418,8 @@ impl Beamformer {
                     continue;
                 }
                 let Some(found) = principal(&solution.matrices[p]) else {
-                    return Ok(Run {
-                        best,
-                        best_rate,
-                        improved,
-                        sdp_objective,
-                        alpha,
-                        rank_ratio: ratio,
-                        status: SrocrStatus::SolverTrouble(starris_conic::Status::NumericalError),
-                        trace,
-                    });
+                    status = SrocrStatus::SolverTrouble(starris_conic::Status::NumericalError);
+                    break 'steps;
                 };
                 ratio[p] = found.rank_ratio;
                 e_max[p] = found.unit;

@@ -4,8 +4,8 @@
 #![allow(dead_code)] // Each test file and the benchmark use a part.
 
 use starris_channel::{
-    ChannelModel, DecodingOrder, Fading, Normalisation, Scenario, SlotCoefficients, SlotDecision,
-    SurfaceKind, geometry::straight_line_m,
+    ChannelModel, Fading, Normalisation, Scenario, SlotCoefficients, SlotDecision, SurfaceKind,
+    decisions_along, geometry::straight_line_m,
 };
 
 /// θ = 0 and, per kind: β = 1/2 on both sides (energy splitting), the first half of the
@@ -34,15 +34,6 @@ pub(crate) fn straight_line(
     let line = straight_line_m(&s);
     let coefficients = start_coefficients(kind, model.elements_per_side());
     let powers = vec![s.max_power_w() / s.users() as f64; s.users()];
-    let decisions = (0..s.slots())
-        .map(|n| {
-            let gains = model.slot(n, line[n]).unwrap().gains(&coefficients).unwrap();
-            SlotDecision {
-                coefficients: coefficients.clone(),
-                powers_w: powers.clone(),
-                order: DecodingOrder::by_gain(&gains),
-            }
-        })
-        .collect();
+    let decisions = decisions_along(&model, &line, &coefficients, &powers).unwrap();
     (model, line, decisions)
 }

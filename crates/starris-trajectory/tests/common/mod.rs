@@ -2,8 +2,8 @@
 //! equal powers along the straight line.
 
 use starris_channel::{
-    ChannelModel, DecodingOrder, Fading, Normalisation, Scenario, SlotCoefficients, SlotDecision,
-    SurfaceKind, ValidScenario, geometry::straight_line_m,
+    ChannelModel, Fading, Normalisation, Scenario, SlotCoefficients, SlotDecision, SurfaceKind,
+    ValidScenario, decisions_along, geometry::straight_line_m,
 };
 
 /// The scenario, its normalised energy-splitting model, the straight line and decisions with
@@ -25,15 +25,6 @@ pub(crate) fn held_decisions(
     let (half, zero) = (vec![0.5; m], vec![0.0; m]);
     let coefficients = SlotCoefficients::from_polar((&half, &zero), (&half, &zero));
     let powers = vec![s.max_power_w() / s.users() as f64; s.users()];
-    let decisions = (0..s.slots())
-        .map(|n| {
-            let gains = model.slot(n, line[n]).unwrap().gains(&coefficients).unwrap();
-            SlotDecision {
-                coefficients: coefficients.clone(),
-                powers_w: powers.clone(),
-                order: DecodingOrder::by_gain(&gains),
-            }
-        })
-        .collect();
+    let decisions = decisions_along(&model, &line, &coefficients, &powers).unwrap();
     (s, model, line, decisions)
 }
