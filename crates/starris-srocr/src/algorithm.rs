@@ -432,7 +432,7 @@ impl Beamformer {
             }
             trace.push(SrocrStep {
                 alpha: used_alpha,
-                status: starris_conic::Status::Optimal,
+                status: solution.status,
                 sdp_objective_bps_hz: solution.objective_bps_hz,
                 rank_ratio: [0, 1].map(|p| if sizes[p] > 0 { ratio[p] } else { f64::NAN }),
                 exact_bps_hz: rate,

@@ -54,6 +54,8 @@ pub(crate) struct P3Solution {
     pub gains: Vec<f64>,
     /// Σ_k R̄_k, the surrogate sum rate at the solution (bit/s/Hz).
     pub objective_bps_hz: f64,
+    /// Optimal, or almost optimal (the solver's reduced accuracy).
+    pub status: starris_conic::Status,
 }
 
 pub(crate) fn solve(
@@ -147,5 +149,6 @@ pub(crate) fn solve(
         matrices: [value(0)?, value(1)?],
         gains,
         objective_bps_hz: constant - solution.objective,
+        status: solution.status,
     }))
 }

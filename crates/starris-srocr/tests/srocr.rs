@@ -293,3 +293,42 @@ fn malformed_inputs_are_refused() {
         .unwrap_err();
     assert!(matches!(error, SrocrError::Channel(_)), "{error}");
 }
+
+/// The SROCR path itself: with υ = 1e-9 the near-rank-one relaxations of the default scenario
+/// (λ_max/Tr about 1 − 1e-7) do get the constraint e_maxᴴ E e_max ≥ α Tr E, with α > 0; every
+/// step solved to full accuracy honours it (to 1e-6; steps at α = 1, the degenerate case of
+/// SDP-NOTES.md, end almost optimal and are not counted), and the slot ends no worse than its start.
+#[test]
+fn srocr_constraint_holds_when_it_is_imposed() {
+    let beamformer =
+        BeamformingSettings { rank_tolerance: 1e-9, max_iterations: 12, ..Default::default() }
+            .validate()
+            .unwrap();
+    let (model, line, decisions) =
+        common::straight_line(Scenario::paper(), SurfaceKind::EnergySplitting);
+    let mut imposed = 0;
+    for n in [0, 15, 29] {
+        let channel = model.slot(n, line[n]).unwrap();
+        let d = &decisions[n];
+        let result = beamformer
+            .optimise_slot(&SlotInput {
+                channel: &channel,
+                kind: SurfaceKind::EnergySplitting,
+                start: &d.coefficients,
+                powers_w: &d.powers_w,
+                order: &d.order,
+                noise: 1.0,
+            })
+            .unwrap();
+        assert!(result.exact_after_bps_hz >= result.exact_before_bps_hz);
+        for step in result.trace.iter().filter(|s| s.status == starris_conic::Status::Optimal) {
+            for p in 0..2 {
+                if step.alpha[p] > 0.0 {
+                    imposed += 1;
+                    assert!(step.rank_ratio[p] >= step.alpha[p] - 1e-6, "slot {n}: {step:?}");
+                }
+            }
+        }
+    }
+    assert!(imposed > 0, "the SROCR constraint was never imposed");
+}
