@@ -447,7 +447,7 @@ impl Beamformer {
             // SROCR only where the solution is not yet rank one: a side whose solution already
             // has λ_max/Tr ≥ 1 − υ gets no constraint in the next step (α = 0). With α → 1 the
             // constraint pins E to the previous e_max and the Taylor-point SCA can only creep
-            // (seen on small cases: +1e-4 bit/s/Hz per step, ending 4% below a search).
+            // (seen on small cases: +1e-4 bit/s/Hz per step, ending 4 to 6% below a search).
             for p in 0..2 {
                 if sizes[p] == 0 {
                     continue;
