@@ -59,6 +59,22 @@ impl SlotCoefficients {
         SlotCoefficients { reflection: side(reflection), transmission: side(transmission) }
     }
 
+    /// Plain starting coefficients for `kind` with `per_side` coefficients per side, all phases 0:
+    /// β = 1/2 on both sides (energy splitting), the first half of the elements reflecting and
+    /// the rest transmitting (mode selection), β = 1 (conventional pair), none (no surface).
+    pub fn initial(kind: SurfaceKind, per_side: usize) -> SlotCoefficients {
+        let (reflection, transmission): (Vec<f64>, Vec<f64>) = match kind {
+            SurfaceKind::EnergySplitting => (vec![0.5; per_side], vec![0.5; per_side]),
+            SurfaceKind::ModeSelection => (0..per_side)
+                .map(|m| if m < per_side / 2 { (1.0, 0.0) } else { (0.0, 1.0) })
+                .unzip(),
+            SurfaceKind::ConventionalPair => (vec![1.0; per_side], vec![1.0; per_side]),
+            SurfaceKind::NoSurface => (Vec::new(), Vec::new()),
+        };
+        let zero = vec![0.0; reflection.len()];
+        SlotCoefficients::from_polar((&reflection, &zero), (&transmission, &zero))
+    }
+
     /// The coefficients serving `side`.
     pub fn side(&self, side: Side) -> &[Complex64] {
         match side {

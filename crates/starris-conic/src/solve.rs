@@ -44,6 +44,15 @@ impl Default for Settings {
 }
 
 impl Settings {
+    /// The defaults with one tolerance for both the relative gap and feasibility.
+    pub fn with_tolerance(tolerance: f64) -> Settings {
+        Settings {
+            tolerance_gap: tolerance,
+            tolerance_feasibility: tolerance,
+            ..Settings::default()
+        }
+    }
+
     pub(crate) fn check(&self) -> Result<(), ConicError> {
         for (field, value) in [
             ("tolerance_gap", self.tolerance_gap),

@@ -21,8 +21,7 @@ fn power(c: &mut Criterion) {
     .unwrap();
     let line = straight_line_m(&s);
     let m = model.elements_per_side();
-    let (half, zero) = (vec![0.5; m], vec![0.0; m]);
-    let coefficients = SlotCoefficients::from_polar((&half, &zero), (&half, &zero));
+    let coefficients = SlotCoefficients::initial(SurfaceKind::EnergySplitting, m);
     let powers = equal_split(s.users(), s.max_power_w());
     let decisions = decisions_along(&model, &line, &coefficients, &powers).unwrap();
     let gains: Vec<Vec<f64>> = (0..s.slots())

@@ -230,11 +230,7 @@ fn solve_p8(
         }
     }
     model.maximise(objective)?;
-    let solution = model.solve(&Settings {
-        tolerance_gap: settings.solver_tolerance,
-        tolerance_feasibility: settings.solver_tolerance,
-        ..Settings::default()
-    })?;
+    let solution = model.solve(&Settings::with_tolerance(settings.solver_tolerance))?;
     if !solution.status.is_solved() {
         return Ok(Err(solution.status));
     }

@@ -206,7 +206,6 @@ struct Layout {
 /// The outcome of one SROCR run.
 struct Run {
     best: SlotCoefficients,
-    best_rate: f64,
     improved: bool,
     sdp_objective: f64,
     alpha: [f64; 2],
@@ -228,34 +227,28 @@ impl Beamformer {
     pub fn optimise_slot(&self, input: &SlotInput<'_>) -> Result<SlotBeamforming, SrocrError> {
         let started = Instant::now();
         let users = input.order.len();
-        if input.powers_w.len() != users || input.channel.direct.len() != users {
-            return Err(SrocrError::Length {
-                field: "powers_w",
-                got: input.powers_w.len(),
-                expected: users,
-            });
+        for (field, got) in
+            [("powers_w", input.powers_w.len()), ("channel", input.channel.direct.len())]
+        {
+            if got != users {
+                return Err(SrocrError::Length { field, got, expected: users });
+            }
         }
         let (before, start_decision) = exact(input, input.start)?;
         let elements = input.start.reflection.len();
-        let mut runs = Vec::new();
-        match input.kind {
-            SurfaceKind::NoSurface => {}
+        let all: Vec<usize> = (0..elements).collect();
+        let every_element =
+            |diagonal| Layout { active: [all.clone(), all.clone()], diagonal, elements };
+        let run = match input.kind {
+            SurfaceKind::NoSurface => None,
             SurfaceKind::EnergySplitting => {
-                let all: Vec<usize> = (0..elements).collect();
-                let layout =
-                    Layout { active: [all.clone(), all], diagonal: Diagonal::Coupled, elements };
-                runs.push(self.run(input, &layout, input.start, before)?);
+                Some(self.run(input, &every_element(Diagonal::Coupled), input.start, before)?)
             }
             SurfaceKind::ConventionalPair => {
-                let all: Vec<usize> = (0..elements).collect();
-                let layout =
-                    Layout { active: [all.clone(), all], diagonal: Diagonal::Unit, elements };
-                runs.push(self.run(input, &layout, input.start, before)?);
+                Some(self.run(input, &every_element(Diagonal::Unit), input.start, before)?)
             }
             SurfaceKind::ModeSelection => {
-                let all: Vec<usize> = (0..elements).collect();
-                let split =
-                    Layout { active: [all.clone(), all], diagonal: Diagonal::Coupled, elements };
+                let split = every_element(Diagonal::Coupled);
                 let relaxed = self.run(input, &split, input.start, f64::NEG_INFINITY)?;
                 // Round each element to the side that got most of its energy, keep the phases.
                 let beta_r = relaxed.best.beta(starris_channel::Side::Reflection);
@@ -270,13 +263,12 @@ impl Beamformer {
                 let mut phases = self.run(input, &layout, &rounded, rounded_rate.max(before))?;
                 phases.trace.splice(0..0, relaxed.trace);
                 if !phases.improved && rounded_rate > before {
-                    (phases.best, phases.best_rate, phases.improved) =
-                        (rounded, rounded_rate, true);
+                    (phases.best, phases.improved) = (rounded, true);
                 }
-                runs.push(phases);
+                Some(phases)
             }
-        }
-        let Some(run) = runs.pop() else {
+        };
+        let Some(run) = run else {
             return Ok(SlotBeamforming {
                 coefficients: input.start.clone(),
                 decision: start_decision,
@@ -292,14 +284,15 @@ impl Beamformer {
                 trace: Vec::new(),
             });
         };
-        let (coefficients, after, decision) = if run.improved && run.best_rate >= before {
+        // `improved` means an extracted point beat a floor of at least the start's rate.
+        let (coefficients, after, decision) = if run.improved {
             let (rate, decision) = exact(input, &run.best)?;
             (run.best, rate, decision)
         } else {
             (input.start.clone(), before, start_decision)
         };
         Ok(SlotBeamforming {
-            fell_back: !(run.improved && run.best_rate >= before),
+            fell_back: !run.improved,
             coefficients,
             decision,
             exact_before_bps_hz: before,
@@ -470,16 +463,7 @@ impl Beamformer {
                 break;
             }
         }
-        Ok(Run {
-            best,
-            best_rate,
-            improved,
-            sdp_objective,
-            alpha,
-            rank_ratio: ratio,
-            status,
-            trace,
-        })
+        Ok(Run { best, improved, sdp_objective, alpha, rank_ratio: ratio, status, trace })
     }
 
     /// The beamforming block of Algorithm 4: [`Beamformer::optimise_slot`] on every slot of a

@@ -129,9 +129,7 @@ pub(crate) fn solve(
     m.minimise(objective)?;
     let solution = m.solve(&Settings {
         backend: Backend::NativeSdp,
-        tolerance_gap: input.tolerance,
-        tolerance_feasibility: input.tolerance,
-        ..Settings::default()
+        ..Settings::with_tolerance(input.tolerance)
     })?;
     if !solution.status.is_solved() {
         return Ok(Err(solution.status));

@@ -169,7 +169,7 @@ fn small_cases_match_a_multistart_search() {
     let beamformer = BeamformingSettings::default().validate().unwrap();
     for m in [2, 4, 6] {
         let (channel, powers, per_side) = small_slot(m, SurfaceKind::EnergySplitting);
-        let start = common::start_coefficients(SurfaceKind::EnergySplitting, per_side);
+        let start = SlotCoefficients::initial(SurfaceKind::EnergySplitting, per_side);
         let order = DecodingOrder::by_gain(&channel.gains(&start).unwrap());
         let result = beamformer
             .optimise_slot(&SlotInput {

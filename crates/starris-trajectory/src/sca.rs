@@ -131,22 +131,13 @@ pub struct TrajectoryResult {
     pub trace: Vec<TrajectoryStep>,
 }
 
-/// The exact objective at a trajectory and the largest gain-order violation over the slots.
+/// The exact objective Σ_n Σ_k R_kn at a trajectory.
 fn exact_objective(
     model: &ChannelModel,
     decisions: &[SlotDecision],
     trajectory_m: &[[f64; 2]],
-) -> Result<(f64, f64, usize), TrajectoryError> {
-    let report = evaluate_rates(model, trajectory_m, decisions)?;
-    let mut worst = (0.0, 0);
-    for (n, decision) in decisions.iter().enumerate() {
-        let gains = model.slot(n, trajectory_m[n])?.gains(&decision.coefficients)?;
-        let violation = decision.order.gain_order_violation(&gains);
-        if violation > worst.0 {
-            worst = (violation, n);
-        }
-    }
-    Ok((report.objective_bps_hz, worst.0, worst.1))
+) -> Result<f64, TrajectoryError> {
+    Ok(evaluate_rates(model, trajectory_m, decisions)?.objective_bps_hz)
 }
 
 /// The decisions re-sorted for a candidate trajectory: every slot whose exact gains break its
@@ -167,11 +158,12 @@ fn resorted(
     Ok((out, changed))
 }
 
+/// Checks the inputs of [`optimise_trajectory`] and returns the exact objective at the start.
 fn check_inputs(
     model: &ChannelModel,
     decisions: &[SlotDecision],
     start_m: &[[f64; 2]],
-) -> Result<(), TrajectoryError> {
+) -> Result<f64, TrajectoryError> {
     let s = model.scenario();
     if decisions.len() != s.slots() {
         return Err(TrajectoryError::Length {
@@ -200,7 +192,16 @@ fn check_inputs(
             return Err(TrajectoryError::InfeasibleStart { what, violation_m });
         }
     }
-    Ok(())
+    // The rates first, so that bad powers, orders or coefficients get the channel model's error.
+    let initial = exact_objective(model, decisions, start_m)?;
+    for (slot, decision) in decisions.iter().enumerate() {
+        let gains = model.slot(slot, start_m[slot])?.gains(&decision.coefficients)?;
+        let violation = decision.order.gain_order_violation(&gains);
+        if violation > 0.0 {
+            return Err(TrajectoryError::GainOrder { slot, violation });
+        }
+    }
+    Ok(initial)
 }
 
 /// The data P6 needs for one free slot, evaluated at the expansion point.
@@ -347,11 +348,7 @@ fn solve_p6(
         }
     }
     m.maximise(objective)?;
-    let solution = m.solve(&Settings {
-        tolerance_gap: settings.solver_tolerance,
-        tolerance_feasibility: settings.solver_tolerance,
-        ..Settings::default()
-    })?;
+    let solution = m.solve(&Settings::with_tolerance(settings.solver_tolerance))?;
     if !solution.status.is_solved() {
         return Ok(Err(solution.status));
     }
@@ -414,11 +411,7 @@ pub fn optimise_trajectory(
     settings: &TrajectorySettings,
 ) -> Result<TrajectoryResult, TrajectoryError> {
     settings.validate()?;
-    check_inputs(model, decisions, start_m)?;
-    let (initial, violation, slot) = exact_objective(model, decisions, start_m)?;
-    if violation > 0.0 {
-        return Err(TrajectoryError::GainOrder { slot, violation });
-    }
+    let initial = check_inputs(model, decisions, start_m)?;
     let mut current = start_m.to_vec();
     let mut held = decisions.to_vec();
     let mut value = initial;
@@ -446,7 +439,7 @@ pub fn optimise_trajectory(
         };
         let candidate = repair(model.scenario(), &current, candidate);
         let (candidate_decisions, resorted_slots) = resorted(model, &held, &candidate)?;
-        let (exact, _, _) = exact_objective(model, &candidate_decisions, &candidate)?;
+        let exact = exact_objective(model, &candidate_decisions, &candidate)?;
         let outcome =
             if exact < value { StepOutcome::ObjectiveDecreased } else { StepOutcome::Accepted };
         trace.push(TrajectoryStep {

@@ -22,8 +22,7 @@ pub(crate) fn held_decisions(
     .unwrap();
     let line = straight_line_m(&s);
     let m = model.elements_per_side();
-    let (half, zero) = (vec![0.5; m], vec![0.0; m]);
-    let coefficients = SlotCoefficients::from_polar((&half, &zero), (&half, &zero));
+    let coefficients = SlotCoefficients::initial(SurfaceKind::EnergySplitting, m);
     let powers = vec![s.max_power_w() / s.users() as f64; s.users()];
     let decisions = decisions_along(&model, &line, &coefficients, &powers).unwrap();
     (s, model, line, decisions)
