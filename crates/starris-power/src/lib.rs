@@ -17,6 +17,6 @@ mod sca;
 pub use error::PowerError;
 pub use kkt::KktCertificate;
 pub use sca::{
-    PowerSettings, SlotPower, SlotProblem, SlotStatus, SlotTraceEntry, equal_split, optimise_slot,
-    optimise_slots, surrogate_bps_hz,
+    PowerSettings, SlotPower, SlotProblem, SlotStatus, SlotTraceEntry, StepKind, equal_split,
+    optimise_slot, optimise_slots, surrogate_bps_hz,
 };

@@ -5,7 +5,9 @@ use starris_channel::{DecodingOrder, sic_rates_bps_hz};
 use starris_conic::{Affine, Constraint, Domain, Model, Settings};
 
 use crate::error::PowerError;
-use crate::kkt::{KktCertificate, certify, crossover_candidates, gain_in_rate_bps_hz};
+use crate::kkt::{
+    KktCertificate, certify, crossover_candidates, gain_in_rate_bps_hz, gradient_bps_hz_per_w,
+};
 
 /// Settings of the SCA loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -53,18 +55,33 @@ pub enum SlotStatus {
     Converged,
     /// The iteration cap was reached; the powers are the best found.
     IterationLimit,
-    /// The conic solver did not solve a P8; the powers are the best found before it.
+    /// The conic solver did not solve the last P8 and the gradient safeguard gained nothing
+    /// either; the powers are the best found.
     SolverTrouble(starris_conic::Status),
+}
+
+/// Which direction an iteration searched along.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepKind {
+    /// d = p(P8) − p, the SCA step of Algorithm 3.
+    Sca,
+    /// The exact gradient of the sum rate, when the SCA step gained nothing (see
+    /// [`optimise_slot`]).
+    Gradient,
 }
 
 /// One SCA iteration.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlotTraceEntry {
-    /// Σ_k R̄_k of P8's solution (the surrogate of letter eq. 21, expanded at the iterate).
+    /// Σ_k R̄_k of P8's solution (the surrogate of letter eq. 21, expanded at the iterate);
+    /// NaN when the conic solver did not solve this P8.
     pub surrogate_bps_hz: f64,
     /// Σ_k R_k at the iterate after this step (exact SIC rates).
     pub exact_bps_hz: f64,
-    /// The extrapolation factor kept along the SCA step (1: the plain step, 0: none kept).
+    /// The direction the kept point lies along.
+    pub step: StepKind,
+    /// The factor t of the kept point p + t d (for the SCA step, 1 is the plain step; 0: none
+    /// kept).
     pub extrapolation: f64,
     /// Whether the step was accepted (it raised the exact sum rate).
     pub accepted: bool,
@@ -239,11 +256,14 @@ fn solve_p8(
 
 /// Solves P7 for one slot by Algorithm 3 from the feasible `start_w`.
 ///
-/// Two additions to the letter, neither of which changes the fixed point:
+/// Three additions to the letter, none of which changes the fixed point:
 /// - *Extrapolation.* The plain iteration advances ψ_{k+1} by at most σ²(1/g_k − 1/g_{k+1})
 ///   per step (the surrogate's maximiser along ψ_{k+1}), so close gains need millions of steps.
 ///   Points `map(p + t d)` along the SCA step d, t = 1, 2, 4, …, are tried (`map` pools, clips
 ///   and scales into the feasible set) and the best by the exact sum rate is kept.
+/// - *Gradient safeguard.* When the SCA step gains nothing (it can be smaller than the
+///   solver's accuracy), the same search runs along the exact gradient of the sum rate; the
+///   trace says which direction each kept point came from ([`StepKind`]).
 /// - *Crossover.* An interior-point P8 stops inside the active order constraints by about
 ///   gap / slope, and near the optimum the slope is tiny for close gains. The iterate's nearly
 ///   equal powers are merged at a few relative thresholds (at most 1e-4) and a candidate is
@@ -284,36 +304,35 @@ pub fn optimise_slot(
             break;
         }
         let psi0 = psi_of(&best_p);
-        let new_psi = match solve_p8(&g, &psi0, max_power_w, noise, settings)? {
-            Ok(psi) => psi,
-            Err(solver_status) => {
-                status = SlotStatus::SolverTrouble(solver_status);
-                break;
+        // A P8 the solver could not solve contributes no step; the safeguard below still runs.
+        let p8 = solve_p8(&g, &psi0, max_power_w, noise, settings)?;
+        let (mut kept, mut kept_gain, mut kept_t, surrogate) = match &p8 {
+            Ok(new_psi) => {
+                let direction: Vec<f64> = (0..users)
+                    .map(|i| new_psi[i] - new_psi.get(i + 1).copied().unwrap_or(0.0) - best_p[i])
+                    .collect();
+                let (kept, gain, t) =
+                    search_along(&g, &best_p, &direction, 1.0, max_power_w, noise);
+                (kept, gain, t, surrogate_bps_hz(&g, new_psi, &psi0, noise))
             }
+            Err(_) => (None, 0.0, 0.0, f64::NAN),
         };
-        let step_p: Vec<f64> =
-            (0..users).map(|i| new_psi[i] - new_psi.get(i + 1).copied().unwrap_or(0.0)).collect();
-        let surrogate = surrogate_bps_hz(&g, &new_psi, &psi0, noise);
-        let direction: Vec<f64> = step_p.iter().zip(&best_p).map(|(a, b)| a - b).collect();
-        // Exact gains of map(p + t d) are compared in their accurate difference form
-        // (`gain_in_rate_bps_hz`), not as differences of two nearly equal sum rates.
-        let (mut kept, mut kept_gain, mut kept_t) = (None, 0.0, 0.0);
-        let mut t = 1.0;
-        while t <= 2f64.powi(52) {
-            let candidate = feasible_map(
-                &best_p.iter().zip(&direction).map(|(b, d)| b + t * d).collect::<Vec<_>>(),
-                max_power_w,
-            );
-            let gain = gain_in_rate_bps_hz(&g, &candidate, &best_p, noise);
-            if gain <= kept_gain {
-                break;
+        let mut step = StepKind::Sca;
+        // Safeguard: when P8's step is lost in the solver's accuracy (close gains: the true step
+        // is σ²(1/g_k − 1/g_{k+1}), about 2e-6 W at g ≈ 6500, and the slope towards it about
+        // 1e-4 bit/s/Hz per W), the exact gradient, computed from gain differences, still
+        // points uphill; the same search runs along it, from a step of 1e-6 of the budget.
+        if kept_gain <= settings.relative_tolerance * best_rate.abs().max(1.0) {
+            let gradient = gradient_bps_hz_per_w(&g, &best_p, noise);
+            let largest = gradient.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+            if largest > 0.0 {
+                let first = 1e-6 * max_power_w / largest;
+                let found = search_along(&g, &best_p, &gradient, first, max_power_w, noise);
+                if found.1 > kept_gain {
+                    (kept, kept_gain, kept_t) = found;
+                    step = StepKind::Gradient;
+                }
             }
-            let saturated = kept.as_ref() == Some(&candidate);
-            (kept, kept_gain, kept_t) = (Some(candidate), gain, t);
-            if saturated {
-                break;
-            }
-            t *= 2.0;
         }
         let accepted = kept.is_some();
         if let Some(p) = kept {
@@ -323,11 +342,15 @@ pub fn optimise_slot(
         trace.push(SlotTraceEntry {
             surrogate_bps_hz: surrogate,
             exact_bps_hz: best_rate,
+            step,
             extrapolation: kept_t,
             accepted,
         });
         if kept_gain <= settings.relative_tolerance * best_rate.abs().max(1.0) {
-            status = SlotStatus::Converged;
+            status = match p8 {
+                Ok(_) => SlotStatus::Converged,
+                Err(solver_status) => SlotStatus::SolverTrouble(solver_status),
+            };
             if let Some((p, found)) = certified_crossover(&g, &best_p, max_power_w, noise) {
                 (certificate, best_rate, best_p) = (Some(found), exact(&p)?, p);
                 status = SlotStatus::Optimal;
@@ -340,6 +363,37 @@ pub fn optimise_slot(
         powers_w[u] = best_p[i];
     }
     Ok(SlotPower { powers_w, sum_rate_bps_hz: best_rate, status, certificate, trace })
+}
+
+/// The best of map(p + t d), t = first, 2 first, 4 first, … (`map` pools, clips and scales into
+/// the feasible set), by the exact gain in its accurate difference form
+/// ([`gain_in_rate_bps_hz`]), not as a difference of two nearly equal sum rates. Returns the
+/// point (if any gained), its gain and its t.
+fn search_along(
+    g: &[f64],
+    p: &[f64],
+    direction: &[f64],
+    first: f64,
+    budget: f64,
+    noise: f64,
+) -> (Option<Vec<f64>>, f64, f64) {
+    let (mut kept, mut kept_gain, mut kept_t) = (None, 0.0, 0.0);
+    let mut t = first;
+    while t <= first * 2f64.powi(80) {
+        let moved: Vec<f64> = p.iter().zip(direction).map(|(b, d)| b + t * d).collect();
+        let candidate = feasible_map(&moved, budget);
+        let gain = gain_in_rate_bps_hz(g, &candidate, p, noise);
+        if gain <= kept_gain {
+            break;
+        }
+        let saturated = kept.as_ref() == Some(&candidate);
+        (kept, kept_gain, kept_t) = (Some(candidate), gain, t);
+        if saturated {
+            break;
+        }
+        t *= 2.0;
+    }
+    (kept, kept_gain, kept_t)
 }
 
 /// The first crossover candidate of `p` that carries a KKT certificate.

@@ -33,9 +33,10 @@ fn instance(
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 400, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 4000, failure_persistence: None, ..ProptestConfig::default() })]
 
-    /// From random feasible starts (K from 2 to 8) the SCA converges to P_max/K per user.
+    /// From random feasible starts (K from 2 to 8) the SCA converges to P_max/K per user (run
+    /// locally with 20 000 cases four times before this count was set).
     #[test]
     fn sca_converges_to_the_equal_split(
         k in 2usize..=8,
