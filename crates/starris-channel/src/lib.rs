@@ -12,8 +12,9 @@
 //!   ([`sic_rates_bps_hz`]); the objective Σ_n Σ_k R_kn of problem P (eq. 7a) and the average sum
 //!   rate per slot ([`evaluate_rates`]).
 //! * Constraints the rest of the workspace checks against: β ranges and β^r + β^t = 1 (7d–7f,
-//!   [`SlotCoefficients::largest_violation`]) and the gain order (7h,
-//!   [`DecodingOrder::gain_order_violation`]).
+//!   [`SlotCoefficients::largest_violation`]), the gain order (7h,
+//!   [`DecodingOrder::gain_order_violation`]) and the trajectory's endpoints, step length and
+//!   side (7b, 7c, [`trajectory_violation`]).
 //!
 //! A [`Scenario`] is read from TOML or JSON (unknown fields rejected) and becomes a
 //! [`ValidScenario`] through [`Scenario::validate`], the only scenario type other crates take.
@@ -22,6 +23,7 @@
 
 mod budget;
 mod channel;
+mod constraints;
 mod error;
 mod fading;
 pub mod geometry;
@@ -31,6 +33,7 @@ mod surface;
 
 pub use budget::{coherent_cascade_snr_db, mean_direct_snr_db};
 pub use channel::{ChannelModel, Normalisation, SlotChannel};
+pub use constraints::{TrajectoryViolation, trajectory_violation};
 pub use error::{ChannelError, Reason, Side};
 pub use fading::Fading;
 pub use num_complex::Complex64;

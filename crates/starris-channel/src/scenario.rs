@@ -99,6 +99,20 @@ impl Scenario {
         Scenario::from_toml(PAPER_SCENARIO_TOML).expect("the embedded paper scenario parses")
     }
 
+    /// A small variant of [`Scenario::paper`] for examples and end-to-end tests that must run in
+    /// about a second: N = 6 slots over a 100 m flight (x = 10, y from −50 to 50), M = 8
+    /// elements, and the paper's first three users (R1, R2 on the reflection side, T1 on the
+    /// transmission side). Everything else is the paper's.
+    pub fn small() -> Scenario {
+        let mut s = Scenario::paper();
+        s.uav.slots = 6;
+        s.uav.start_m = [10.0, -50.0];
+        s.uav.end_m = [10.0, 50.0];
+        s.surface.elements = 8;
+        s.users.truncate(3);
+        s
+    }
+
     /// Reads a scenario from TOML. Syntax errors, missing and unknown fields are `Parse` errors.
     pub fn from_toml(text: &str) -> Result<Scenario, ChannelError> {
         toml::from_str(text).map_err(|e| ChannelError::Parse { message: e.to_string() })

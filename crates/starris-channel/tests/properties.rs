@@ -3,8 +3,8 @@
 use proptest::prelude::*;
 use starris_channel::geometry::{steering_vector, straight_line_m};
 use starris_channel::{
-    ChannelModel, Complex64, DecodingOrder, Fading, Normalisation, Scenario, SlotCoefficients,
-    SlotDecision, SurfaceKind, ValidScenario, evaluate_rates, sic_rates_bps_hz,
+    ChannelModel, Complex64, DecodingOrder, Fading, Normalisation, Scenario, Side,
+    SlotCoefficients, SlotDecision, SurfaceKind, ValidScenario, evaluate_rates, sic_rates_bps_hz,
     telescoped_sum_rate_bps_hz,
 };
 
@@ -238,4 +238,13 @@ fn aligned_coefficients_add_coherently() {
             channel.direct[2].norm()
         ) < 1e-15
     );
+}
+
+#[test]
+fn the_small_scenario_is_valid_and_as_documented() {
+    let s = Scenario::small().validate().unwrap();
+    assert_eq!((s.slots(), s.elements(), s.users()), (6, 8, 3));
+    let sides: Vec<_> = (0..3).map(|k| s.side(k)).collect();
+    assert_eq!(sides, [Side::Reflection, Side::Reflection, Side::Transmission]);
+    assert!(s.straight_line_step_m() <= s.max_step_m());
 }

@@ -10,7 +10,8 @@ use crate::kkt::{
 };
 
 /// Settings of the SCA loop.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct PowerSettings {
     /// Stop when the exact sum rate improves by less than this, relative (the letter's δ').
     pub relative_tolerance: f64,

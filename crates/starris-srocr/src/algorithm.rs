@@ -24,7 +24,8 @@ use crate::p3::{Diagonal, P3Input, P3User, solve};
 /// | `initial_delta` | `None` | Δ⁰; `None`: 0.5 (1 − λ_max/Tr) of the relaxed solution, per side |
 /// | `max_iterations` | 50 | cap on P3 solves per run |
 /// | `solver_tolerance` | 1e-8 | relative gap and residual tolerance of each SDP |
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct BeamformingSettings {
     /// υ: the rank criterion |1 − λ_max/Tr| ≤ υ.
     pub rank_tolerance: f64,

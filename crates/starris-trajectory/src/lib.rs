@@ -12,14 +12,13 @@
 //! constraints ([`trajectory_violation`]).
 
 mod bounds;
-mod constraints;
 mod error;
 mod sca;
 
 pub use bounds::{Exponents, GainModel, square_tangent};
-pub use constraints::{TrajectoryViolation, trajectory_violation};
 pub use error::TrajectoryError;
 pub use sca::{
     StepOutcome, TrajectoryResult, TrajectorySettings, TrajectoryStatus, TrajectoryStep,
     optimise_trajectory,
 };
+pub use starris_channel::{TrajectoryViolation, trajectory_violation};

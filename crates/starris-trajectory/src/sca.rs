@@ -1,14 +1,16 @@
 //! Algorithm 2: the SCA loop on P6 with a trust region, every step judged by the exact sum rate.
 
-use starris_channel::{ChannelModel, SlotDecision, ValidScenario, evaluate_rates};
+use starris_channel::{
+    ChannelModel, SlotDecision, ValidScenario, evaluate_rates, trajectory_violation,
+};
 use starris_conic::{Affine, Constraint, Domain, Model, Settings, Status, Var};
 
 use crate::bounds::{Exponents, GainModel};
-use crate::constraints::trajectory_violation;
 use crate::error::TrajectoryError;
 
 /// Settings of Algorithm 2, checked by [`TrajectorySettings::validate`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct TrajectorySettings {
     /// Stop when an accepted step raises the exact objective by less than this, relative
     /// (the letter's δ).

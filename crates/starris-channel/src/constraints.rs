@@ -1,7 +1,8 @@
 //! The constraints of P4 on a trajectory (letter 7b, 7c and the reflection side of MODEL.md §1),
-//! measured in metres: what every returned trajectory is checked against.
+//! measured in metres: what every returned trajectory is checked against, by the optimiser and
+//! by anyone re-checking a result.
 
-use starris_channel::ValidScenario;
+use crate::scenario::{ValidScenario, distance};
 
 /// The largest violation of each trajectory constraint, in metres (0 where it holds).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -23,7 +24,6 @@ impl TrajectoryViolation {
 
 /// Measures every constraint of P4 on `trajectory_m` (N + 1 points, not checked for length).
 pub fn trajectory_violation(s: &ValidScenario, trajectory_m: &[[f64; 2]]) -> TrajectoryViolation {
-    let distance = starris_channel::distance;
     let (Some(first), Some(last)) = (trajectory_m.first(), trajectory_m.last()) else {
         return TrajectoryViolation { endpoints_m: f64::INFINITY, ..Default::default() };
     };
