@@ -1,7 +1,9 @@
-//! The `starris` command line: write the default scenario, check scenarios before long runs.
+//! The `starris` command line: write and check scenarios, run the joint optimiser, evaluate
+//! results, solve SDPs.
 
 mod check;
 mod output;
+mod run;
 mod sdp;
 
 use std::io::Read;
@@ -60,11 +62,48 @@ enum Command {
         #[arg(long)]
         trace: bool,
     },
+    /// Run one joint optimisation (Algorithm 4), print a short summary and write the result
+    /// (`starris-result/1` JSON) atomically: an interrupted run leaves no partial file.
+    Run {
+        /// Scenario file (TOML, or JSON when it ends in .json); `-` reads standard input.
+        scenario: PathBuf,
+        /// energy-splitting, mode-selection, conventional-ris, no-surface, random-phase or
+        /// straight-line.
+        #[arg(long, default_value = "energy-splitting")]
+        scheme: String,
+        /// Where to write the result [default: <scenario stem>.<scheme>.result.json].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Threads of the beamforming block [default: the machine's cores].
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Cap on outer iterations.
+        #[arg(long, default_value_t = 20)]
+        max_iterations: usize,
+        /// Stop when an outer iteration gains less than this fraction of the objective.
+        #[arg(long, default_value_t = 1e-3)]
+        tolerance: f64,
+        /// No progress display (it is also hidden when standard error is not a terminal).
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Recompute every gain and rate of a result from its decision variables and fading, check
+    /// every constraint, and report the largest violation. Exits non-zero when any check fails.
+    Evaluate {
+        /// The scenario the result claims to solve.
+        scenario: PathBuf,
+        /// The result file.
+        result: PathBuf,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 fn main() -> ExitCode {
     match run(Cli::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::FAILURE,
         Err(error) => {
             output::error(&format!("{error:#}"));
             ExitCode::FAILURE
@@ -72,28 +111,57 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(cli: Cli) -> anyhow::Result<()> {
+/// Runs a command; `Ok(false)` when it ran but found a failure (an evaluation check).
+fn run(cli: Cli) -> anyhow::Result<bool> {
     match cli.command {
-        Command::Init { out: None } => output::stdout(PAPER_SCENARIO_TOML),
+        Command::Run { scenario, scheme, out, threads, max_iterations, tolerance, quiet } => {
+            let scheme: starris::Scheme = scheme.parse()?;
+            let valid = read_scenario(&scenario)?;
+            let summary = run::run(run::RunRequest {
+                scenario_path: scenario,
+                scenario: valid,
+                scheme,
+                out,
+                threads,
+                max_iterations,
+                tolerance,
+                quiet,
+            })?;
+            output::stdout(&summary)?;
+            Ok(true)
+        }
+        Command::Evaluate { scenario, result, json } => {
+            let scenario = read_scenario(&scenario)?;
+            let evaluation = run::evaluate(&scenario, &result)?;
+            if json {
+                output::stdout(&(serde_json::to_string_pretty(&evaluation)? + "\n"))?;
+            } else {
+                output::stdout(&run::evaluation_text(&evaluation))?;
+            }
+            Ok(evaluation.passed)
+        }
+        Command::Init { out: None } => output::stdout(PAPER_SCENARIO_TOML).map(|()| true),
         Command::Init { out: Some(path) } => {
-            output::write_atomically(&path, PAPER_SCENARIO_TOML.as_bytes())
+            output::write_atomically(&path, PAPER_SCENARIO_TOML.as_bytes()).map(|()| true)
         }
         Command::Check { scenario, json } => {
             let scenario = read_scenario(&scenario)?;
             let summary = check::Summary::of(&scenario);
             if json {
-                output::stdout(&(serde_json::to_string_pretty(&summary)? + "\n"))
+                output::stdout(&(serde_json::to_string_pretty(&summary)? + "\n"))?;
             } else {
-                output::stdout(&summary.to_text())
+                output::stdout(&summary.to_text())?;
             }
+            Ok(true)
         }
         Command::Sdp { file, json, tolerance, max_iterations, trace } => {
             let report = sdp::solve(&file, tolerance, max_iterations, trace)?;
             if json {
-                output::stdout(&(serde_json::to_string_pretty(&report)? + "\n"))
+                output::stdout(&(serde_json::to_string_pretty(&report)? + "\n"))?;
             } else {
-                output::stdout(&report.to_text())
+                output::stdout(&report.to_text())?;
             }
+            Ok(true)
         }
     }
 }

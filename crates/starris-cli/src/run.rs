@@ -1,0 +1,123 @@
+//! `starris run` and `starris evaluate`: one optimisation with a progress bar, and the
+//! independent re-check of a result file.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use starris::{Evaluation, JointSettings, RunResult, Scheme, ValidScenario};
+
+use crate::output;
+
+/// What `starris run` was asked to do.
+pub(crate) struct RunRequest {
+    pub(crate) scenario_path: PathBuf,
+    pub(crate) scenario: ValidScenario,
+    pub(crate) scheme: Scheme,
+    pub(crate) out: Option<PathBuf>,
+    pub(crate) threads: Option<usize>,
+    pub(crate) max_iterations: usize,
+    pub(crate) tolerance: f64,
+    pub(crate) quiet: bool,
+}
+
+/// The default result path: `<scenario stem>.<scheme>.result.json` next to the working folder.
+fn default_out(scenario_path: &Path, scheme: Scheme) -> PathBuf {
+    let stem = scenario_path
+        .file_stem()
+        .filter(|_| scenario_path != Path::new("-"))
+        .map_or_else(|| "scenario".to_owned(), |s| s.to_string_lossy().into_owned());
+    PathBuf::from(format!("{stem}.{scheme}.result.json"))
+}
+
+/// Runs the optimisation and writes the result atomically; returns the summary text.
+pub(crate) fn run(request: RunRequest) -> anyhow::Result<String> {
+    let threads = match request.threads {
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, usize::from),
+    };
+    let optimiser = JointSettings {
+        threads,
+        max_outer_iterations: request.max_iterations,
+        relative_tolerance: request.tolerance,
+        ..JointSettings::default()
+    }
+    .validate()?;
+    let out = request.out.unwrap_or_else(|| default_out(&request.scenario_path, request.scheme));
+    let bar = if request.quiet {
+        ProgressBar::hidden()
+    } else {
+        let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
+        bar.set_style(
+            ProgressStyle::with_template("{spinner} [{elapsed_precise}] {msg}")
+                .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+        );
+        bar.set_message(format!("{}: initial point", request.scheme));
+        bar.enable_steady_tick(std::time::Duration::from_millis(200));
+        bar
+    };
+    let result = optimiser.run_with_progress(&request.scenario, request.scheme, &mut |p| {
+        bar.set_message(format!(
+            "{}: iteration {}/{}, {:?} done, objective {:.4} bit/s/Hz",
+            request.scheme, p.iteration, p.max_iterations, p.block, p.objective_bps_hz
+        ));
+    });
+    bar.finish_and_clear();
+    let result = result.context("the optimisation failed")?;
+    output::write_atomically(&out, result.to_json().as_bytes())?;
+    Ok(summary(&result, &out))
+}
+
+/// The short summary printed after a run.
+fn summary(r: &RunResult, out: &Path) -> String {
+    let slots = r.slots.len().max(1) as f64;
+    format!(
+        "scheme: {}\nstatus: {:?} after {} outer iterations\nobjective: {:.6} bit/s/Hz \
+         (initial {:.6}, {:+.2}%)\naverage sum rate: {:.6} bit/s/Hz per slot (initial {:.6})\n\
+         time: {:.2} s (beamforming {:.2} s, trajectory {:.2} s, power {:.2} s)\nwritten: {}\n",
+        r.scheme,
+        r.status,
+        r.outer_iterations,
+        r.objective_bps_hz,
+        r.initial_objective_bps_hz,
+        100.0 * (r.objective_bps_hz / r.initial_objective_bps_hz - 1.0),
+        r.average_sum_rate_bps_hz,
+        r.initial_objective_bps_hz / slots,
+        r.timings.total_s,
+        r.timings.beamforming_s,
+        r.timings.trajectory_s,
+        r.timings.power_s,
+        out.display()
+    )
+}
+
+/// Reads a result file and evaluates it against the scenario.
+pub(crate) fn evaluate(scenario: &ValidScenario, result_path: &Path) -> anyhow::Result<Evaluation> {
+    let text = std::fs::read_to_string(result_path)
+        .with_context(|| format!("reading result {}", result_path.display()))?;
+    let result = RunResult::from_json(&text)
+        .with_context(|| format!("result {} cannot be read", result_path.display()))?;
+    starris::evaluate(scenario, &result)
+        .with_context(|| format!("result {} cannot be evaluated", result_path.display()))
+}
+
+/// The evaluation as a table.
+pub(crate) fn evaluation_text(e: &Evaluation) -> String {
+    let mut text = String::new();
+    for c in &e.checks {
+        text += &format!(
+            "{:<5} {:<28} {:>12.3e}  (tolerance {:.0e})\n",
+            if c.passed { "ok" } else { "FAIL" },
+            c.name,
+            c.value,
+            c.tolerance
+        );
+    }
+    text += &format!(
+        "recomputed objective: {:.9} bit/s/Hz, average {:.9} bit/s/Hz per slot\n{}\n",
+        e.objective_bps_hz,
+        e.average_sum_rate_bps_hz,
+        if e.passed { "all checks passed" } else { "some checks FAILED" }
+    );
+    text
+}

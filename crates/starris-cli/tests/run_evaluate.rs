@@ -1,0 +1,124 @@
+//! `starris run` and `starris evaluate` as a user calls them: results written and re-checked,
+//! refusals with clear messages and non-zero exits, and no partial file from an interrupted run.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::Duration;
+
+use starris_channel::Scenario;
+
+fn starris(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_starris"))
+        .args(args)
+        .output()
+        .expect("the starris binary runs")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// A fresh folder under the target directory for one test.
+fn folder(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn write_scenario(dir: &Path, scenario: &Scenario) -> String {
+    let path = dir.join("scenario.toml");
+    std::fs::write(&path, scenario.to_toml()).unwrap();
+    path.to_string_lossy().into_owned()
+}
+
+#[test]
+fn run_writes_a_result_that_evaluate_accepts() {
+    let dir = folder("run_evaluate");
+    let scenario = write_scenario(&dir, &Scenario::small());
+    let out = dir.join("es.json");
+    let out_str = out.to_string_lossy().into_owned();
+    let run = starris(&["run", &scenario, "--scheme", "energy-splitting", "--out", &out_str]);
+    assert!(run.status.success(), "{}", text(&run.stderr));
+    let summary = text(&run.stdout);
+    assert!(
+        summary.contains("scheme: energy-splitting") && summary.contains("Converged"),
+        "{summary}"
+    );
+    assert!(run.stderr.is_empty(), "no progress display off a terminal: {}", text(&run.stderr));
+
+    let evaluate = starris(&["evaluate", &scenario, &out_str, "--json"]);
+    assert!(evaluate.status.success(), "{}", text(&evaluate.stdout));
+    let report: serde_json::Value = serde_json::from_slice(&evaluate.stdout).unwrap();
+    assert_eq!(report["passed"], true);
+    let stored: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(stored["format"], "starris-result/1");
+    assert_eq!(report["objective_bps_hz"].as_f64(), stored["objective_bps_hz"].as_f64());
+
+    // A tampered power budget fails, with the failing check named and a non-zero exit.
+    let mut tampered = stored.clone();
+    tampered["slots"][0]["power_w"][0] = serde_json::json!(2.0);
+    let bad = dir.join("tampered.json");
+    std::fs::write(&bad, serde_json::to_string(&tampered).unwrap()).unwrap();
+    let evaluate = starris(&["evaluate", &scenario, &bad.to_string_lossy()]);
+    assert!(!evaluate.status.success());
+    let table = text(&evaluate.stdout);
+    assert!(table.lines().any(|l| l.starts_with("FAIL") && l.contains("power budget")), "{table}");
+
+    // The same result against another scenario fails the scenario check.
+    let mut other = Scenario::small();
+    other.propagation.noise_dbm = -90.0;
+    let other_dir = folder("run_evaluate_other");
+    let other = write_scenario(&other_dir, &other);
+    let evaluate = starris(&["evaluate", &other, &out_str]);
+    assert!(!evaluate.status.success());
+    assert!(text(&evaluate.stdout).contains("FAIL  scenario matches"));
+}
+
+#[test]
+fn unknown_schemes_and_invalid_scenarios_are_refused_with_a_message() {
+    let dir = folder("refusals");
+    let scenario = write_scenario(&dir, &Scenario::small());
+    let run = starris(&["run", &scenario, "--scheme", "energy-spliting", "--quiet"]);
+    assert!(!run.status.success());
+    let message = text(&run.stderr);
+    assert!(message.contains("unknown scheme `energy-spliting`"), "{message}");
+    assert!(message.contains("energy-splitting, mode-selection, conventional-ris"), "{message}");
+
+    let mut invalid = Scenario::small();
+    invalid.uav.max_step_m = 1.0;
+    let bad = write_scenario(&folder("refusals_invalid"), &invalid);
+    let run = starris(&["run", &bad, "--quiet"]);
+    assert!(!run.status.success());
+    assert!(text(&run.stderr).contains("max_step_m"), "{}", text(&run.stderr));
+
+    let run = starris(&["run", &scenario, "--threads", "0", "--quiet"]);
+    assert!(!run.status.success());
+    assert!(text(&run.stderr).contains("threads"), "{}", text(&run.stderr));
+
+    let missing = dir.join("absent.json");
+    let evaluate = starris(&["evaluate", &scenario, &missing.to_string_lossy()]);
+    assert!(!evaluate.status.success());
+    assert!(text(&evaluate.stderr).contains("absent.json"));
+    assert!(std::fs::read_dir(&dir).unwrap().count() == 1, "nothing but the scenario was written");
+}
+
+#[test]
+fn an_interrupted_run_leaves_no_result_file() {
+    let dir = folder("interrupted");
+    // The default scenario takes seconds: long enough to be killed mid-run.
+    let scenario = write_scenario(&dir, &Scenario::paper());
+    let out = dir.join("result.json");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_starris"))
+        .args(["run", &scenario, "--quiet", "--threads", "1", "--out", &out.to_string_lossy()])
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    let finished = child.try_wait().unwrap();
+    assert!(finished.is_none(), "the run ended before it could be interrupted");
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let left: Vec<_> = std::fs::read_dir(&dir).unwrap().flatten().map(|e| e.file_name()).collect();
+    assert_eq!(left, ["scenario.toml"], "files left by the interrupted run: {left:?}");
+}

@@ -1,0 +1,60 @@
+//! The one error type of the `starris` crate: bad input, and the blocks' own refusals.
+
+use starris_channel::ChannelError;
+use starris_power::PowerError;
+use starris_srocr::SrocrError;
+use starris_trajectory::TrajectoryError;
+
+/// Everything `starris` refuses. A run that does not converge is not an error: it is a
+/// [`crate::RunStatus`] in the result.
+#[derive(Debug, thiserror::Error)]
+pub enum StarrisError {
+    /// A scheme name that is not one of [`crate::Scheme::ALL`].
+    #[error("unknown scheme `{name}`; known schemes: {}", crate::Scheme::names().join(", "))]
+    UnknownScheme {
+        /// The name given.
+        name: String,
+    },
+    /// A setting outside its range.
+    #[error("invalid setting `{field}`: {reason}")]
+    InvalidSetting {
+        /// The setting.
+        field: &'static str,
+        /// Why it is refused.
+        reason: &'static str,
+    },
+    /// A result file that cannot be read as `starris-result/1`.
+    #[error("invalid result file: {field}: {reason}")]
+    InvalidResult {
+        /// The offending field (a JSON path such as `slots[3].power_w`).
+        field: String,
+        /// Why it is refused.
+        reason: String,
+    },
+    /// The channel model refused its input.
+    #[error(transparent)]
+    Channel(#[from] ChannelError),
+    /// The beamforming block refused its input.
+    #[error("beamforming block: {0}")]
+    Beamforming(#[from] SrocrError),
+    /// The trajectory block refused its input.
+    #[error("trajectory block: {0}")]
+    Trajectory(#[from] TrajectoryError),
+    /// The power block refused its settings.
+    #[error("power settings: {0}")]
+    PowerSettings(#[source] PowerError),
+    /// The power block refused the input of one slot.
+    #[error("power block, slot {slot}: {source}")]
+    Power {
+        /// The slot (from 0).
+        slot: usize,
+        /// The refusal.
+        source: PowerError,
+    },
+}
+
+impl StarrisError {
+    pub(crate) fn result(field: impl Into<String>, reason: impl Into<String>) -> StarrisError {
+        StarrisError::InvalidResult { field: field.into(), reason: reason.into() }
+    }
+}

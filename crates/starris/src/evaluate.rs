@@ -1,0 +1,174 @@
+//! Independent evaluation of a result: every gain and rate recomputed from the stored decision
+//! variables and fading with the channel model alone (no optimiser), and every constraint checked.
+
+use serde::{Deserialize, Serialize};
+use starris_channel::{
+    ChannelModel, Fading, Normalisation, ValidScenario, evaluate_rates, trajectory_violation,
+};
+
+use crate::error::StarrisError;
+use crate::result::{RunResult, SideCoefficients};
+
+/// Tolerance on trajectory constraints, metres.
+pub const TRAJECTORY_TOLERANCE_M: f64 = 1e-6;
+/// Tolerance on coefficient constraints (β ranges, β^r + β^t = 1, modes, unit modulus).
+pub const COEFFICIENT_TOLERANCE: f64 = 1e-9;
+/// Tolerance on the power constraints, relative to P_max.
+pub const POWER_TOLERANCE: f64 = 1e-9;
+/// Tolerance on the gain order (7h), relative to the slot's largest gain.
+pub const GAIN_ORDER_TOLERANCE: f64 = 1e-9;
+/// Largest accepted difference between a stored and a recomputed rate, bit/s/Hz.
+pub const RATE_TOLERANCE_BPS_HZ: f64 = 1e-9;
+
+/// One check of an evaluation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Check {
+    /// What is checked.
+    pub name: String,
+    /// The largest violation or difference found (0 when it holds exactly).
+    pub value: f64,
+    /// The largest accepted value.
+    pub tolerance: f64,
+    /// Whether `value ≤ tolerance` (false for NaN).
+    pub passed: bool,
+}
+
+/// The outcome of [`evaluate`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Evaluation {
+    /// Whether every check passed.
+    pub passed: bool,
+    /// Every check, in a fixed order.
+    pub checks: Vec<Check>,
+    /// Σ_n Σ_k R_kn recomputed.
+    pub objective_bps_hz: f64,
+    /// The recomputed objective divided by N.
+    pub average_sum_rate_bps_hz: f64,
+}
+
+impl Evaluation {
+    /// The largest `value / tolerance` over the checks (≤ 1 when all pass).
+    pub fn worst_ratio(&self) -> f64 {
+        self.checks
+            .iter()
+            .map(|c| if c.value.is_nan() { f64::INFINITY } else { c.value / c.tolerance })
+            .fold(0.0, f64::max)
+    }
+}
+
+/// `max` that lets NaN through (a NaN anywhere makes the check fail).
+fn worst(values: impl IntoIterator<Item = f64>) -> f64 {
+    values
+        .into_iter()
+        .fold(0.0, |acc, v| if v.is_nan() || acc.is_nan() { f64::NAN } else { acc.max(v) })
+}
+
+/// Distance of β outside [0, 1] and of θ outside [0, 2π], NaN for non-finite values.
+fn raw_coefficient_violation(side: &SideCoefficients) -> f64 {
+    let outside = |v: f64, high: f64| {
+        if v.is_finite() { (v - high).max(-v).max(0.0) } else { f64::NAN }
+    };
+    worst(
+        side.beta
+            .iter()
+            .map(|&b| outside(b, 1.0))
+            .chain(side.theta_rad.iter().map(|&t| outside(t, std::f64::consts::TAU))),
+    )
+}
+
+/// Recomputes a result against `scenario` and checks every constraint of problem P (7b–7i)
+/// plus the reflection side, the fading against the scenario's seed and the stored rates.
+/// Structural faults (wrong lengths, a non-permutation order, missing coefficients) are errors;
+/// everything measurable is a [`Check`].
+pub fn evaluate(scenario: &ValidScenario, result: &RunResult) -> Result<Evaluation, StarrisError> {
+    let slots = scenario.slots();
+    if result.trajectory_m.len() != slots + 1 {
+        return Err(StarrisError::result(
+            "trajectory_m",
+            format!("{} points, the scenario needs {}", result.trajectory_m.len(), slots + 1),
+        ));
+    }
+    let fading = result.fading()?;
+    let kind = result.scheme.surface();
+    let model = ChannelModel::new(scenario, kind, &fading, Normalisation::NoiseNormalised)?;
+    let decisions = result.decisions(scenario)?;
+    let mut checks = Vec::new();
+    let mut check = |name: &str, value: f64, tolerance: f64| {
+        checks.push(Check { name: name.to_owned(), value, tolerance, passed: value <= tolerance });
+    };
+
+    check("scenario matches", f64::from(u8::from(&result.scenario != scenario.scenario())), 0.0);
+    let drawn = Fading::for_scenario(scenario);
+    let fading_difference = worst((0..scenario.users()).flat_map(|k| {
+        let (fading, drawn) = (&fading, &drawn);
+        (0..slots).map(move |n| (fading.get(k, n) - drawn.get(k, n)).norm())
+    }));
+    check("fading matches the seed", fading_difference, 0.0);
+
+    let v = trajectory_violation(scenario, &result.trajectory_m);
+    let finite = result.trajectory_m.iter().flatten().all(|x| x.is_finite());
+    let or_nan = |x: f64| if finite { x } else { f64::NAN };
+    check("endpoints (7b), m", or_nan(v.endpoints_m), TRAJECTORY_TOLERANCE_M);
+    check("step length (7c), m", or_nan(v.step_m), TRAJECTORY_TOLERANCE_M);
+    check("reflection side, m", or_nan(v.side_m), TRAJECTORY_TOLERANCE_M);
+
+    let raw = worst(result.slots.iter().flat_map(|s| {
+        [&s.reflection, &s.transmission].into_iter().flatten().map(raw_coefficient_violation)
+    }));
+    let kind_rules = decisions
+        .iter()
+        .map(|d| d.coefficients.largest_violation(kind, scenario.elements()))
+        .collect::<Result<Vec<_>, _>>()?;
+    check(
+        "coefficients (7d-7f)",
+        worst(kind_rules.into_iter().chain([raw])),
+        COEFFICIENT_TOLERANCE,
+    );
+
+    let p_max = scenario.max_power_w();
+    let budget = worst(decisions.iter().map(|d| {
+        let total: f64 = d.powers_w.iter().sum();
+        let negative = worst(d.powers_w.iter().map(|&p| -p));
+        worst([(total - p_max) / p_max, negative / p_max])
+    }));
+    check("power budget (7g)", budget, POWER_TOLERANCE);
+    let power_order = worst(decisions.iter().map(|d| {
+        worst(d.order.as_slice().windows(2).map(|w| (d.powers_w[w[1]] - d.powers_w[w[0]]) / p_max))
+    }));
+    check("power order (7i)", power_order, POWER_TOLERANCE);
+
+    let mut gain_order = Vec::with_capacity(slots);
+    for (n, d) in decisions.iter().enumerate() {
+        let gains = model.slot(n, result.trajectory_m[n])?.gains(&d.coefficients)?;
+        let largest = worst(gains.iter().copied()).max(f64::MIN_POSITIVE);
+        gain_order.push(d.order.gain_order_violation(&gains) / largest);
+    }
+    check("gain order (7h)", worst(gain_order), GAIN_ORDER_TOLERANCE);
+
+    let report = evaluate_rates(&model, &result.trajectory_m, &decisions)?;
+    let rate_difference = worst(result.slots.iter().zip(&report.rate_bps_hz).flat_map(|(s, r)| {
+        if s.rate_bps_hz.len() == r.len() {
+            s.rate_bps_hz.iter().zip(r).map(|(a, b)| (a - b).abs()).collect::<Vec<_>>()
+        } else {
+            vec![f64::INFINITY]
+        }
+    }));
+    check("rates, bit/s/Hz", rate_difference, RATE_TOLERANCE_BPS_HZ);
+    let scale = report.objective_bps_hz.abs().max(1.0);
+    check(
+        "objective, relative",
+        (result.objective_bps_hz - report.objective_bps_hz).abs() / scale,
+        RATE_TOLERANCE_BPS_HZ,
+    );
+    check(
+        "average sum rate, relative",
+        (result.average_sum_rate_bps_hz - report.average_sum_rate_bps_hz).abs() / scale,
+        RATE_TOLERANCE_BPS_HZ,
+    );
+    Ok(Evaluation {
+        passed: checks.iter().all(|c| c.passed),
+        checks,
+        objective_bps_hz: report.objective_bps_hz,
+        average_sum_rate_bps_hz: report.average_sum_rate_bps_hz,
+    })
+}

@@ -1,0 +1,106 @@
+//! The initial point of Algorithm 4 (MODEL.md §6): straight line, equal powers, and per slot the
+//! kind's plain amplitudes with phases aligned to the strongest user of each side.
+
+use std::f64::consts::TAU;
+
+use rand_chacha::ChaCha20Rng;
+use rand_core::{Rng, SeedableRng};
+use starris_channel::{
+    ChannelModel, Complex64, DecodingOrder, Side, SlotChannel, SlotCoefficients, SlotDecision,
+    SurfaceKind,
+};
+
+use crate::error::StarrisError;
+
+/// The ChaCha20 stream (of the scenario's seed) that draws the `random-phase` scheme's phases;
+/// the fading uses stream 0.
+pub const RANDOM_PHASE_STREAM: u64 = 1;
+
+/// How the initial phases are chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Phases {
+    /// Aligned to the strongest user of each side.
+    Aligned,
+    /// Uniform in [0, 2π), drawn from the scenario's seed on [`RANDOM_PHASE_STREAM`].
+    Random,
+}
+
+/// Phases that add each cascade term of user `k` in phase with its direct link:
+/// θ_m = arg h_k − arg c_km.
+fn aligned_phases(channel: &SlotChannel, user: usize) -> Vec<f64> {
+    let h = channel.direct[user].arg();
+    channel.cascade[user].iter().map(|c| (h - c.arg()).rem_euclid(TAU)).collect()
+}
+
+/// The user of `side` with the largest coherent gain bound |h_k| + Σ_m |c_km|, if any.
+fn strongest_user(channel: &SlotChannel, side: Side) -> Option<usize> {
+    let bound = |k: usize| {
+        channel.direct[k].norm() + channel.cascade[k].iter().map(|c| c.norm()).sum::<f64>()
+    };
+    (0..channel.sides.len())
+        .filter(|&k| channel.sides[k] == side)
+        .max_by(|&a, &b| bound(a).total_cmp(&bound(b)))
+}
+
+/// Coefficients of one slot: the kind's plain amplitudes ([`SlotCoefficients::initial`]) with
+/// the given phases.
+fn slot_coefficients(
+    kind: SurfaceKind,
+    per_side: usize,
+    channel: &SlotChannel,
+    phases: Phases,
+    rng: &mut ChaCha20Rng,
+) -> SlotCoefficients {
+    let plain = SlotCoefficients::initial(kind, per_side);
+    let mut side_phases = |side: Side| -> Vec<f64> {
+        match phases {
+            Phases::Random => (0..per_side)
+                .map(|_| (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64) * TAU)
+                .collect(),
+            Phases::Aligned => match strongest_user(channel, side) {
+                Some(k) => aligned_phases(channel, k),
+                None => vec![0.0; per_side],
+            },
+        }
+    };
+    let theta_r = side_phases(Side::Reflection);
+    let theta_t = side_phases(Side::Transmission);
+    let with = |u: &[Complex64], theta: &[f64]| -> Vec<Complex64> {
+        u.iter().zip(theta).map(|(u, &t)| Complex64::from_polar(u.norm(), t)).collect()
+    };
+    SlotCoefficients {
+        reflection: with(&plain.reflection, &theta_r),
+        transmission: with(&plain.transmission, &theta_t),
+    }
+}
+
+/// One decision per slot along `trajectory_m`: coefficients as above, the equal power split
+/// `powers_w`, and each slot's decoding order sorted by its gains there.
+pub(crate) fn initial_decisions(
+    model: &ChannelModel,
+    trajectory_m: &[[f64; 2]],
+    powers_w: &[f64],
+    phases: Phases,
+) -> Result<Vec<SlotDecision>, StarrisError> {
+    let s = model.scenario();
+    let mut rng = ChaCha20Rng::seed_from_u64(s.seed());
+    rng.set_stream(RANDOM_PHASE_STREAM);
+    (0..s.slots())
+        .map(|n| {
+            let channel = model.slot(n, trajectory_m[n])?;
+            let coefficients = slot_coefficients(
+                model.kind(),
+                model.elements_per_side(),
+                &channel,
+                phases,
+                &mut rng,
+            );
+            let gains = channel.gains(&coefficients)?;
+            Ok(SlotDecision {
+                coefficients,
+                powers_w: powers_w.to_vec(),
+                order: DecodingOrder::by_gain(&gains),
+            })
+        })
+        .collect()
+}

@@ -1,0 +1,46 @@
+//! starris: joint optimisation of a STAR-RIS assisted UAV NOMA downlink, the crate most users
+//! depend on.
+//!
+//! Zhang et al., "Joint Optimization of STAR-RIS Assisted UAV Communication Systems" (IEEE WCL
+//! 2022) maximise the sum rate Σ_n Σ_k R_kn of problem P (eq. 7) over the surface coefficients
+//! (7d–7f), the UAV trajectory (7b, 7c) and the NOMA power split (7g–7i). Algorithm 4 alternates
+//! three blocks, each in its own crate: beamforming (P3, Algorithm 1, `starris-srocr`),
+//! trajectory (P6, Algorithm 2, `starris-trajectory`) and power (P8, Algorithm 3,
+//! `starris-power`). This crate runs that loop ([`JointOptimiser`]) for every [`Scheme`], keeps
+//! each block only if the exact objective does not decrease, records a [`BlockRecord`] per block,
+//! and returns a [`RunResult`] (`starris-result/1`) that [`evaluate`] re-checks with the channel
+//! model alone.
+//!
+//! ```no_run
+//! use starris::{JointSettings, Scenario, Scheme};
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let scenario = Scenario::paper().validate()?;
+//! let optimiser = JointSettings { threads: 2, ..JointSettings::default() }.validate()?;
+//! let result = optimiser.run(&scenario, Scheme::EnergySplitting)?;
+//! assert!(starris::evaluate(&scenario, &result)?.passed);
+//! println!("{:.3} bit/s/Hz per slot", result.average_sum_rate_bps_hz);
+//! # Ok(()) }
+//! ```
+//!
+//! Coefficients enter the channel as u_m = √β_m · e^{jθ_m} in g_kn = h_kn + r_kᴴ diag(u) g_n.
+
+mod error;
+mod evaluate;
+mod initial;
+mod joint;
+mod result;
+mod scheme;
+
+pub use error::StarrisError;
+pub use evaluate::{
+    COEFFICIENT_TOLERANCE, Check, Evaluation, GAIN_ORDER_TOLERANCE, POWER_TOLERANCE,
+    RATE_TOLERANCE_BPS_HZ, TRAJECTORY_TOLERANCE_M, evaluate,
+};
+pub use initial::RANDOM_PHASE_STREAM;
+pub use joint::{Block, BlockRecord, JointOptimiser, JointSettings, Progress, RunStatus};
+pub use result::{RESULT_FORMAT, RunResult, SideCoefficients, SlotRecord, Timings};
+pub use scheme::Scheme;
+pub use starris_channel::{Scenario, ValidScenario};
+pub use starris_power::PowerSettings;
+pub use starris_srocr::BeamformingSettings;
+pub use starris_trajectory::TrajectorySettings;
