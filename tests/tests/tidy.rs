@@ -124,3 +124,42 @@ fn ci_runs_the_test_command_the_readme_gives() {
     assert!(readme.contains(command), "README.md does not give `{command}`");
     assert!(ci.lines().any(|l| l.trim() == command), ".ci/run does not run `{command}`");
 }
+
+/// Crate layers, bottom first; a crate may depend only on workspace crates of a lower layer
+/// (the dependency direction of ARCHITECTURE.md).
+const LAYERS: [&[&str]; 6] = [
+    &["starris-channel", "starris-sdp"],
+    &["starris-conic"],
+    &["starris-power", "starris-trajectory", "starris-srocr"],
+    &["starris"],
+    &["starris-cli"],
+    &["xtask", "tests"],
+];
+
+fn layer_of(name: &str) -> Option<usize> {
+    LAYERS.iter().position(|layer| layer.contains(&name))
+}
+
+#[test]
+fn workspace_dependencies_point_down_the_layers() {
+    for (_, manifest) in member_manifests() {
+        let name = manifest["package"]["name"].as_str().unwrap();
+        let own = layer_of(name).unwrap_or_else(|| panic!("{name} is in no layer of LAYERS"));
+        let deps = manifest.get("dependencies").and_then(|d| d.as_table());
+        for dep in deps.into_iter().flat_map(|d| d.keys()) {
+            if let Some(theirs) = layer_of(dep) {
+                assert!(theirs < own, "{name} (layer {own}) depends on {dep} (layer {theirs})");
+            }
+        }
+    }
+}
+
+#[test]
+fn evaluation_shares_the_channel_code_not_the_optimiser() {
+    for file in ["evaluate.rs", "result.rs"] {
+        let text = std::fs::read_to_string(root().join("crates/starris/src").join(file)).unwrap();
+        for optimiser in ["starris_srocr", "starris_trajectory", "starris_power"] {
+            assert!(!text.contains(optimiser), "crates/starris/src/{file} uses {optimiser}");
+        }
+    }
+}
