@@ -71,7 +71,7 @@ enum Command {
         /// straight-line.
         #[arg(long, default_value = "energy-splitting")]
         scheme: String,
-        /// Where to write the result [default: <scenario stem>.<scheme>.result.json].
+        /// Where to write the result [default: SCENARIO-STEM.SCHEME.result.json in the current folder].
         #[arg(long)]
         out: Option<PathBuf>,
         /// Threads of the beamforming block [default: the machine's cores].

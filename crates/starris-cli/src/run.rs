@@ -21,7 +21,7 @@ pub(crate) struct RunRequest {
     pub(crate) quiet: bool,
 }
 
-/// The default result path: `<scenario stem>.<scheme>.result.json` next to the working folder.
+/// The default result path: `<scenario stem>.<scheme>.result.json` in the current folder.
 fn default_out(scenario_path: &Path, scheme: Scheme) -> PathBuf {
     let stem = scenario_path
         .file_stem()
