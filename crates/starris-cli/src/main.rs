@@ -5,6 +5,7 @@ mod check;
 mod output;
 mod run;
 mod sdp;
+mod sweep;
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -87,6 +88,34 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Run one shard of a sweep (a grid of schemes × seeds × scenario fields, see
+    /// docs/sweeps.md): one result file per case in OUT/cases, written atomically; cases whose
+    /// file already holds their result are skipped, so a killed sweep resumes where it stopped.
+    Sweep {
+        /// The sweep file (TOML).
+        sweep: PathBuf,
+        /// Output folder (`sweep.json`, `cases/<id>.json`).
+        #[arg(long)]
+        out: PathBuf,
+        /// Run only shard I of N (0 ≤ I < N): cases whose position modulo N is I.
+        #[arg(long, default_value = "0/1")]
+        shard: String,
+        /// Threads of the beamforming block [default: the sweep's settings, else 1].
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress display.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Gather a sweep's results into DIR/merged.csv and DIR/merged.json, re-evaluating each.
+    /// Exits non-zero when a case is missing (unless --allow-missing) or fails evaluation.
+    Merge {
+        /// The sweep's output folder.
+        dir: PathBuf,
+        /// Merge what is there even if cases are missing.
+        #[arg(long)]
+        allow_missing: bool,
+    },
     /// Recompute every gain and rate of a result from its decision variables and fading, check
     /// every constraint, and report the largest violation. Exits non-zero when any check fails.
     Evaluate {
@@ -128,6 +157,21 @@ fn run(cli: Cli) -> anyhow::Result<bool> {
                 quiet,
             })?;
             output::stdout(&summary)?;
+            Ok(true)
+        }
+        Command::Sweep { sweep, out, shard, threads, quiet } => {
+            let summary = sweep::sweep(sweep::SweepRequest {
+                spec_path: sweep,
+                out,
+                shard: sweep::parse_shard(&shard)?,
+                threads,
+                quiet,
+            })?;
+            output::stdout(&summary)?;
+            Ok(true)
+        }
+        Command::Merge { dir, allow_missing } => {
+            output::stdout(&sweep::merge(&dir, allow_missing)?)?;
             Ok(true)
         }
         Command::Evaluate { scenario, result, json } => {

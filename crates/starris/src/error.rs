@@ -31,6 +31,14 @@ pub enum StarrisError {
         /// Why it is refused.
         reason: String,
     },
+    /// A sweep that cannot be expanded.
+    #[error("invalid sweep: {field}: {reason}")]
+    InvalidSweep {
+        /// The offending field (`grid.surface.elements`, `seeds`, …).
+        field: String,
+        /// Why it is refused.
+        reason: String,
+    },
     /// The channel model refused its input.
     #[error(transparent)]
     Channel(#[from] ChannelError),
@@ -54,6 +62,10 @@ pub enum StarrisError {
 }
 
 impl StarrisError {
+    pub(crate) fn sweep(field: impl Into<String>, reason: impl Into<String>) -> StarrisError {
+        StarrisError::InvalidSweep { field: field.into(), reason: reason.into() }
+    }
+
     pub(crate) fn result(field: impl Into<String>, reason: impl Into<String>) -> StarrisError {
         StarrisError::InvalidResult { field: field.into(), reason: reason.into() }
     }

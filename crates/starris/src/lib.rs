@@ -30,6 +30,7 @@ mod initial;
 mod joint;
 mod result;
 mod scheme;
+mod sweep;
 
 pub use error::StarrisError;
 pub use evaluate::{
@@ -44,3 +45,6 @@ pub use starris_channel::{Scenario, ValidScenario};
 pub use starris_power::PowerSettings;
 pub use starris_srocr::BeamformingSettings;
 pub use starris_trajectory::TrajectorySettings;
+pub use sweep::{
+    Case, CaseLabel, SWEEP_FORMAT, SweepManifest, SweepSpec, case_id, result_is_case, shard,
+};

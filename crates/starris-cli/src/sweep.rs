@@ -1,0 +1,232 @@
+//! `starris sweep` and `starris merge`: run one shard of a grid of cases, one result file per
+//! case written atomically and finished cases skipped; gather a folder of results into a table.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde::Serialize;
+use starris::{RunResult, SWEEP_FORMAT, Scenario, SweepManifest, SweepSpec, result_is_case};
+
+use crate::output;
+
+/// The case files' folder inside a sweep's output folder.
+fn case_path(out: &Path, id: &str) -> PathBuf {
+    out.join("cases").join(format!("{id}.json"))
+}
+
+/// Whether `path` holds the finished run of case `id`.
+fn finished(path: &Path, id: &str) -> bool {
+    std::fs::read_to_string(path)
+        .ok()
+        .and_then(|text| RunResult::from_json(&text).ok())
+        .is_some_and(|result| result_is_case(&result, id))
+}
+
+/// What `starris sweep` was asked to do.
+pub(crate) struct SweepRequest {
+    pub(crate) spec_path: PathBuf,
+    pub(crate) out: PathBuf,
+    pub(crate) shard: (usize, usize),
+    pub(crate) threads: Option<usize>,
+    pub(crate) quiet: bool,
+}
+
+/// Parses `I/N`.
+pub(crate) fn parse_shard(text: &str) -> anyhow::Result<(usize, usize)> {
+    let (i, n) = text.split_once('/').context("--shard takes I/N, e.g. 0/4")?;
+    Ok((i.trim().parse().context("--shard I")?, n.trim().parse().context("--shard N")?))
+}
+
+/// Runs this shard's unfinished cases; returns the summary.
+pub(crate) fn sweep(request: SweepRequest) -> anyhow::Result<String> {
+    let text = std::fs::read_to_string(&request.spec_path)
+        .with_context(|| format!("reading sweep {}", request.spec_path.display()))?;
+    let folder = request.spec_path.parent().unwrap_or(Path::new("."));
+    let mut spec = SweepSpec::from_toml(&text, folder)
+        .with_context(|| format!("sweep {}", request.spec_path.display()))?;
+    if let Some(threads) = request.threads {
+        spec.settings.threads = threads;
+    }
+    let optimiser = spec.settings.validate()?;
+    let cases = spec.cases()?;
+    let manifest = spec.manifest(&cases);
+    let total = cases.len();
+    let mine = starris::shard(cases, request.shard.0, request.shard.1)?;
+    std::fs::create_dir_all(request.out.join("cases"))
+        .with_context(|| format!("creating {}", request.out.display()))?;
+    let manifest_json = serde_json::to_string_pretty(&manifest)? + "\n";
+    output::write_atomically(&request.out.join("sweep.json"), manifest_json.as_bytes())?;
+
+    let bar = if request.quiet {
+        ProgressBar::hidden()
+    } else {
+        let bar =
+            ProgressBar::with_draw_target(Some(mine.len() as u64), ProgressDrawTarget::stderr());
+        bar.set_style(
+            ProgressStyle::with_template("[{elapsed_precise}] {bar:30} {pos}/{len} cases  {msg}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        bar.enable_steady_tick(std::time::Duration::from_millis(200));
+        bar
+    };
+    let (mut skipped, mut ran) = (0, 0);
+    for case in &mine {
+        let path = case_path(&request.out, &case.id);
+        if finished(&path, &case.id) {
+            skipped += 1;
+            bar.inc(1);
+            continue;
+        }
+        let label = format!("{} seed {} {:?}", case.scheme, case.seed, case.overrides);
+        bar.set_message(label.clone());
+        let result = optimiser
+            .run_with_progress(&case.scenario, case.scheme, &mut |p| {
+                bar.set_message(format!("{label}: iteration {} {:?}", p.iteration, p.block));
+            })
+            .with_context(|| format!("case {} ({label})", case.id))?;
+        output::write_atomically(&path, result.to_json().as_bytes())?;
+        ran += 1;
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    Ok(format!(
+        "sweep: {total} cases, shard {}/{} has {}: {ran} run, {skipped} already finished\n\
+         results in {}\n",
+        request.shard.0,
+        request.shard.1,
+        mine.len(),
+        request.out.join("cases").display()
+    ))
+}
+
+/// One row of the merged table.
+#[derive(Debug, Serialize)]
+struct Row {
+    id: String,
+    scheme: String,
+    seed: u64,
+    overrides: std::collections::BTreeMap<String, serde_json::Value>,
+    elements: usize,
+    status: String,
+    outer_iterations: usize,
+    initial_objective_bps_hz: f64,
+    objective_bps_hz: f64,
+    average_sum_rate_bps_hz: f64,
+    total_s: f64,
+    evaluation_passed: bool,
+}
+
+/// The merged table, as `merge` writes it to `merged.json`.
+#[derive(Debug, Serialize)]
+struct Merged {
+    format: &'static str,
+    grid: Vec<String>,
+    missing: Vec<String>,
+    rows: Vec<Row>,
+}
+
+/// A CSV field (quoted when it holds a comma, quote or newline).
+fn csv_field(text: &str) -> String {
+    if text.contains([',', '"', '\n']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_owned()
+    }
+}
+
+/// Gathers every finished case of the manifest in `dir`, re-evaluates each, and writes
+/// `merged.csv` and `merged.json`; fails on missing cases unless `allow_missing`, and on any
+/// failed evaluation.
+pub(crate) fn merge(dir: &Path, allow_missing: bool) -> anyhow::Result<String> {
+    let manifest_path = dir.join("sweep.json");
+    let text = std::fs::read_to_string(&manifest_path)
+        .with_context(|| format!("reading {}", manifest_path.display()))?;
+    let manifest: SweepManifest = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not a sweep manifest", manifest_path.display()))?;
+    if manifest.format != SWEEP_FORMAT {
+        bail!("{} has format `{}`, not `{SWEEP_FORMAT}`", manifest_path.display(), manifest.format);
+    }
+    let mut rows = Vec::new();
+    let mut missing = Vec::new();
+    for label in &manifest.cases {
+        let path = case_path(dir, &label.id);
+        let Ok(text) = std::fs::read_to_string(&path) else {
+            missing.push(label.id.clone());
+            continue;
+        };
+        let result =
+            RunResult::from_json(&text).with_context(|| format!("case file {}", path.display()))?;
+        if !result_is_case(&result, &label.id) {
+            bail!(
+                "{} does not hold case {} (its inputs hash differently)",
+                path.display(),
+                label.id
+            );
+        }
+        let scenario = Scenario::validate(result.scenario.clone())
+            .with_context(|| format!("the scenario stored in {}", path.display()))?;
+        let evaluation = starris::evaluate(&scenario, &result)?;
+        rows.push(Row {
+            id: label.id.clone(),
+            scheme: label.scheme.to_string(),
+            seed: label.seed,
+            overrides: label.overrides.clone(),
+            elements: scenario.elements(),
+            status: serde_json::to_value(result.status)?.as_str().unwrap_or_default().to_owned(),
+            outer_iterations: result.outer_iterations,
+            initial_objective_bps_hz: result.initial_objective_bps_hz,
+            objective_bps_hz: result.objective_bps_hz,
+            average_sum_rate_bps_hz: result.average_sum_rate_bps_hz,
+            total_s: result.timings.total_s,
+            evaluation_passed: evaluation.passed,
+        });
+    }
+    let mut csv = String::from("id,scheme,seed");
+    for path in &manifest.grid {
+        csv += &format!(",{}", csv_field(path));
+    }
+    csv += ",elements,status,outer_iterations,initial_objective_bps_hz,objective_bps_hz,\
+            average_sum_rate_bps_hz,total_s,evaluation_passed\n";
+    for r in &rows {
+        csv += &format!("{},{},{}", r.id, r.scheme, r.seed);
+        for path in &manifest.grid {
+            csv += &format!(
+                ",{}",
+                csv_field(&r.overrides.get(path).map_or(String::new(), |v| v.to_string()))
+            );
+        }
+        csv += &format!(
+            ",{},{},{},{},{},{},{},{}\n",
+            r.elements,
+            r.status,
+            r.outer_iterations,
+            r.initial_objective_bps_hz,
+            r.objective_bps_hz,
+            r.average_sum_rate_bps_hz,
+            r.total_s,
+            r.evaluation_passed
+        );
+    }
+    let failed = rows.iter().filter(|r| !r.evaluation_passed).count();
+    let merged = Merged { format: "starris-merged/1", grid: manifest.grid.clone(), missing, rows };
+    output::write_atomically(&dir.join("merged.csv"), csv.as_bytes())?;
+    output::write_atomically(
+        &dir.join("merged.json"),
+        (serde_json::to_string_pretty(&merged)? + "\n").as_bytes(),
+    )?;
+    let summary = format!(
+        "merged {} of {} cases into {} and merged.json; {} missing, {failed} failed evaluation\n",
+        merged.rows.len(),
+        manifest.cases.len(),
+        dir.join("merged.csv").display(),
+        merged.missing.len()
+    );
+    if failed > 0 {
+        bail!("{summary}");
+    }
+    if !merged.missing.is_empty() && !allow_missing {
+        bail!("{summary}(pass --allow-missing to merge a partial sweep)");
+    }
+    Ok(summary)
+}

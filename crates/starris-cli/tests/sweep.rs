@@ -1,0 +1,138 @@
+//! `starris sweep` and `starris merge`: shards cover the grid, finished cases are never
+//! recomputed (also after a kill), and the merged table re-evaluates every case.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, SystemTime};
+
+use starris_channel::Scenario;
+
+fn starris(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_starris")).args(args).output().expect("starris runs")
+}
+
+fn folder(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A sweep of the small scenario: 2 schemes × 2 element counts × 2 seeds = 8 cases.
+fn write_sweep(dir: &Path) -> String {
+    std::fs::write(dir.join("small.toml"), Scenario::small().to_toml()).unwrap();
+    let sweep = "schemes = [\"energy-splitting\", \"no-surface\"]\nseeds = [1, 2]\n\
+                 scenario_file = \"small.toml\"\n\n[grid]\n\"surface.elements\" = [4, 8]\n";
+    let path = dir.join("sweep.toml");
+    std::fs::write(&path, sweep).unwrap();
+    path.to_string_lossy().into_owned()
+}
+
+/// Case file name → modification time.
+fn case_files(out: &Path) -> Vec<(String, SystemTime)> {
+    let Ok(entries) = std::fs::read_dir(out.join("cases")) else { return Vec::new() };
+    let mut files: Vec<_> = entries
+        .flatten()
+        .map(|e| {
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                e.metadata().unwrap().modified().unwrap(),
+            )
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+#[test]
+fn shards_cover_the_grid_and_merge_evaluates_every_case() {
+    let dir = folder("sweep_shards");
+    let sweep = write_sweep(&dir);
+    let out = dir.join("out");
+    let out_str = out.to_string_lossy().into_owned();
+    for shard in ["0/3", "1/3", "2/3"] {
+        let run = starris(&["sweep", &sweep, "--out", &out_str, "--shard", shard, "--quiet"]);
+        assert!(run.status.success(), "{}", text(&run.stderr));
+    }
+    let files = case_files(&out);
+    assert_eq!(files.len(), 8, "{files:?}");
+    assert!(files.iter().all(|(name, _)| !name.starts_with('.')), "temporary files left");
+    let merge = starris(&["merge", &out_str]);
+    assert!(merge.status.success(), "{}", text(&merge.stderr));
+    let csv = std::fs::read_to_string(out.join("merged.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header = lines.next().unwrap();
+    assert!(header.starts_with("id,scheme,seed,surface.elements,elements,status"), "{header}");
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 8);
+    assert!(rows.iter().all(|r| r.ends_with(",true")), "{csv}");
+    // The element count the grid set is the one the stored scenario has.
+    for row in &rows {
+        let fields: Vec<&str> = row.split(',').collect();
+        assert_eq!(fields[3], fields[4], "{row}");
+    }
+
+    // A missing case makes merge fail unless allowed.
+    std::fs::remove_file(out.join("cases").join(&files[0].0)).unwrap();
+    assert!(!starris(&["merge", &out_str]).status.success());
+    assert!(starris(&["merge", &out_str, "--allow-missing"]).status.success());
+
+    // Bad shards and grids are refused.
+    let bad = starris(&["sweep", &sweep, "--out", &out_str, "--shard", "3/3"]);
+    assert!(!bad.status.success());
+    assert!(text(&bad.stderr).contains("shard"), "{}", text(&bad.stderr));
+    let typo = dir.join("typo.toml");
+    std::fs::write(&typo, "schemes = [\"energy-splitting\"]\n[grid]\n\"surface.element\" = [4]\n")
+        .unwrap();
+    let bad = starris(&["sweep", &typo.to_string_lossy(), "--out", &out_str]);
+    assert!(!bad.status.success());
+    assert!(text(&bad.stderr).contains("grid.surface.element"), "{}", text(&bad.stderr));
+}
+
+#[test]
+fn a_killed_sweep_resumes_without_recomputing_finished_cases() {
+    let dir = folder("sweep_resume");
+    let sweep = write_sweep(&dir);
+    let out = dir.join("out");
+    let out_str = out.to_string_lossy().into_owned();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_starris"))
+        .args(["sweep", &sweep, "--out", &out_str, "--quiet", "--threads", "1"])
+        .spawn()
+        .unwrap();
+    // Kill as soon as some but not all cases are written.
+    let deadline = std::time::Instant::now() + Duration::from_secs(120);
+    loop {
+        let n = case_files(&out).iter().filter(|(name, _)| !name.starts_with('.')).count();
+        if n >= 2 || std::time::Instant::now() > deadline {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let before: Vec<_> =
+        case_files(&out).into_iter().filter(|(name, _)| !name.starts_with('.')).collect();
+    assert!(before.len() >= 2, "{before:?}");
+    if before.len() == 8 {
+        eprintln!("the sweep finished before the kill; the resume still must not recompute");
+    }
+    // A killed case may leave its temporary file; it never becomes a result file.
+    let resumed = starris(&["sweep", &sweep, "--out", &out_str, "--quiet"]);
+    assert!(resumed.status.success(), "{}", text(&resumed.stderr));
+    let summary = text(&resumed.stdout);
+    assert!(summary.contains(&format!("{} already finished", before.len())), "{summary}");
+    let after = case_files(&out);
+    let after: Vec<_> = after.into_iter().filter(|(name, _)| !name.starts_with('.')).collect();
+    assert_eq!(after.len(), 8);
+    for (name, modified) in &before {
+        let now = after.iter().find(|(n, _)| n == name).unwrap();
+        assert_eq!(&now.1, modified, "{name} was rewritten");
+    }
+    // A third run has nothing to do.
+    let again = starris(&["sweep", &sweep, "--out", &out_str, "--quiet"]);
+    assert!(text(&again.stdout).contains("0 run, 8 already finished"), "{}", text(&again.stdout));
+}

@@ -1,0 +1,246 @@
+//! Sweeps: a grid of schemes × seeds × scenario fields expanded into cases, each named by a hash
+//! of its inputs so that finished cases are recognised and any batch scheduler can run shards.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use starris_channel::{Scenario, ValidScenario};
+
+use crate::error::StarrisError;
+use crate::joint::JointSettings;
+use crate::result::RunResult;
+use crate::scheme::Scheme;
+
+/// The `format` of a sweep manifest.
+pub const SWEEP_FORMAT: &str = "starris-sweep/1";
+
+/// A sweep file (TOML): the base scenario, the schemes, the seeds and a grid over any scenario
+/// field named by its dotted path (`"surface.elements" = [10, 20]`, `"users.0.position_m" =
+/// [[30, -20], [40, -20]]`). Cases are every scheme × grid point × seed.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSpec {
+    /// The base scenario, inline. At most one of `scenario` and `scenario_file`; the paper's
+    /// default when both are absent.
+    #[serde(default)]
+    pub scenario: Option<Scenario>,
+    /// The base scenario as a file (TOML, or JSON when it ends in `.json`), relative to the
+    /// sweep file's folder.
+    #[serde(default)]
+    pub scenario_file: Option<PathBuf>,
+    /// The schemes, by name.
+    pub schemes: Vec<Scheme>,
+    /// Fading seeds; the base scenario's own seed when absent.
+    #[serde(default)]
+    pub seeds: Option<Vec<u64>>,
+    /// Scenario fields by dotted path, each with the values it takes.
+    #[serde(default)]
+    pub grid: BTreeMap<String, Vec<serde_json::Value>>,
+    /// Settings of every run (`threads` does not change results and is not part of a case's id).
+    #[serde(default)]
+    pub settings: JointSettings,
+}
+
+/// One case of a sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Case {
+    /// `<scheme>-<16 hex digits>`: the scheme and a hash of everything that decides the result.
+    pub id: String,
+    /// The scheme.
+    pub scheme: Scheme,
+    /// The fading seed.
+    pub seed: u64,
+    /// The grid values of this case, by dotted path.
+    pub overrides: BTreeMap<String, serde_json::Value>,
+    /// The case's scenario, validated.
+    pub scenario: ValidScenario,
+}
+
+/// What a manifest records of each case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseLabel {
+    /// The case id (its file is `<id>.json`).
+    pub id: String,
+    /// The scheme.
+    pub scheme: Scheme,
+    /// The fading seed.
+    pub seed: u64,
+    /// The grid values, by dotted path.
+    pub overrides: BTreeMap<String, serde_json::Value>,
+}
+
+/// The manifest `starris sweep` writes beside the case files (`sweep.json`): every case of the
+/// whole sweep, whichever shard ran.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepManifest {
+    /// Always [`SWEEP_FORMAT`].
+    pub format: String,
+    /// The grid's dotted paths, in column order.
+    pub grid: Vec<String>,
+    /// Every case, in sweep order.
+    pub cases: Vec<CaseLabel>,
+}
+
+/// 64-bit FNV-1a: a small stable hash (the same on every machine and build) for case ids.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes
+        .iter()
+        .fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3))
+}
+
+/// The id of a run of `scheme` on `scenario` with `settings`: a hash of the scenario, the scheme,
+/// the settings other than `threads` and this crate's version.
+pub fn case_id(scenario: &Scenario, scheme: Scheme, settings: &JointSettings) -> String {
+    let settings = JointSettings { threads: 1, ..*settings };
+    let inputs = serde_json::json!({
+        "scenario": scenario,
+        "scheme": scheme,
+        "settings": settings,
+        "version": env!("CARGO_PKG_VERSION"),
+    });
+    format!("{scheme}-{:016x}", fnv1a(inputs.to_string().as_bytes()))
+}
+
+/// Sets the field at `path` (dots between object keys and array indices) of a JSON value.
+fn set_path(
+    root: &mut serde_json::Value,
+    path: &str,
+    value: serde_json::Value,
+) -> Result<(), String> {
+    let mut target = root;
+    for key in path.split('.') {
+        target = match target {
+            serde_json::Value::Object(map) => {
+                map.get_mut(key).ok_or_else(|| format!("no field `{key}`"))?
+            }
+            serde_json::Value::Array(items) => {
+                let index: usize = key.parse().map_err(|_| format!("`{key}` is not an index"))?;
+                let len = items.len();
+                items.get_mut(index).ok_or_else(|| format!("index {index} of {len} entries"))?
+            }
+            _ => return Err(format!("`{key}` goes below a plain value")),
+        };
+    }
+    *target = value;
+    Ok(())
+}
+
+impl SweepSpec {
+    /// Reads a sweep file; `scenario_file` is read relative to `folder` (the sweep file's).
+    pub fn from_toml(text: &str, folder: &Path) -> Result<SweepSpec, StarrisError> {
+        let mut spec: SweepSpec =
+            toml::from_str(text).map_err(|e| StarrisError::sweep("(file)", e.to_string()))?;
+        if let Some(file) = spec.scenario_file.take() {
+            if spec.scenario.is_some() {
+                return Err(StarrisError::sweep(
+                    "scenario_file",
+                    "give either `scenario` or `scenario_file`, not both",
+                ));
+            }
+            let path = folder.join(&file);
+            let text = std::fs::read_to_string(&path).map_err(|e| {
+                StarrisError::sweep("scenario_file", format!("{}: {e}", path.display()))
+            })?;
+            let scenario = if path.extension().is_some_and(|e| e == "json") {
+                Scenario::from_json(&text)
+            } else {
+                Scenario::from_toml(&text)
+            };
+            spec.scenario = Some(scenario.map_err(|e| {
+                StarrisError::sweep("scenario_file", format!("{}: {e}", path.display()))
+            })?);
+        }
+        Ok(spec)
+    }
+
+    /// Every case of the sweep, validated, in order: scheme, then grid point (the last path
+    /// varying fastest), then seed. An invalid grid value is an error naming the path.
+    pub fn cases(&self) -> Result<Vec<Case>, StarrisError> {
+        if self.schemes.is_empty() {
+            return Err(StarrisError::sweep("schemes", "at least one scheme is needed"));
+        }
+        let base = self.scenario.clone().unwrap_or_else(Scenario::paper);
+        let seeds = self.seeds.clone().unwrap_or_else(|| vec![base.seed]);
+        if seeds.is_empty() {
+            return Err(StarrisError::sweep("seeds", "at least one seed is needed"));
+        }
+        let mut points: Vec<BTreeMap<String, serde_json::Value>> = vec![BTreeMap::new()];
+        for (path, values) in &self.grid {
+            if values.is_empty() {
+                return Err(StarrisError::sweep(format!("grid.{path}"), "no values"));
+            }
+            points = points
+                .into_iter()
+                .flat_map(|point| {
+                    values.iter().map(move |v| {
+                        let mut next = point.clone();
+                        next.insert(path.clone(), v.clone());
+                        next
+                    })
+                })
+                .collect();
+        }
+        let base_json = serde_json::to_value(&base)
+            .map_err(|e| StarrisError::sweep("scenario", e.to_string()))?;
+        let mut cases = Vec::new();
+        for &scheme in &self.schemes {
+            for point in &points {
+                let mut json = base_json.clone();
+                for (path, value) in point {
+                    set_path(&mut json, path, value.clone())
+                        .map_err(|reason| StarrisError::sweep(format!("grid.{path}"), reason))?;
+                }
+                for &seed in &seeds {
+                    json["seed"] = serde_json::json!(seed);
+                    let where_ = || format!("case {scheme}, seed {seed}, {point:?}");
+                    let scenario: Scenario = serde_json::from_value(json.clone())
+                        .map_err(|e| StarrisError::sweep(where_(), e.to_string()))?;
+                    let id = case_id(&scenario, scheme, &self.settings);
+                    let scenario = scenario
+                        .validate()
+                        .map_err(|e| StarrisError::sweep(where_(), e.to_string()))?;
+                    cases.push(Case { id, scheme, seed, overrides: point.clone(), scenario });
+                }
+            }
+        }
+        Ok(cases)
+    }
+
+    /// The manifest of `cases` (as returned by [`SweepSpec::cases`]).
+    pub fn manifest(&self, cases: &[Case]) -> SweepManifest {
+        SweepManifest {
+            format: SWEEP_FORMAT.to_owned(),
+            grid: self.grid.keys().cloned().collect(),
+            cases: cases
+                .iter()
+                .map(|c| CaseLabel {
+                    id: c.id.clone(),
+                    scheme: c.scheme,
+                    seed: c.seed,
+                    overrides: c.overrides.clone(),
+                })
+                .collect(),
+        }
+    }
+}
+
+/// Whether a stored result is the finished run of `id`: the id recomputed from the result's own
+/// scenario, scheme and settings.
+pub fn result_is_case(result: &RunResult, id: &str) -> bool {
+    case_id(&result.scenario, result.scheme, &result.settings) == id
+}
+
+/// Shard `index` of `count` (0 ≤ index < count): the cases whose position modulo `count` is
+/// `index`, so that shards are balanced over the grid.
+pub fn shard(cases: Vec<Case>, index: usize, count: usize) -> Result<Vec<Case>, StarrisError> {
+    if count == 0 || index >= count {
+        return Err(StarrisError::InvalidSetting {
+            field: "shard",
+            reason: "needs I/N with N ≥ 1 and 0 ≤ I < N",
+        });
+    }
+    Ok(cases.into_iter().enumerate().filter(|(i, _)| i % count == index).map(|(_, c)| c).collect())
+}
