@@ -117,9 +117,6 @@ fn a_killed_sweep_resumes_without_recomputing_finished_cases() {
     let before: Vec<_> =
         case_files(&out).into_iter().filter(|(name, _)| !name.starts_with('.')).collect();
     assert!(before.len() >= 2, "{before:?}");
-    if before.len() == 8 {
-        eprintln!("the sweep finished before the kill; the resume still must not recompute");
-    }
     // A killed case may leave its temporary file; it never becomes a result file.
     let resumed = starris(&["sweep", &sweep, "--out", &out_str, "--quiet"]);
     assert!(resumed.status.success(), "{}", text(&resumed.stderr));
