@@ -1,8 +1,12 @@
-//! `cargo xtask`: project automation that needs no tool beyond cargo.
-//!
-//! Tasks land here as the workspace grows; each one that is not built yet says so and fails.
+//! `cargo xtask`: project automation that needs no tool beyond cargo (reproduce-paper, bench).
 
-use anyhow::bail;
+mod figures;
+mod paper;
+mod report;
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
@@ -14,20 +18,61 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Task {
-    /// Regenerate the letter's figures and REPORT.md under results/paper/ (issue 7).
-    ReproducePaper,
-    /// Run the criterion benchmarks and write docs/performance.md (issue 7).
+    /// Regenerate the letter's Fig. 2(a), 2(b), 2(c) (data as CSV and JSON, figures as SVG and
+    /// PNG) and REPORT.md. Builds the release binary and runs the experiments as a sweep: cases
+    /// already finished (same inputs) are not recomputed, so a killed run resumes.
+    ReproducePaper {
+        /// Fewer M (10, 40) and two seeds: minutes instead of tens of minutes.
+        #[arg(long)]
+        quick: bool,
+        /// Number of fading seeds (1…S) [default: 5 full, 2 quick].
+        #[arg(long)]
+        seeds: Option<u64>,
+        /// Threads per case [default: the machine's cores].
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Output folder, relative to the workspace root [default: results/paper, or
+        /// results/paper-quick with --quick].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Run the criterion benchmarks and write docs/performance.md's summary table (issue 7).
     Bench,
+}
+
+/// Writes `bytes` atomically (see `starris::write_atomically`).
+pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    starris::write_atomically(path, bytes).with_context(|| format!("writing {}", path.display()))
 }
 
 fn main() -> anyhow::Result<()> {
     match Cli::parse().task {
-        Task::ReproducePaper => bail!(
-            "reproduce-paper is not available yet: it needs the joint optimiser (issues 6 and 7); \
-             see README.md for what works today"
-        ),
+        Task::ReproducePaper { quick, seeds, threads, out } => {
+            let seeds = seeds.unwrap_or(if quick { 2 } else { 5 });
+            if seeds == 0 {
+                bail!("--seeds must be at least 1");
+            }
+            let threads = threads
+                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
+            let plan = paper::Plan {
+                elements: if quick { vec![10, 40] } else { vec![10, 20, 30, 40, 50] },
+                seeds: (1..=seeds).collect(),
+                threads,
+                out: out.unwrap_or_else(|| {
+                    PathBuf::from(if quick { "results/paper-quick" } else { "results/paper" })
+                }),
+                quick,
+            };
+            let written = paper::reproduce(&plan)?;
+            let mut listing = String::from("reproduce-paper wrote:\n");
+            for path in written {
+                listing += &format!("  {}\n", path.display());
+            }
+            use std::io::Write;
+            std::io::stdout().write_all(listing.as_bytes()).context("writing to standard output")
+        }
         Task::Bench => {
-            bail!("bench is not available yet: the benchmarks arrive with issues 3 and 7")
+            bail!("bench is not available yet: it arrives with issue 7")
         }
     }
 }

@@ -19,21 +19,7 @@ pub(crate) fn error(message: &str) {
     let _ = writeln!(std::io::stderr().lock(), "error: {message}");
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so that
-/// the file is either absent, the old one, or complete.
+/// Writes `bytes` to `path` atomically ([`starris::write_atomically`]).
 pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let folder = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name =
-        path.file_name().with_context(|| format!("{} is not a file path", path.display()))?;
-    let temp = folder.join(format!(".{}.{}.tmp", name.to_string_lossy(), std::process::id()));
-    let result = (|| {
-        let mut file = std::fs::File::create(&temp)?;
-        file.write_all(bytes)?;
-        file.sync_all()?;
-        std::fs::rename(&temp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&temp);
-    }
-    result.with_context(|| format!("writing {}", path.display()))
+    starris::write_atomically(path, bytes).with_context(|| format!("writing {}", path.display()))
 }

@@ -26,6 +26,7 @@
 
 mod error;
 mod evaluate;
+mod files;
 mod initial;
 mod joint;
 mod result;
@@ -37,6 +38,7 @@ pub use evaluate::{
     COEFFICIENT_TOLERANCE, Check, Evaluation, GAIN_ORDER_TOLERANCE, POWER_TOLERANCE,
     RATE_TOLERANCE_BPS_HZ, TRAJECTORY_TOLERANCE_M, evaluate,
 };
+pub use files::write_atomically;
 pub use initial::RANDOM_PHASE_STREAM;
 pub use joint::{Block, BlockRecord, JointOptimiser, JointSettings, Progress, RunStatus};
 pub use result::{RESULT_FORMAT, RunResult, SideCoefficients, SlotRecord, Timings};

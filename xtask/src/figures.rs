@@ -1,0 +1,306 @@
+//! The letter's three figures drawn with plotters, once as SVG and once as PNG, text in the
+//! bundled DejaVu Sans so that nothing depends on the machine's fonts.
+
+use std::path::Path;
+
+use anyhow::{Context, anyhow};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::paper::{Fig2a, Fig2b, Fig2c};
+
+/// The bundled font (Bitstream Vera licence, `xtask/assets/DejaVuSans.LICENSE`).
+const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+const FAMILY: &str = "sans-serif";
+
+/// Line colours, one per series.
+const COLOURS: [RGBColor; 5] = [
+    RGBColor(0, 90, 181),
+    RGBColor(220, 50, 32),
+    RGBColor(0, 150, 60),
+    RGBColor(110, 110, 110),
+    RGBColor(150, 80, 180),
+];
+
+/// Registers the bundled font for the bitmap backend (once per process).
+pub(crate) fn register_font() -> anyhow::Result<()> {
+    plotters::style::register_font(FAMILY, FontStyle::Normal, FONT)
+        .map_err(|_| anyhow!("the bundled font does not parse"))
+}
+
+fn plot_error<E: std::fmt::Debug>(e: E) -> anyhow::Error {
+    anyhow!("drawing failed: {e:?}")
+}
+
+fn text_style(size: u32) -> TextStyle<'static> {
+    (FAMILY, size).into_font().color(&BLACK)
+}
+
+/// A figure that draws on any plotters backend.
+pub(crate) trait Figure {
+    /// File stem (`fig2a`).
+    const STEM: &'static str;
+    /// Size in pixels.
+    const SIZE: (u32, u32);
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()>;
+}
+
+/// Draws `figure` into `<stem>.svg` and `<stem>.png` in `dir`, each written under a temporary
+/// name first and renamed.
+pub(crate) fn write_both<F: Figure>(dir: &Path, figure: &F) -> anyhow::Result<()> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, F::SIZE).into_drawing_area();
+        figure.draw(&root)?;
+        root.present().map_err(plot_error)?;
+    }
+    crate::write_atomically(&dir.join(format!("{}.svg", F::STEM)), svg.as_bytes())?;
+    let temp = dir.join(format!(".{}.tmp.png", F::STEM));
+    {
+        let root = BitMapBackend::new(&temp, F::SIZE).into_drawing_area();
+        figure.draw(&root)?;
+        root.present().map_err(plot_error)?;
+    }
+    let target = dir.join(format!("{}.png", F::STEM));
+    std::fs::rename(&temp, &target).with_context(|| format!("writing {}", target.display()))
+}
+
+/// A legend entry drawn as a short line.
+fn legend_line(colour: RGBColor, width: u32) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(width))
+}
+
+impl Figure for Fig2a {
+    const STEM: &'static str = "fig2a";
+    const SIZE: (u32, u32) = (900, 600);
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()> {
+        let ms: Vec<f64> = self.elements.iter().map(|&m| m as f64).collect();
+        let (lo, hi) = self
+            .lines
+            .iter()
+            .flat_map(|l| &l.points)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p.mean - p.half_width), hi.max(p.mean + p.half_width))
+            });
+        let pad = 0.08 * (hi - lo).max(0.1);
+        let (first, last) = (ms[0], ms[ms.len() - 1]);
+        let x_pad = 0.05 * (last - first).max(10.0);
+        root.fill(&WHITE).map_err(plot_error)?;
+        let mut chart = ChartBuilder::on(root)
+            .caption(
+                format!(
+                    "Fig. 2(a): average sum rate against M, mean of {} fading seeds, 95% interval",
+                    self.seeds
+                ),
+                text_style(19),
+            )
+            .margin(15)
+            .x_label_area_size(50)
+            .y_label_area_size(75)
+            .build_cartesian_2d((first - x_pad)..(last + x_pad), (lo - pad)..(hi + pad))
+            .map_err(plot_error)?;
+        chart
+            .configure_mesh()
+            .x_desc("Number of surface elements M")
+            .y_desc("Average sum rate (bit/s/Hz per slot)")
+            .x_label_formatter(&|x| format!("{x:.0}"))
+            .y_label_formatter(&|y| format!("{y:.2}"))
+            .label_style(text_style(15))
+            .axis_desc_style(text_style(17))
+            .draw()
+            .map_err(plot_error)?;
+        let spread = 0.012 * (last - first).max(10.0);
+        let lines = self.lines.len() as f64;
+        for (i, (line, &colour)) in self.lines.iter().zip(COLOURS.iter()).enumerate() {
+            // Each scheme a little to the side, so that the intervals do not hide each other.
+            let offset = (i as f64 - 0.5 * (lines - 1.0)) * spread;
+            let points: Vec<(f64, f64)> =
+                line.points.iter().map(|p| (p.elements as f64 + offset, p.mean)).collect();
+            chart
+                .draw_series(LineSeries::new(points.clone(), colour.stroke_width(2)))
+                .map_err(plot_error)?
+                .label(line.label.clone())
+                .legend(legend_line(colour, 2));
+            chart
+                .draw_series(points.iter().map(|&p| Circle::new(p, 4, colour.filled())))
+                .map_err(plot_error)?;
+            chart
+                .draw_series(line.points.iter().map(|p| {
+                    let x = p.elements as f64 + offset;
+                    let (a, b) = (p.mean - p.half_width, p.mean + p.half_width);
+                    let cap = 0.3 * spread;
+                    PathElement::new(
+                        vec![
+                            (x - cap, a),
+                            (x + cap, a),
+                            (x, a),
+                            (x, b),
+                            (x - cap, b),
+                            (x + cap, b),
+                        ],
+                        colour.stroke_width(1),
+                    )
+                }))
+                .map_err(plot_error)?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperMiddle)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font(text_style(15))
+            .draw()
+            .map_err(plot_error)?;
+        Ok(())
+    }
+}
+
+impl Figure for Fig2b {
+    const STEM: &'static str = "fig2b";
+    const SIZE: (u32, u32) = (760, 900);
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()> {
+        let xs = self
+            .trajectories
+            .iter()
+            .flat_map(|t| t.points_m.iter().map(|p| p[0]))
+            .chain(self.users.iter().map(|u| u.position_m[0]))
+            .chain([self.surface_m[0]]);
+        let (x_lo, x_hi) =
+            xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+        let ys = self.trajectories.iter().flat_map(|t| t.points_m.iter().map(|p| p[1]));
+        let (y_lo, y_hi) =
+            ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)));
+        root.fill(&WHITE).map_err(plot_error)?;
+        let mut chart = ChartBuilder::on(root)
+            .caption(
+                format!("Fig. 2(b): UAV trajectories, M = 40, seed {}", self.seed),
+                text_style(20),
+            )
+            .margin(15)
+            .x_label_area_size(50)
+            .y_label_area_size(65)
+            .build_cartesian_2d((x_lo - 15.0)..(x_hi + 15.0), (y_lo - 15.0)..(y_hi + 15.0))
+            .map_err(plot_error)?;
+        chart
+            .configure_mesh()
+            .x_desc("x (m)")
+            .y_desc("y (m)")
+            .x_label_formatter(&|x| format!("{x:.0}"))
+            .y_label_formatter(&|y| format!("{y:.0}"))
+            .label_style(text_style(15))
+            .axis_desc_style(text_style(17))
+            .draw()
+            .map_err(plot_error)?;
+        // The surface's plane x = x_R separates the reflection (x > x_R) and transmission sides.
+        let x_r = self.surface_m[0];
+        let plane = RGBColor(120, 120, 120);
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(x_r, y_lo - 15.0), (x_r, y_hi + 15.0)],
+                plane.stroke_width(1),
+            )))
+            .map_err(plot_error)?
+            .label("surface plane x = x_R")
+            .legend(legend_line(plane, 1));
+        for (i, (t, &colour)) in self.trajectories.iter().zip(COLOURS.iter()).enumerate() {
+            let points: Vec<(f64, f64)> = t.points_m.iter().map(|p| (p[0], p[1])).collect();
+            // Earlier trajectories drawn wider, so that one on top of another stays visible.
+            let width = if t.dashed { 1 } else { 6u32.saturating_sub(2 * i as u32).max(1) };
+            chart
+                .draw_series(LineSeries::new(points.clone(), colour.stroke_width(width)))
+                .map_err(plot_error)?
+                .label(t.label.clone())
+                .legend(legend_line(colour, width));
+            chart
+                .draw_series(points.iter().map(|&p| Circle::new(p, 2, colour.filled())))
+                .map_err(plot_error)?;
+        }
+        let surface = self.surface_m;
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(surface[0] - 2.0, surface[1] - 6.0), (surface[0] + 2.0, surface[1] + 6.0)],
+                BLACK.filled(),
+            )))
+            .map_err(plot_error)?
+            .label("surface at ω_R")
+            .legend(|(x, y)| Rectangle::new([(x + 6, y - 5), (x + 12, y + 5)], BLACK.filled()));
+        for user in &self.users {
+            let colour = if user.reflection { COLOURS[0] } else { COLOURS[1] };
+            let at = (user.position_m[0], user.position_m[1]);
+            chart
+                .draw_series(std::iter::once(TriangleMarker::new(at, 7, colour.filled())))
+                .map_err(plot_error)?;
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    user.name.clone(),
+                    (at.0 + 2.0, at.1 + 4.0),
+                    text_style(14),
+                )))
+                .map_err(plot_error)?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font(text_style(14))
+            .draw()
+            .map_err(plot_error)?;
+        Ok(())
+    }
+}
+
+impl Figure for Fig2c {
+    const STEM: &'static str = "fig2c";
+    const SIZE: (u32, u32) = (900, 560);
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()> {
+        let slots = self.mean_beta_reflection.len() as f64;
+        root.fill(&WHITE).map_err(plot_error)?;
+        let mut chart = ChartBuilder::on(root)
+            .caption(
+                format!(
+                    "Fig. 2(c): mean energy split per slot (energy splitting, M = 40, seed {})",
+                    self.seed
+                ),
+                text_style(18),
+            )
+            .margin(15)
+            .x_label_area_size(50)
+            .y_label_area_size(65)
+            .build_cartesian_2d(0.5..(slots + 0.5), 0.0..1.0)
+            .map_err(plot_error)?;
+        chart
+            .configure_mesh()
+            .x_desc("Time slot n")
+            .x_label_formatter(&|x| format!("{x:.0}"))
+            .y_desc("Mean over the elements of β")
+            .label_style(text_style(15))
+            .axis_desc_style(text_style(17))
+            .draw()
+            .map_err(plot_error)?;
+        for (values, label, colour) in [
+            (&self.mean_beta_reflection, "mean βʳ (reflection)", COLOURS[0]),
+            (&self.mean_beta_transmission, "mean βᵗ (transmission)", COLOURS[1]),
+        ] {
+            let points: Vec<(f64, f64)> =
+                values.iter().enumerate().map(|(n, &b)| ((n + 1) as f64, b)).collect();
+            chart
+                .draw_series(LineSeries::new(points.clone(), colour.stroke_width(2)))
+                .map_err(plot_error)?
+                .label(label)
+                .legend(legend_line(colour, 2));
+            chart
+                .draw_series(points.iter().map(|&p| Circle::new(p, 3, colour.filled())))
+                .map_err(plot_error)?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font(text_style(15))
+            .draw()
+            .map_err(plot_error)?;
+        Ok(())
+    }
+}

@@ -1,0 +1,404 @@
+//! REPORT.md of reproduce-paper: the setup, MODEL.md §7's claims decided by the numbers, the
+//! convergence of the runs and the run time.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use starris::{RunResult, RunStatus, Scheme};
+use starris_channel::{Side, ValidScenario};
+
+use crate::paper::{
+    Fig2a, Fig2c, Plan, closest_approach_m, deepest_crossing_m, holds, label, mean_beta,
+};
+
+/// What the report is written from.
+pub(crate) struct ReportInput<'a> {
+    pub(crate) plan: &'a Plan,
+    pub(crate) runs: &'a BTreeMap<(String, usize, u64), RunResult>,
+    pub(crate) unconstrained: &'a [RunResult],
+    pub(crate) scenario: &'a ValidScenario,
+    pub(crate) fig2a: &'a Fig2a,
+    pub(crate) fig2c: &'a Fig2c,
+    pub(crate) build_s: f64,
+    pub(crate) compute_s: f64,
+    pub(crate) total_s: f64,
+}
+
+const ELEMENTS: usize = 40;
+
+fn run<'a>(input: &'a ReportInput<'_>, scheme: Scheme, seed: u64) -> Option<&'a RunResult> {
+    input.runs.get(&(scheme.to_string(), ELEMENTS, seed))
+}
+
+/// The setup table: every parameter, with where its value comes from.
+fn setup(out: &mut String, input: &ReportInput<'_>) {
+    let s = input.scenario.scenario();
+    let rows: Vec<(&str, String, &str)> = vec![
+        ("time slots N", s.uav.slots.to_string(), "letter"),
+        ("UAV altitude H", format!("{} m", s.uav.altitude_m), "letter"),
+        ("start q_1, end q_{N+1}", format!("{:?} m, {:?} m", s.uav.start_m, s.uav.end_m), "letter"),
+        ("largest step D", format!("{} m", s.uav.max_step_m), "ours (MODEL.md §1)"),
+        ("power budget P_max", format!("{} dBm", s.uav.max_power_dbm), "letter"),
+        (
+            "trajectory kept on the reflection side",
+            s.uav.stay_on_reflection_side.to_string(),
+            "ours (MODEL.md §1)",
+        ),
+        (
+            "surface ω_R, height z_R",
+            format!("{:?} m, {} m", s.surface.position_m, s.surface.height_m),
+            "letter",
+        ),
+        (
+            "elements M",
+            format!("{:?} (Fig. 2(a)); 40 (Fig. 2(b), 2(c))", input.plan.elements),
+            "letter",
+        ),
+        ("element spacing d/λ", s.surface.spacing_wavelengths.to_string(), "ours"),
+        (
+            "path gain ξ at 1 m",
+            format!("{} dB", s.propagation.reference_gain_db),
+            "ours (peers' value)",
+        ),
+        ("noise σ²", format!("{} dBm", s.propagation.noise_dbm), "ours (peers' value)"),
+        (
+            "path-loss exponents o₁, o₂, o₃",
+            format!(
+                "{}, {}, {}",
+                s.propagation.exponent_uav_user,
+                s.propagation.exponent_uav_surface,
+                s.propagation.exponent_surface_user
+            ),
+            "letter",
+        ),
+        (
+            "users",
+            s.users
+                .iter()
+                .map(|u| format!("{} {:?}", u.name, u.position_m))
+                .collect::<Vec<_>>()
+                .join(", "),
+            "ours (the letter: more users in transmission space)",
+        ),
+        ("fading seeds", format!("{:?}", input.plan.seeds), "ours"),
+    ];
+    out.push_str("| parameter | value | source |\n|---|---|---|\n");
+    for (name, value, source) in rows {
+        let _ = writeln!(out, "| {name} | {value} | {source} |");
+    }
+    let settings = input.runs.values().next().map(|r| r.settings);
+    if let Some(st) = settings {
+        let _ = writeln!(
+            out,
+            "\nOptimiser settings (ours): outer relative tolerance {:e}, at most {} outer \
+             iterations; SROCR rank tolerance {:e}, SDP tolerance {:e}; trajectory relative \
+             tolerance {:e}, trust radius {} m; power relative tolerance {:e}. Initial point: \
+             straight line, equal powers, β = 1/2 (mode selection: half the elements each way; \
+             conventional pair: β = 1), phases aligned to each side's strongest user \
+             (docs/results.md).",
+            st.relative_tolerance,
+            st.max_outer_iterations,
+            st.beamforming.rank_tolerance,
+            st.beamforming.solver_tolerance,
+            st.trajectory.relative_tolerance,
+            st.trajectory.initial_trust_radius_m,
+            st.power.relative_tolerance,
+        );
+    }
+}
+
+fn fig2a_section(out: &mut String, input: &ReportInput<'_>) {
+    let data = input.fig2a;
+    out.push_str("\n## Fig. 2(a): average sum rate against M\n\n![Fig. 2(a)](fig2a.png)\n\n");
+    let _ = writeln!(
+        out,
+        "Mean over {} fading seeds of the average sum rate per slot (bit/s/Hz), ± the half-width \
+         of the 95% interval of the mean (Student t):\n",
+        data.seeds
+    );
+    out.push_str("| M |");
+    for line in &data.lines {
+        let _ = write!(out, " {} |", line.label);
+    }
+    out.push_str("\n|---|");
+    out.push_str(&"---|".repeat(data.lines.len()));
+    out.push('\n');
+    for (i, m) in data.elements.iter().enumerate() {
+        let _ = write!(out, "| {m} |");
+        for line in &data.lines {
+            let p = &line.points[i];
+            let _ = write!(out, " {:.4} ± {:.4} |", p.mean, p.half_width);
+        }
+        out.push('\n');
+    }
+    let line = |scheme: Scheme| data.lines.iter().find(|l| l.scheme == scheme);
+    let (Some(es), Some(ms), Some(cp)) =
+        (line(Scheme::EnergySplitting), line(Scheme::ModeSelection), line(Scheme::ConventionalRis))
+    else {
+        return;
+    };
+    out.push_str("\n**Claim: the average sum rate grows with M.** ");
+    let mut all = true;
+    for l in [es, ms, cp] {
+        let steps: Vec<String> =
+            l.points.windows(2).map(|w| format!("{:+.4}", w[1].mean - w[0].mean)).collect();
+        let grows = l.points.windows(2).all(|w| w[1].mean > w[0].mean);
+        all &= grows;
+        let _ = write!(
+            out,
+            "{}: steps in M {} ({}). ",
+            l.label,
+            steps.join(", "),
+            if grows { "increasing" } else { "not increasing" }
+        );
+    }
+    let _ = writeln!(out, "Verdict: {}.", holds(all));
+    if data.elements.len() < 2 {
+        out.push_str("(Only one M was run: the claim cannot be decided.)\n");
+    }
+    out.push_str("\n**Claim: energy splitting > mode selection > conventional RIS at every M.** ");
+    let mut all = true;
+    for (i, m) in data.elements.iter().enumerate() {
+        let (a, b, c) = (es.points[i].mean, ms.points[i].mean, cp.points[i].mean);
+        let seeds = es.points[i].values.len();
+        let es_wins =
+            (0..seeds).filter(|&k| es.points[i].values[k] > ms.points[i].values[k]).count();
+        let ms_wins =
+            (0..seeds).filter(|&k| ms.points[i].values[k] > cp.points[i].values[k]).count();
+        let ordered = a > b && b > c;
+        all &= ordered;
+        let _ = write!(
+            out,
+            "M = {m}: ES − MS = {:+.4}, MS − RIS = {:+.4} (per seed: ES > MS in {es_wins}/{seeds}, \
+             MS > RIS in {ms_wins}/{seeds}). ",
+            a - b,
+            b - c
+        );
+    }
+    let _ = writeln!(out, "Verdict: {}.", holds(all));
+}
+
+fn fig2b_section(out: &mut String, input: &ReportInput<'_>) {
+    let surface = input.scenario.surface_position_m();
+    let seed = input.plan.seeds[0];
+    out.push_str("\n## Fig. 2(b): trajectories at M = 40\n\n![Fig. 2(b)](fig2b.png)\n\n");
+    let _ = writeln!(
+        out,
+        "The figure shows seed {seed}. Closest horizontal approach to the surface at ω_R and the \
+         deepest excursion into the transmission side (x_R − x, negative: never crossed), \
+         metres, per seed:\n"
+    );
+    out.push_str(
+        "| seed | scheme | closest approach (m) | deepest crossing (m) |\n|---|---|---|---|\n",
+    );
+    let schemes = [Scheme::EnergySplitting, Scheme::ModeSelection, Scheme::ConventionalRis];
+    let mut closer = 0;
+    let mut compared = 0;
+    let mut on_side = true;
+    for &seed in &input.plan.seeds {
+        let mut approach = BTreeMap::new();
+        for scheme in schemes {
+            let Some(r) = run(input, scheme, seed) else { continue };
+            let (a, d) = (closest_approach_m(r, surface), deepest_crossing_m(r, surface));
+            approach.insert(scheme.to_string(), a);
+            if scheme != Scheme::ConventionalRis {
+                on_side &= d <= 1e-6;
+            }
+            let _ = writeln!(out, "| {seed} | {} | {a:.2} | {d:.2} |", label(scheme));
+        }
+        if let (Some(es), Some(ms), Some(cp)) = (
+            approach.get(Scheme::EnergySplitting.name()),
+            approach.get(Scheme::ModeSelection.name()),
+            approach.get(Scheme::ConventionalRis.name()),
+        ) {
+            compared += 1;
+            closer += usize::from(es < cp && ms < cp);
+        }
+    }
+    let _ = writeln!(
+        out,
+        "\n**Claim: with STAR-RIS the trajectory stays on the reflection side.** Verdict: {}, but \
+         by construction: the default scenario constrains x_n ≥ x_R (MODEL.md §1), so this run \
+         cannot test it.",
+        holds(on_side)
+    );
+    if input.unconstrained.is_empty() {
+        out.push_str(
+            "The full run also repeats seed 1 without that constraint; this quick run does not.\n",
+        );
+    } else {
+        out.push_str("Without the constraint (`uav.stay_on_reflection_side = false`, seed ");
+        let _ = write!(out, "{seed}, M = 40): ");
+        for r in input.unconstrained {
+            let _ = write!(
+                out,
+                "{}: deepest crossing {:.2} m, closest approach {:.2} m, average sum rate {:.4} bit/s/Hz; ",
+                label(r.scheme),
+                deepest_crossing_m(r, surface),
+                closest_approach_m(r, surface),
+                r.average_sum_rate_bps_hz
+            );
+        }
+        let es_free = input.unconstrained.iter().find(|r| r.scheme == Scheme::EnergySplitting);
+        if let Some(r) = es_free {
+            let stays = deepest_crossing_m(r, surface) <= 1e-6;
+            let _ = writeln!(
+                out,
+                "so unconstrained, the energy-splitting trajectory {} on the reflection side \
+                 (the user side labels stay those of the scenario).",
+                if stays { "still stays" } else { "does not stay" }
+            );
+        }
+    }
+    let _ = writeln!(
+        out,
+        "\n**Claim: with STAR-RIS the UAV comes closer to the surface than with the conventional \
+         pair.** Both STAR-RIS schemes come closer than the conventional pair in {closer} of \
+         {compared} seeds. Verdict: {}.",
+        holds(compared > 0 && closer == compared)
+    );
+}
+
+fn fig2c_section(out: &mut String, input: &ReportInput<'_>) {
+    let c = input.fig2c;
+    let slots = c.mean_beta_reflection.len();
+    let middle = (slots / 3)..(2 * slots).div_ceil(3);
+    out.push_str(
+        "\n## Fig. 2(c): mean β^r and β^t against the slot (energy splitting, M = 40)\n\n",
+    );
+    out.push_str("![Fig. 2(c)](fig2c.png)\n\n");
+    let _ = writeln!(
+        out,
+        "Seed {} (the figure). \"First\" and \"last\" are slots 1 and {slots}; \"middle\" are \
+         slots {} to {} (the middle third).\n",
+        c.seed,
+        middle.start + 1,
+        middle.end
+    );
+    out.push_str("| slot | mean β^r | mean β^t |\n|---|---|---|\n");
+    for n in 0..slots {
+        let _ = writeln!(
+            out,
+            "| {} | {:.4} | {:.4} |",
+            n + 1,
+            c.mean_beta_reflection[n],
+            c.mean_beta_transmission[n]
+        );
+    }
+    let decide = |r: &[f64], t: &[f64]| {
+        let ends = r[0] > t[0] && r[slots - 1] > t[slots - 1];
+        let mid = middle.clone().all(|n| t[n] > r[n]);
+        (ends, mid)
+    };
+    let (ends, mid) = decide(&c.mean_beta_reflection, &c.mean_beta_transmission);
+    let mut seeds_holding = 0;
+    let mut seeds_total = 0;
+    for &seed in &input.plan.seeds {
+        if let Some(r) = run(input, Scheme::EnergySplitting, seed) {
+            let (e, m) = decide(&mean_beta(r, Side::Reflection), &mean_beta(r, Side::Transmission));
+            seeds_total += 1;
+            seeds_holding += usize::from(e && m);
+        }
+    }
+    let _ = writeln!(
+        out,
+        "\n**Claim: mean β^r exceeds mean β^t in the first and last slots, and the opposite holds \
+         in the middle slots.** Seed {}: first slot β^r − β^t = {:+.4}, last slot {:+.4} (ends: \
+         {}); middle slots: β^t > β^r in {} of {} ({}). Over all {seeds_total} seeds the whole \
+         claim holds in {seeds_holding}. Verdict: {}.",
+        c.seed,
+        c.mean_beta_reflection[0] - c.mean_beta_transmission[0],
+        c.mean_beta_reflection[slots - 1] - c.mean_beta_transmission[slots - 1],
+        if ends { "as claimed" } else { "not as claimed" },
+        middle.clone().filter(|&n| c.mean_beta_transmission[n] > c.mean_beta_reflection[n]).count(),
+        middle.len(),
+        if mid { "as claimed" } else { "not as claimed" },
+        holds(ends && mid)
+    );
+}
+
+fn convergence_section(out: &mut String, input: &ReportInput<'_>) {
+    out.push_str("\n## Convergence\n\n");
+    let total = input.runs.len();
+    let converged = input.runs.values().filter(|r| r.status == RunStatus::Converged).count();
+    let most = input.runs.values().map(|r| r.outer_iterations).max().unwrap_or(0);
+    let monotone = input.runs.values().all(|r| {
+        let mut current = r.initial_objective_bps_hz;
+        r.trace.iter().all(|b| {
+            let ok = !b.accepted || b.objective_after_bps_hz >= current;
+            if b.accepted {
+                current = b.objective_after_bps_hz;
+            }
+            ok
+        })
+    });
+    let _ = writeln!(
+        out,
+        "{converged} of {total} runs converged (an outer iteration gained less than the relative \
+         tolerance), the others stopped at the cap; at most {most} outer iterations; every trace \
+         monotone: {monotone}. Every result passed `starris evaluate`'s checks (`starris merge` \
+         re-evaluates each and fails otherwise). Objective Σ_n Σ_k R_kn after each outer \
+         iteration at M = 40, seed {}:\n",
+        input.plan.seeds[0]
+    );
+    out.push_str("| scheme | initial | after each outer iteration | status |\n|---|---|---|---|\n");
+    for scheme in crate::paper::FIG2A_SCHEMES {
+        let Some(r) = run(input, scheme, input.plan.seeds[0]) else { continue };
+        let mut per_iteration = BTreeMap::new();
+        let mut current = r.initial_objective_bps_hz;
+        for b in &r.trace {
+            if b.accepted {
+                current = b.objective_after_bps_hz;
+            }
+            per_iteration.insert(b.iteration, current);
+        }
+        let values: Vec<String> = per_iteration.values().map(|v| format!("{v:.4}")).collect();
+        let _ = writeln!(
+            out,
+            "| {} | {:.4} | {} | {:?} after {} |",
+            label(scheme),
+            r.initial_objective_bps_hz,
+            values.join(" → "),
+            r.status,
+            r.outer_iterations
+        );
+    }
+}
+
+/// The whole report.
+pub(crate) fn report(input: &ReportInput<'_>) -> anyhow::Result<String> {
+    let mut out = String::new();
+    let command = if input.plan.quick {
+        "cargo xtask reproduce-paper --quick"
+    } else {
+        "cargo xtask reproduce-paper"
+    };
+    let _ = writeln!(
+        out,
+        "# Reproduction of Fig. 2 of Zhang et al., IEEE WCL 2022\n\nWritten by `{command}` \
+         (seeds {:?}, {} threads). Every number below was computed by this run or read from \
+         the cached results of an identical earlier run (cases are keyed by a hash of their \
+         inputs). Parameters are never tuned to make a claim hold (MODEL.md §7).\n\n## Setup\n",
+        input.plan.seeds, input.plan.threads
+    );
+    setup(&mut out, input);
+    fig2a_section(&mut out, input);
+    fig2b_section(&mut out, input);
+    fig2c_section(&mut out, input);
+    convergence_section(&mut out, input);
+    let case_s: f64 =
+        input.runs.values().chain(input.unconstrained).map(|r| r.timings.total_s).sum();
+    let _ = writeln!(
+        out,
+        "\n## Run time\n\n{} cases; their own optimisation times add up to {case_s:.1} s (release \
+         build, {} threads per case). This invocation: release build {:.1} s, sweeps and \
+         evaluation {:.1} s (cached cases are not recomputed), {:.1} s in all, on the machine \
+         that ran it.",
+        input.runs.len() + input.unconstrained.len(),
+        input.plan.threads,
+        input.build_s,
+        input.compute_s,
+        input.total_s
+    );
+    Ok(out)
+}
