@@ -43,14 +43,12 @@ fn every_scheme_runs_and_its_result_passes_evaluation() {
         assert!(result.objective_bps_hz >= result.initial_objective_bps_hz, "{scheme}");
         let blocks: Vec<Block> =
             result.trace.iter().filter(|r| r.iteration == 1).map(|r| r.block).collect();
-        let expected: Vec<Block> = [
-            (Block::Beamforming, scheme.optimises_coefficients()),
-            (Block::Trajectory, scheme.optimises_trajectory()),
-            (Block::Power, true),
-        ]
-        .into_iter()
-        .filter_map(|(b, on)| on.then_some(b))
-        .collect();
+        let expected = match scheme {
+            Scheme::NoSurface | Scheme::RandomPhase => vec![Block::Trajectory, Block::Power],
+            Scheme::StraightLine => vec![Block::Beamforming, Block::Power],
+            _ => vec![Block::Beamforming, Block::Trajectory, Block::Power],
+        };
+        assert_eq!(scheme.blocks(), expected, "{scheme}");
         assert_eq!(blocks, expected, "{scheme}");
         // The file round-trips exactly, and the evaluation of the read-back file passes with
         // every stored rate within 1e-9 of its recomputation.

@@ -97,7 +97,11 @@ impl Figure for Fig2a {
             .margin(15)
             .x_label_area_size(50)
             .y_label_area_size(75)
-            .build_cartesian_2d((first - x_pad)..(last + x_pad), (lo - pad)..(hi + pad))
+            // Head room above the intervals for the legend.
+            .build_cartesian_2d(
+                (first - x_pad)..(last + x_pad),
+                (lo - pad)..(hi + 0.35 * (hi - lo) + pad),
+            )
             .map_err(plot_error)?;
         chart
             .configure_mesh()
@@ -267,7 +271,7 @@ impl Figure for Fig2c {
             .margin(15)
             .x_label_area_size(50)
             .y_label_area_size(65)
-            .build_cartesian_2d(0.5..(slots + 0.5), 0.0..1.0)
+            .build_cartesian_2d(0.5..(slots + 0.5), 0.0..1.2)
             .map_err(plot_error)?;
         chart
             .configure_mesh()
@@ -295,7 +299,7 @@ impl Figure for Fig2c {
         }
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
+            .position(SeriesLabelPosition::UpperMiddle)
             .background_style(WHITE.mix(0.9))
             .border_style(BLACK)
             .label_font(text_style(15))

@@ -1,5 +1,6 @@
 //! `cargo xtask`: project automation that needs no tool beyond cargo (reproduce-paper, bench).
 
+mod bench;
 mod figures;
 mod paper;
 mod report;
@@ -36,8 +37,16 @@ enum Task {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Run the criterion benchmarks and write docs/performance.md's summary table (issue 7).
-    Bench,
+    /// Run the criterion benchmarks of every layer (per-slot SDP, beamforming, trajectory,
+    /// power, whole runs) and write their medians into docs/performance.md's summary table.
+    Bench {
+        /// Criterion's quick mode: fewer samples, minutes instead of tens of minutes.
+        #[arg(long)]
+        quick: bool,
+        /// Also the SDPLIB set (adds minutes).
+        #[arg(long)]
+        sdplib: bool,
+    },
 }
 
 /// Writes `bytes` atomically (see `starris::write_atomically`).
@@ -71,8 +80,11 @@ fn main() -> anyhow::Result<()> {
             use std::io::Write;
             std::io::stdout().write_all(listing.as_bytes()).context("writing to standard output")
         }
-        Task::Bench => {
-            bail!("bench is not available yet: it arrives with issue 7")
+        Task::Bench { quick, sdplib } => {
+            let path = bench::bench(quick, sdplib)?;
+            use std::io::Write;
+            let line = format!("wrote the summary table of {}\n", path.display());
+            std::io::stdout().write_all(line.as_bytes()).context("writing to standard output")
         }
     }
 }

@@ -107,6 +107,31 @@ fn setup(out: &mut String, input: &ReportInput<'_>) {
     }
 }
 
+/// How much of the optimised rate at M = 40 the surface and the trajectory account for (seed
+/// of the figures): (energy splitting over no surface, no surface over its straight line), in %.
+fn contributions(input: &ReportInput<'_>) -> Option<(f64, f64)> {
+    let seed = input.plan.seeds[0];
+    let es = run(input, Scheme::EnergySplitting, seed)?;
+    let ns = run(input, Scheme::NoSurface, seed)?;
+    Some((
+        100.0 * (es.objective_bps_hz / ns.objective_bps_hz - 1.0),
+        100.0 * (ns.objective_bps_hz / ns.initial_objective_bps_hz - 1.0),
+    ))
+}
+
+/// The sentence on how much the surface matters, shared by the explanations.
+fn contribution_sentence(input: &ReportInput<'_>) -> String {
+    match contributions(input) {
+        Some((surface, trajectory)) => format!(
+            "At M = 40 (seed {}) the surface adds {surface:.2}% to the sum rate of the same \
+             optimisation without a surface, while the trajectory alone adds {trajectory:.1}% \
+             over the straight line (no surface).",
+            input.plan.seeds[0]
+        ),
+        None => String::new(),
+    }
+}
+
 fn fig2a_section(out: &mut String, input: &ReportInput<'_>) {
     let data = input.fig2a;
     out.push_str("\n## Fig. 2(a): average sum rate against M\n\n![Fig. 2(a)](fig2a.png)\n\n");
@@ -153,6 +178,14 @@ fn fig2a_section(out: &mut String, input: &ReportInput<'_>) {
         );
     }
     let _ = writeln!(out, "Verdict: {}.", holds(all));
+    if !all {
+        let _ = writeln!(
+            out,
+            "Why we think it fails: {} The schemes differ by little against the seed-to-seed \
+             spread, so an increase in M can be smaller than what the SCA's local optima move by.",
+            contribution_sentence(input)
+        );
+    }
     if data.elements.len() < 2 {
         out.push_str("(Only one M was run: the claim cannot be decided.)\n");
     }
@@ -185,8 +218,7 @@ fn fig2b_section(out: &mut String, input: &ReportInput<'_>) {
     let _ = writeln!(
         out,
         "The figure shows seed {seed}. Closest horizontal approach to the surface at ω_R and the \
-         deepest excursion into the transmission side (x_R − x, negative: never crossed), \
-         metres, per seed:\n"
+         deepest excursion into the transmission side (x_R − x), metres, per seed:\n"
     );
     out.push_str(
         "| seed | scheme | closest approach (m) | deepest crossing (m) |\n|---|---|---|---|\n",
@@ -204,7 +236,8 @@ fn fig2b_section(out: &mut String, input: &ReportInput<'_>) {
             if scheme != Scheme::ConventionalRis {
                 on_side &= d <= 1e-6;
             }
-            let _ = writeln!(out, "| {seed} | {} | {a:.2} | {d:.2} |", label(scheme));
+            let crossing = if d <= 1e-6 { "never crossed".to_owned() } else { format!("{d:.2}") };
+            let _ = writeln!(out, "| {seed} | {} | {a:.2} | {crossing} |", label(scheme));
         }
         if let (Some(es), Some(ms), Some(cp)) = (
             approach.get(Scheme::EnergySplitting.name()),
@@ -257,6 +290,18 @@ fn fig2b_section(out: &mut String, input: &ReportInput<'_>) {
          {compared} seeds. Verdict: {}.",
         holds(compared > 0 && closer == compared)
     );
+    if compared > 0 && closer < compared {
+        let _ = writeln!(
+            out,
+            "\nWhy we think it does not hold: {} The trajectories are shaped by the direct \
+             links: each design detours towards the reflection-side users and rides the side \
+             constraint x = x_R near the surface, and the surface only perturbs that path, so \
+             which scheme passes a few metres closer is a property of each run's local optimum \
+             rather than of the surface kind. The letter does not give ξ, σ² or the user \
+             positions; ours (MODEL.md §1) may make the cascade weaker than in the letter.",
+            contribution_sentence(input)
+        );
+    }
 }
 
 fn fig2c_section(out: &mut String, input: &ReportInput<'_>) {
@@ -315,6 +360,41 @@ fn fig2c_section(out: &mut String, input: &ReportInput<'_>) {
         if mid { "as claimed" } else { "not as claimed" },
         holds(ends && mid)
     );
+    if !(ends && mid) {
+        let decisive: Vec<usize> = (0..slots)
+            .filter(|&n| c.mean_beta_reflection[n].max(c.mean_beta_transmission[n]) > 0.9)
+            .collect();
+        // Whether the favoured side is the side of the slot's strongest user (last decoded).
+        let users = &input.scenario.scenario().users;
+        let strongest_side = run(input, Scheme::EnergySplitting, c.seed).map_or(0, |r| {
+            decisive
+                .iter()
+                .filter(|&&n| {
+                    let strongest = r.slots[n].order.last().copied().unwrap_or(0);
+                    let favoured = if c.mean_beta_reflection[n] > 0.5 {
+                        Side::Reflection
+                    } else {
+                        Side::Transmission
+                    };
+                    users.get(strongest).is_some_and(|u| u.side == favoured)
+                })
+                .count()
+        });
+        let decisive_count = decisive.len();
+        let _ = writeln!(
+            out,
+            "\nWhy we think it does not hold: the split is nearly all-or-nothing per slot (in \
+             {decisive_count} of {slots} slots one side holds more than 90% of the energy, and in \
+             {strongest_side} of those it is the side of the slot's strongest user) and \
+             alternates between neighbouring slots. With (7i) the optimal power split is the \
+             equal one, so each slot's sum rate is dominated by its strongest user's SIC rate, \
+             and the SDP gives the surface to whichever side's user decides that slot; the \
+             cascade is weak against the direct links, so the letter's smooth far/near pattern, \
+             which follows the UAV–surface distance, does not appear. {} Nothing was tuned to \
+             make it appear.",
+            contribution_sentence(input)
+        );
+    }
 }
 
 fn convergence_section(out: &mut String, input: &ReportInput<'_>) {
@@ -335,10 +415,11 @@ fn convergence_section(out: &mut String, input: &ReportInput<'_>) {
     let _ = writeln!(
         out,
         "{converged} of {total} runs converged (an outer iteration gained less than the relative \
-         tolerance), the others stopped at the cap; at most {most} outer iterations; every trace \
+         tolerance), {} stopped at the cap; at most {most} outer iterations; every trace \
          monotone: {monotone}. Every result passed `starris evaluate`'s checks (`starris merge` \
          re-evaluates each and fails otherwise). Objective Σ_n Σ_k R_kn after each outer \
          iteration at M = 40, seed {}:\n",
+        total - converged,
         input.plan.seeds[0]
     );
     out.push_str("| scheme | initial | after each outer iteration | status |\n|---|---|---|---|\n");

@@ -215,14 +215,7 @@ impl JointOptimiser {
         let initial_objective_bps_hz = objective(&model, &trajectory_m, &decisions)?;
         let mut point =
             Point { trajectory_m, decisions, objective_bps_hz: initial_objective_bps_hz };
-        let blocks: Vec<Block> = [
-            (Block::Beamforming, scheme.optimises_coefficients()),
-            (Block::Trajectory, scheme.optimises_trajectory()),
-            (Block::Power, true),
-        ]
-        .into_iter()
-        .filter_map(|(block, runs)| runs.then_some(block))
-        .collect();
+        let blocks = scheme.blocks();
         let mut trace = Vec::new();
         let mut block_time = BTreeMap::<Block, Duration>::new();
         let mut status = RunStatus::IterationLimit;

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use starris_channel::SurfaceKind;
 
 use crate::error::StarrisError;
+use crate::joint::Block;
 
 /// What is optimised, and with which surface.
 ///
@@ -84,6 +85,18 @@ impl Scheme {
     /// Whether the trajectory block runs.
     pub fn optimises_trajectory(self) -> bool {
         self != Scheme::StraightLine
+    }
+
+    /// The blocks an outer iteration runs for this scheme, in the letter's order.
+    pub fn blocks(self) -> Vec<Block> {
+        [
+            (Block::Beamforming, self.optimises_coefficients()),
+            (Block::Trajectory, self.optimises_trajectory()),
+            (Block::Power, true),
+        ]
+        .into_iter()
+        .filter_map(|(block, runs)| runs.then_some(block))
+        .collect()
     }
 }
 

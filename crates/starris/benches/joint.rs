@@ -1,0 +1,24 @@
+//! Criterion benchmarks of whole runs of Algorithm 4 (energy splitting): the small scenario on
+//! one thread, and the default scenario (N = 30, K = 5, M = 40) on two threads.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use starris::{JointSettings, Scenario, Scheme};
+
+fn joint(c: &mut Criterion) {
+    let mut group = c.benchmark_group("joint");
+    group.sample_size(10);
+    let small = Scenario::small().validate().unwrap();
+    let one = JointSettings { threads: 1, ..JointSettings::default() }.validate().unwrap();
+    group.bench_function("small_N6_M8_threads1", |b| {
+        b.iter(|| one.run(&small, Scheme::EnergySplitting).unwrap())
+    });
+    let paper = Scenario::paper().validate().unwrap();
+    let two = JointSettings { threads: 2, ..JointSettings::default() }.validate().unwrap();
+    group.bench_function("paper_N30_M40_threads2", |b| {
+        b.iter(|| two.run(&paper, Scheme::EnergySplitting).unwrap())
+    });
+    group.finish();
+}
+
+criterion_group!(benches, joint);
+criterion_main!(benches);
