@@ -52,7 +52,7 @@ fn every_scheme_runs_and_its_result_passes_evaluation() {
         assert_eq!(blocks, expected, "{scheme}");
         // The file round-trips exactly, and the evaluation of the read-back file passes with
         // every stored rate within 1e-9 of its recomputation.
-        let read_back = RunResult::from_json(&result.to_json()).unwrap();
+        let read_back = RunResult::from_json(&result.to_json().unwrap()).unwrap();
         assert_eq!(read_back, result, "{scheme}");
         let evaluation = evaluate(&s, &read_back).unwrap();
         assert!(evaluation.passed, "{scheme}: {evaluation:#?}");
@@ -118,10 +118,11 @@ fn same_numbers(a: &Value, b: &Value, path: &str) {
 #[test]
 fn same_seed_same_numbers_other_seed_other_fading() {
     let s = small();
-    let first: Value = serde_json::from_str(&run(&s, Scheme::EnergySplitting).to_json()).unwrap();
+    let first: Value =
+        serde_json::from_str(&run(&s, Scheme::EnergySplitting).to_json().unwrap()).unwrap();
     let single = JointSettings { threads: 1, ..JointSettings::default() }.validate().unwrap();
     let second = single.run(&s, Scheme::EnergySplitting).unwrap();
-    let mut second: Value = serde_json::from_str(&second.to_json()).unwrap();
+    let mut second: Value = serde_json::from_str(&second.to_json().unwrap()).unwrap();
     // The thread count is recorded; the numbers must not depend on it.
     second["settings"]["threads"] = first["settings"]["threads"].clone();
     same_numbers(&first, &second, "result");
@@ -129,7 +130,7 @@ fn same_seed_same_numbers_other_seed_other_fading() {
     let mut other = Scenario::small();
     other.seed += 1;
     let other = run(&other.validate().unwrap(), Scheme::EnergySplitting);
-    let other: Value = serde_json::from_str(&other.to_json()).unwrap();
+    let other: Value = serde_json::from_str(&other.to_json().unwrap()).unwrap();
     assert_ne!(first["fading"], other["fading"]);
     assert_ne!(first["objective_bps_hz"], other["objective_bps_hz"]);
 }
@@ -194,7 +195,10 @@ fn tampered_results_fail_the_check_that_covers_them() {
     let mut missing = good.clone();
     missing.slots[0].transmission = None;
     assert!(evaluate(&s, &missing).is_err());
-    let text = good.to_json().replace("starris-result/1", "starris-result/0");
+    let mut not_a_number = good.clone();
+    not_a_number.slots[4].rate_bps_hz[2] = f64::NAN;
+    assert!(not_a_number.to_json().unwrap_err().to_string().contains("slots[4]"));
+    let text = good.to_json().unwrap().replace("starris-result/1", "starris-result/0");
     assert!(RunResult::from_json(&text).unwrap_err().to_string().contains("format"));
 }
 

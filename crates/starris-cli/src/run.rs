@@ -64,7 +64,7 @@ pub(crate) fn run(request: RunRequest) -> anyhow::Result<String> {
     });
     bar.finish_and_clear();
     let result = result.context("the optimisation failed")?;
-    output::write_atomically(&out, result.to_json().as_bytes())?;
+    output::write_atomically(&out, result.to_json()?.as_bytes())?;
     Ok(summary(&result, &out))
 }
 

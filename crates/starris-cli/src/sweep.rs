@@ -85,7 +85,7 @@ pub(crate) fn sweep(request: SweepRequest) -> anyhow::Result<String> {
                 bar.set_message(format!("{label}: iteration {} {:?}", p.iteration, p.block));
             })
             .with_context(|| format!("case {} ({label})", case.id))?;
-        output::write_atomically(&path, result.to_json().as_bytes())?;
+        output::write_atomically(&path, result.to_json()?.as_bytes())?;
         ran += 1;
         bar.inc(1);
     }

@@ -109,6 +109,10 @@ pub(crate) struct Assembly<'a> {
     pub(crate) timings: Timings,
 }
 
+fn all_finite(mut values: impl Iterator<Item = f64>) -> bool {
+    values.all(f64::is_finite)
+}
+
 fn side_record(coefficients: &SlotCoefficients, side: Side) -> SideCoefficients {
     SideCoefficients { beta: coefficients.beta(side), theta_rad: coefficients.theta_rad(side) }
 }
@@ -158,10 +162,49 @@ impl RunResult {
         Ok(result)
     }
 
-    /// Serialises the result as pretty JSON (floats round-trip exactly).
-    pub fn to_json(&self) -> String {
-        // Every field is plain data (strings, numbers, maps with string keys).
-        serde_json::to_string_pretty(self).unwrap_or_default() + "\n"
+    /// The first field holding a NaN or an infinity, which JSON cannot carry.
+    fn first_non_finite(&self) -> Option<String> {
+        let scalars = [
+            ("objective_bps_hz", self.objective_bps_hz),
+            ("average_sum_rate_bps_hz", self.average_sum_rate_bps_hz),
+            ("initial_objective_bps_hz", self.initial_objective_bps_hz),
+            ("timings.total_s", self.timings.total_s),
+        ];
+        if let Some((name, _)) = scalars.iter().find(|(_, v)| !v.is_finite()) {
+            return Some((*name).to_owned());
+        }
+        if !all_finite(self.fading.iter().flatten().flatten().copied()) {
+            return Some("fading".to_owned());
+        }
+        if !all_finite(self.trajectory_m.iter().flatten().copied()) {
+            return Some("trajectory_m".to_owned());
+        }
+        for (n, slot) in self.slots.iter().enumerate() {
+            let sides = [&slot.reflection, &slot.transmission];
+            let coefficients =
+                sides.into_iter().flatten().flat_map(|c| c.beta.iter().chain(&c.theta_rad));
+            let values = slot.power_w.iter().chain(&slot.rate_bps_hz).chain(coefficients);
+            if !all_finite(values.copied()) {
+                return Some(format!("slots[{n}]"));
+            }
+        }
+        self.trace
+            .iter()
+            .position(|b| {
+                !(b.objective_before_bps_hz.is_finite() && b.objective_after_bps_hz.is_finite())
+            })
+            .map(|i| format!("trace[{i}]"))
+    }
+
+    /// Serialises the result as pretty JSON (floats round-trip exactly). A NaN or infinite value,
+    /// which JSON cannot hold, is refused with its field named instead of being written as null.
+    pub fn to_json(&self) -> Result<String, StarrisError> {
+        if let Some(field) = self.first_non_finite() {
+            return Err(StarrisError::result(field, "not a finite number"));
+        }
+        let text = serde_json::to_string_pretty(self)
+            .map_err(|e| StarrisError::result("(file)", e.to_string()))?;
+        Ok(text + "\n")
     }
 
     /// Reads a result, refusing other formats and unknown fields.
