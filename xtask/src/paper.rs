@@ -148,17 +148,30 @@ fn build_release(root: &Path) -> anyhow::Result<PathBuf> {
     Ok(target.join("release").join(format!("starris{}", std::env::consts::EXE_SUFFIX)))
 }
 
-/// Runs the binary with inherited standard error (its progress display) and fails on a
-/// non-zero exit.
-fn starris(binary: &Path, args: &[&str]) -> anyhow::Result<()> {
-    let status = Command::new(binary)
+/// Runs the binary with inherited standard error (its progress display), passes its standard
+/// output on, fails on a non-zero exit, and returns that output.
+fn starris(binary: &Path, args: &[&str]) -> anyhow::Result<String> {
+    let output = Command::new(binary)
         .args(args)
-        .status()
+        .stderr(std::process::Stdio::inherit())
+        .output()
         .with_context(|| format!("running {}", binary.display()))?;
-    if !status.success() {
-        bail!("starris {} failed ({status})", args.join(" "));
+    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
+    use std::io::Write;
+    std::io::stdout().write_all(stdout.as_bytes()).context("writing to standard output")?;
+    if !output.status.success() {
+        bail!("starris {} failed ({})", args.join(" "), output.status);
     }
-    Ok(())
+    Ok(stdout)
+}
+
+/// The number of cases a `starris sweep` summary says it ran (`…: R run, F already finished`).
+fn cases_run(summary: &str) -> usize {
+    summary
+        .split_once(" run, ")
+        .and_then(|(head, _)| head.rsplit(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(0)
 }
 
 /// Writes a sweep file for `schemes` × `seeds` × the grid, and runs and merges it.
@@ -169,6 +182,7 @@ fn run_sweep(
     seeds: &[u64],
     grid: &[(&str, String)],
     threads: usize,
+    computed: &mut usize,
 ) -> anyhow::Result<Vec<(starris::CaseLabel, RunResult)>> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let names: Vec<String> = schemes.iter().map(|s| format!("\"{s}\"")).collect();
@@ -187,7 +201,8 @@ fn run_sweep(
     write_atomically(&sweep_path, sweep.as_bytes())?;
     let runs = dir.join("runs");
     let (sweep_arg, runs_arg) = (sweep_path.to_string_lossy(), runs.to_string_lossy());
-    starris(binary, &["sweep", &sweep_arg, "--out", &runs_arg])?;
+    let summary = starris(binary, &["sweep", &sweep_arg, "--out", &runs_arg])?;
+    *computed += cases_run(&summary);
     starris(binary, &["merge", &runs_arg])?;
     let manifest: SweepManifest =
         serde_json::from_str(&std::fs::read_to_string(runs.join("sweep.json"))?)?;
@@ -261,6 +276,7 @@ pub(crate) fn reproduce(plan: &Plan) -> anyhow::Result<Vec<PathBuf>> {
     let binary = build_release(&root)?;
     let build_s = started.elapsed().as_secs_f64();
     let computing = Instant::now();
+    let mut computed = 0;
 
     let elements_text =
         format!("[{}]", plan.elements.iter().map(usize::to_string).collect::<Vec<_>>().join(", "));
@@ -271,6 +287,7 @@ pub(crate) fn reproduce(plan: &Plan) -> anyhow::Result<Vec<PathBuf>> {
         &plan.seeds,
         &[("surface.elements", elements_text)],
         plan.threads,
+        &mut computed,
     )?;
     let mut runs = Runs { main: BTreeMap::new(), unconstrained: Vec::new() };
     for (label, result) in cases {
@@ -288,6 +305,7 @@ pub(crate) fn reproduce(plan: &Plan) -> anyhow::Result<Vec<PathBuf>> {
                 ("uav.stay_on_reflection_side", "[false]".to_owned()),
             ],
             plan.threads,
+            &mut computed,
         )?;
         runs.unconstrained = extra.into_iter().map(|(_, r)| r).collect();
     }
@@ -321,6 +339,7 @@ pub(crate) fn reproduce(plan: &Plan) -> anyhow::Result<Vec<PathBuf>> {
         fig2c: &fig2c,
         build_s,
         compute_s,
+        computed,
         total_s: started.elapsed().as_secs_f64(),
     })?;
     let report_path = out.join("REPORT.md");

@@ -21,6 +21,8 @@ pub(crate) struct ReportInput<'a> {
     pub(crate) fig2c: &'a Fig2c,
     pub(crate) build_s: f64,
     pub(crate) compute_s: f64,
+    /// Cases this invocation computed (the others came from the cache).
+    pub(crate) computed: usize,
     pub(crate) total_s: f64,
 }
 
@@ -469,14 +471,16 @@ pub(crate) fn report(input: &ReportInput<'_>) -> anyhow::Result<String> {
     convergence_section(&mut out, input);
     let case_s: f64 =
         input.runs.values().chain(input.unconstrained).map(|r| r.timings.total_s).sum();
+    let cases = input.runs.len() + input.unconstrained.len();
     let _ = writeln!(
         out,
-        "\n## Run time\n\n{} cases; their own optimisation times add up to {case_s:.1} s (release \
-         build, {} threads per case). This invocation: release build {:.1} s, sweeps and \
-         evaluation {:.1} s (cached cases are not recomputed), {:.1} s in all, on the machine \
-         that ran it.",
-        input.runs.len() + input.unconstrained.len(),
+        "\n## Run time\n\n{cases} cases; their own optimisation times add up to {case_s:.1} s \
+         (release build, {} threads per case). This invocation computed {} of them and read {} \
+         from the cache: release build {:.1} s, sweeps and evaluation {:.1} s, {:.1} s in all \
+         (wall time), on the machine that ran it.",
         input.plan.threads,
+        input.computed,
+        cases - input.computed,
         input.build_s,
         input.compute_s,
         input.total_s
