@@ -293,15 +293,26 @@ fn fig2b_section(out: &mut String, input: &ReportInput<'_>) {
         holds(compared > 0 && closer == compared)
     );
     if compared > 0 && closer < compared {
+        // How much of each trajectory lies on the plane x = x_R (within 1 cm), seed of the figure.
+        let on_plane: Vec<String> = schemes
+            .iter()
+            .filter_map(|&scheme| {
+                let r = run(input, scheme, seed)?;
+                let n = r.trajectory_m.iter().filter(|q| (q[0] - surface[0]).abs() <= 0.01).count();
+                Some(format!("{} {n} of {}", label(scheme), r.trajectory_m.len()))
+            })
+            .collect();
         let _ = writeln!(
             out,
             "\nWhy we think it does not hold: {} The trajectories are shaped by the direct \
              links: each design detours towards the reflection-side users and rides the side \
-             constraint x = x_R near the surface, and the surface only perturbs that path, so \
-             which scheme passes a few metres closer is a property of each run's local optimum \
-             rather than of the surface kind. The letter does not give ξ, σ² or the user \
-             positions; ours (MODEL.md §1) may make the cascade weaker than in the letter.",
-            contribution_sentence(input)
+             constraint x = x_R near the surface (points on that plane within 1 cm, seed \
+             {seed}: {}), and the surface only perturbs that path, so which scheme passes a \
+             little closer is a property of each run's local optimum rather than of the surface \
+             kind. The letter does not give ξ, σ² or the user positions; ours (MODEL.md §1) may \
+             make the cascade weaker than in the letter.",
+            contribution_sentence(input),
+            on_plane.join(", ")
         );
     }
 }
