@@ -75,15 +75,22 @@ enum Command {
         /// Where to write the result [default: SCENARIO-STEM.SCHEME.result.json in the current folder].
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Threads of the beamforming block [default: the machine's cores].
+        /// Settings file (TOML, the fields of starris::JointSettings with the blocks' settings
+        /// as [beamforming], [trajectory], [power] tables; unknown fields refused) [default:
+        /// the defaults of docs/results.md]. The flags below override it.
+        #[arg(long)]
+        settings: Option<PathBuf>,
+        /// Threads of the beamforming block [default: the settings file's (1 when it has
+        /// none), or the machine's cores without a file].
         #[arg(long)]
         threads: Option<usize>,
-        /// Cap on outer iterations.
-        #[arg(long, default_value_t = 20)]
-        max_iterations: usize,
-        /// Stop when an outer iteration gains less than this fraction of the objective.
-        #[arg(long, default_value_t = 1e-3)]
-        tolerance: f64,
+        /// Cap on outer iterations [default: the settings file's, else 20].
+        #[arg(long)]
+        max_iterations: Option<usize>,
+        /// Stop when an outer iteration gains less than this fraction of the objective
+        /// [default: the settings file's, else 1e-3].
+        #[arg(long)]
+        tolerance: Option<f64>,
         /// No progress display (it is also hidden when standard error is not a terminal).
         #[arg(long)]
         quiet: bool,
@@ -143,7 +150,16 @@ fn main() -> ExitCode {
 /// Runs a command; `Ok(false)` when it ran but found a failure (an evaluation check).
 fn run(cli: Cli) -> anyhow::Result<bool> {
     match cli.command {
-        Command::Run { scenario, scheme, out, threads, max_iterations, tolerance, quiet } => {
+        Command::Run {
+            scenario,
+            scheme,
+            out,
+            settings,
+            threads,
+            max_iterations,
+            tolerance,
+            quiet,
+        } => {
             let scheme: starris::Scheme = scheme.parse()?;
             let valid = read_scenario(&scenario)?;
             let summary = run::run(run::RunRequest {
@@ -151,6 +167,7 @@ fn run(cli: Cli) -> anyhow::Result<bool> {
                 scenario: valid,
                 scheme,
                 out,
+                settings,
                 threads,
                 max_iterations,
                 tolerance,

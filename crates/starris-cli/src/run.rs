@@ -15,9 +15,10 @@ pub(crate) struct RunRequest {
     pub(crate) scenario: ValidScenario,
     pub(crate) scheme: Scheme,
     pub(crate) out: Option<PathBuf>,
+    pub(crate) settings: Option<PathBuf>,
     pub(crate) threads: Option<usize>,
-    pub(crate) max_iterations: usize,
-    pub(crate) tolerance: f64,
+    pub(crate) max_iterations: Option<usize>,
+    pub(crate) tolerance: Option<f64>,
     pub(crate) quiet: bool,
 }
 
@@ -32,17 +33,22 @@ fn default_out(scenario_path: &Path, scheme: Scheme) -> PathBuf {
 
 /// Runs the optimisation and writes the result atomically; returns the summary text.
 pub(crate) fn run(request: RunRequest) -> anyhow::Result<String> {
-    let threads = match request.threads {
-        Some(n) => n,
-        None => std::thread::available_parallelism().map_or(1, usize::from),
+    let mut settings = match &request.settings {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading settings {}", path.display()))?;
+            toml::from_str::<JointSettings>(&text)
+                .with_context(|| format!("settings {} are not valid", path.display()))?
+        }
+        None => JointSettings {
+            threads: std::thread::available_parallelism().map_or(1, usize::from),
+            ..JointSettings::default()
+        },
     };
-    let optimiser = JointSettings {
-        threads,
-        max_outer_iterations: request.max_iterations,
-        relative_tolerance: request.tolerance,
-        ..JointSettings::default()
-    }
-    .validate()?;
+    settings.threads = request.threads.unwrap_or(settings.threads);
+    settings.max_outer_iterations = request.max_iterations.unwrap_or(settings.max_outer_iterations);
+    settings.relative_tolerance = request.tolerance.unwrap_or(settings.relative_tolerance);
+    let optimiser = settings.validate()?;
     let out = request.out.unwrap_or_else(|| default_out(&request.scenario_path, request.scheme));
     let bar = if request.quiet {
         ProgressBar::hidden()

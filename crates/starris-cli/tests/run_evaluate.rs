@@ -122,3 +122,39 @@ fn an_interrupted_run_leaves_no_result_file() {
     let left: Vec<_> = std::fs::read_dir(&dir).unwrap().flatten().map(|e| e.file_name()).collect();
     assert_eq!(left, ["scenario.toml"], "files left by the interrupted run: {left:?}");
 }
+
+#[test]
+fn a_settings_file_sets_the_run_and_flags_override_it() {
+    let dir = folder("settings");
+    let scenario = write_scenario(&dir, &Scenario::small());
+    let settings = dir.join("settings.toml");
+    std::fs::write(&settings, "max_outer_iterations = 1\n[power]\nmax_iterations = 7\n").unwrap();
+    let out = dir.join("one.json");
+    let args = |extra: &[&str]| {
+        let mut a = vec!["run", &scenario, "--quiet", "--settings"];
+        a.push(settings.to_str().unwrap());
+        a.push("--out");
+        a.push(out.to_str().unwrap());
+        a.extend_from_slice(extra);
+        a.into_iter().map(str::to_owned).collect::<Vec<_>>()
+    };
+    let stored = |a: Vec<String>| {
+        let run = Command::new(env!("CARGO_BIN_EXE_starris")).args(&a).output().unwrap();
+        assert!(run.status.success(), "{}", text(&run.stderr));
+        serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(&out).unwrap()).unwrap()
+    };
+    let result = stored(args(&[]));
+    assert_eq!(result["outer_iterations"], 1);
+    assert_eq!(result["status"], "iteration-limit");
+    assert_eq!(result["settings"]["power"]["max_iterations"], 7);
+    assert_eq!(result["settings"]["threads"], 1);
+    let result = stored(args(&["--max-iterations", "5", "--threads", "2"]));
+    assert_eq!(result["settings"]["max_outer_iterations"], 5);
+    assert_eq!(result["settings"]["threads"], 2);
+
+    std::fs::write(&settings, "max_outer_iteration = 1\n").unwrap();
+    let run = Command::new(env!("CARGO_BIN_EXE_starris")).args(args(&[])).output().unwrap();
+    assert!(!run.status.success());
+    let message = text(&run.stderr);
+    assert!(message.contains("settings") && message.contains("max_outer_iteration"), "{message}");
+}
