@@ -65,36 +65,7 @@ enum Command {
     },
     /// Run one joint optimisation (Algorithm 4), print a short summary and write the result
     /// (`starris-result/1` JSON) atomically: an interrupted run leaves no partial file.
-    Run {
-        /// Scenario file (TOML, or JSON when it ends in .json); `-` reads standard input.
-        scenario: PathBuf,
-        /// energy-splitting, mode-selection, conventional-ris, no-surface, random-phase or
-        /// straight-line.
-        #[arg(long, default_value = "energy-splitting")]
-        scheme: String,
-        /// Where to write the result [default: SCENARIO-STEM.SCHEME.result.json in the current folder].
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Settings file (TOML, the fields of starris::JointSettings with the blocks' settings
-        /// as [beamforming], [trajectory], [power] tables; unknown fields refused) [default:
-        /// the defaults of docs/results.md]. The flags below override it.
-        #[arg(long)]
-        settings: Option<PathBuf>,
-        /// Threads of the beamforming block [default: the settings file's (1 when it has
-        /// none), or the machine's cores without a file].
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Cap on outer iterations [default: the settings file's, else 20].
-        #[arg(long)]
-        max_iterations: Option<usize>,
-        /// Stop when an outer iteration gains less than this fraction of the objective
-        /// [default: the settings file's, else 1e-3].
-        #[arg(long)]
-        tolerance: Option<f64>,
-        /// No progress display (it is also hidden when standard error is not a terminal).
-        #[arg(long)]
-        quiet: bool,
-    },
+    Run(run::RunArgs),
     /// Run one shard of a sweep (a grid of schemes × seeds × scenario fields, see
     /// docs/sweeps.md): one result file per case in OUT/cases, written atomically; cases whose
     /// file already holds their result are skipped, so a killed sweep resumes where it stopped.
@@ -150,30 +121,10 @@ fn main() -> ExitCode {
 /// Runs a command; `Ok(false)` when it ran but found a failure (an evaluation check).
 fn run(cli: Cli) -> anyhow::Result<bool> {
     match cli.command {
-        Command::Run {
-            scenario,
-            scheme,
-            out,
-            settings,
-            threads,
-            max_iterations,
-            tolerance,
-            quiet,
-        } => {
-            let scheme: starris::Scheme = scheme.parse()?;
-            let valid = read_scenario(&scenario)?;
-            let summary = run::run(run::RunRequest {
-                scenario_path: scenario,
-                scenario: valid,
-                scheme,
-                out,
-                settings,
-                threads,
-                max_iterations,
-                tolerance,
-                quiet,
-            })?;
-            output::stdout(&summary)?;
+        Command::Run(args) => {
+            let scheme: starris::Scheme = args.scheme.parse()?;
+            let scenario = read_scenario(&args.scenario)?;
+            output::stdout(&run::run(&args, &scenario, scheme)?)?;
             Ok(true)
         }
         Command::Sweep { sweep, out, shard, threads, quiet } => {

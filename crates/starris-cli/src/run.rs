@@ -10,15 +10,36 @@ use starris::{Evaluation, JointSettings, RunResult, Scheme, ValidScenario};
 use crate::output;
 
 /// What `starris run` was asked to do.
-pub(crate) struct RunRequest {
-    pub(crate) scenario_path: PathBuf,
-    pub(crate) scenario: ValidScenario,
-    pub(crate) scheme: Scheme,
+#[derive(Debug, clap::Args)]
+pub(crate) struct RunArgs {
+    /// Scenario file (TOML, or JSON when it ends in .json); `-` reads standard input.
+    pub(crate) scenario: PathBuf,
+    /// energy-splitting, mode-selection, conventional-ris, no-surface, random-phase or
+    /// straight-line.
+    #[arg(long, default_value = "energy-splitting")]
+    pub(crate) scheme: String,
+    /// Where to write the result [default: SCENARIO-STEM.SCHEME.result.json in the current
+    /// folder].
+    #[arg(long)]
     pub(crate) out: Option<PathBuf>,
+    /// Settings file (TOML, the fields of starris::JointSettings with the blocks' settings as
+    /// [beamforming], [trajectory], [power] tables; unknown fields refused) [default: the
+    /// defaults of docs/results.md]. The flags below override it.
+    #[arg(long)]
     pub(crate) settings: Option<PathBuf>,
+    /// Threads of the beamforming block [default: the settings file's (1 when it has none),
+    /// or the machine's cores without a file].
+    #[arg(long)]
     pub(crate) threads: Option<usize>,
+    /// Cap on outer iterations [default: the settings file's, else 20].
+    #[arg(long)]
     pub(crate) max_iterations: Option<usize>,
+    /// Stop when an outer iteration gains less than this fraction of the objective [default:
+    /// the settings file's, else 1e-3].
+    #[arg(long)]
     pub(crate) tolerance: Option<f64>,
+    /// No progress display (it is also hidden when standard error is not a terminal).
+    #[arg(long)]
     pub(crate) quiet: bool,
 }
 
@@ -32,7 +53,11 @@ fn default_out(scenario_path: &Path, scheme: Scheme) -> PathBuf {
 }
 
 /// Runs the optimisation and writes the result atomically; returns the summary text.
-pub(crate) fn run(request: RunRequest) -> anyhow::Result<String> {
+pub(crate) fn run(
+    request: &RunArgs,
+    scenario: &ValidScenario,
+    scheme: Scheme,
+) -> anyhow::Result<String> {
     let mut settings = match &request.settings {
         Some(path) => {
             let text = std::fs::read_to_string(path)
@@ -49,7 +74,7 @@ pub(crate) fn run(request: RunRequest) -> anyhow::Result<String> {
     settings.max_outer_iterations = request.max_iterations.unwrap_or(settings.max_outer_iterations);
     settings.relative_tolerance = request.tolerance.unwrap_or(settings.relative_tolerance);
     let optimiser = settings.validate()?;
-    let out = request.out.unwrap_or_else(|| default_out(&request.scenario_path, request.scheme));
+    let out = request.out.clone().unwrap_or_else(|| default_out(&request.scenario, scheme));
     let bar = if request.quiet {
         ProgressBar::hidden()
     } else {
@@ -58,14 +83,14 @@ pub(crate) fn run(request: RunRequest) -> anyhow::Result<String> {
             ProgressStyle::with_template("{spinner} [{elapsed_precise}] {msg}")
                 .unwrap_or_else(|_| ProgressStyle::default_spinner()),
         );
-        bar.set_message(format!("{}: initial point", request.scheme));
+        bar.set_message(format!("{}: initial point", scheme));
         bar.enable_steady_tick(std::time::Duration::from_millis(200));
         bar
     };
-    let result = optimiser.run_with_progress(&request.scenario, request.scheme, &mut |p| {
+    let result = optimiser.run_with_progress(scenario, scheme, &mut |p| {
         bar.set_message(format!(
             "{}: iteration {}/{}, {:?} done, objective {:.4} bit/s/Hz",
-            request.scheme, p.iteration, p.max_iterations, p.block, p.objective_bps_hz
+            scheme, p.iteration, p.max_iterations, p.block, p.objective_bps_hz
         ));
     });
     bar.finish_and_clear();
