@@ -457,3 +457,32 @@ fn fig2c_csv(data: &Fig2c) -> String {
     }
     csv
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{cases_run, point, t_975};
+
+    #[test]
+    fn the_95_percent_interval_is_students() {
+        // Two values 1 and 3: mean 2, s = √2, half-width t(1) · s / √2 = 12.706.
+        let p = point(40, vec![1.0, 3.0]);
+        assert_eq!(p.mean, 2.0);
+        assert!((p.std_dev - 2f64.sqrt()).abs() < 1e-15);
+        assert!((p.half_width - 12.706).abs() < 1e-12);
+        // Five values: t(4) = 2.776.
+        let p = point(10, vec![1.0, 2.0, 3.0, 4.0, 5.0]);
+        assert!((p.half_width - 2.776 * 2.5f64.sqrt() / 5f64.sqrt()).abs() < 1e-12);
+        // One value has no interval.
+        assert_eq!(point(10, vec![7.0]).half_width, 0.0);
+        assert!(t_975(0).is_nan());
+        assert_eq!(t_975(100), 1.96);
+    }
+
+    #[test]
+    fn the_sweep_summary_says_how_many_cases_ran() {
+        let line = "sweep: 16 cases, shard 0/1 has 16: 6 run, 10 already finished\nresults in x\n";
+        assert_eq!(cases_run(line), 6);
+        assert_eq!(cases_run("sweep: 2 cases, shard 1/2 has 1: 0 run, 1 already finished"), 0);
+        assert_eq!(cases_run("something else"), 0);
+    }
+}
