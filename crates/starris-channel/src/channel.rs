@@ -86,6 +86,20 @@ impl ChannelModel {
         })
     }
 
+    /// The model every optimisation layer works on: the fading drawn from the scenario's seed
+    /// ([`Fading::for_scenario`]) and the channels noise-normalised.
+    pub fn for_scenario(
+        scenario: &ValidScenario,
+        kind: SurfaceKind,
+    ) -> Result<ChannelModel, ChannelError> {
+        ChannelModel::new(
+            scenario,
+            kind,
+            &Fading::for_scenario(scenario),
+            Normalisation::NoiseNormalised,
+        )
+    }
+
     /// The scenario.
     pub fn scenario(&self) -> &ValidScenario {
         &self.scenario

@@ -4,21 +4,14 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use starris_channel::{
-    ChannelModel, Fading, Normalisation, Scenario, SlotCoefficients, SurfaceKind, decisions_along,
+    ChannelModel, Scenario, SlotCoefficients, SurfaceKind, decisions_along,
     geometry::straight_line_m,
 };
 use starris_power::{PowerSettings, SlotProblem, equal_split, optimise_slots};
 
 fn power(c: &mut Criterion) {
     let s = Scenario::paper().validate().unwrap();
-    let fading = Fading::for_scenario(&s);
-    let model = ChannelModel::new(
-        &s,
-        SurfaceKind::EnergySplitting,
-        &fading,
-        Normalisation::NoiseNormalised,
-    )
-    .unwrap();
+    let model = ChannelModel::for_scenario(&s, SurfaceKind::EnergySplitting).unwrap();
     let line = straight_line_m(&s);
     let m = model.elements_per_side();
     let coefficients = SlotCoefficients::initial(SurfaceKind::EnergySplitting, m);

@@ -19,15 +19,8 @@ fn srocr(c: &mut Criterion) {
         let (model, line, decisions) =
             common::straight_line(scenario, SurfaceKind::EnergySplitting);
         let channel = model.slot(15, line[15]).unwrap();
-        let d = &decisions[15];
-        let input = SlotInput {
-            channel: &channel,
-            kind: SurfaceKind::EnergySplitting,
-            start: &d.coefficients,
-            powers_w: &d.powers_w,
-            order: &d.order,
-            noise: 1.0,
-        };
+        let input =
+            SlotInput::from_decision(&channel, SurfaceKind::EnergySplitting, &decisions[15], 1.0);
         group.bench_with_input(BenchmarkId::new("slot", elements), &input, |b, input| {
             b.iter(|| beamformer.optimise_slot(input).unwrap())
         });

@@ -164,6 +164,25 @@ pub struct SlotInput<'a> {
     pub noise: f64,
 }
 
+impl<'a> SlotInput<'a> {
+    /// The input of a slot whose start is `decision` (its coefficients, powers and order).
+    pub fn from_decision(
+        channel: &'a SlotChannel,
+        kind: SurfaceKind,
+        decision: &'a SlotDecision,
+        noise: f64,
+    ) -> SlotInput<'a> {
+        SlotInput {
+            channel,
+            kind,
+            start: &decision.coefficients,
+            powers_w: &decision.powers_w,
+            order: &decision.order,
+            noise,
+        }
+    }
+}
+
 /// Runs Algorithm 1; built by [`BeamformingSettings::validate`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Beamformer {
@@ -503,15 +522,12 @@ impl Beamformer {
                 .into_par_iter()
                 .map(|n| {
                     let channel = model.slot(n, trajectory_m[n])?;
-                    let d = &decisions[n];
-                    self.optimise_slot(&SlotInput {
-                        channel: &channel,
-                        kind: model.kind(),
-                        start: &d.coefficients,
-                        powers_w: &d.powers_w,
-                        order: &d.order,
-                        noise: model.noise_power(),
-                    })
+                    self.optimise_slot(&SlotInput::from_decision(
+                        &channel,
+                        model.kind(),
+                        &decisions[n],
+                        model.noise_power(),
+                    ))
                 })
                 .collect()
         })

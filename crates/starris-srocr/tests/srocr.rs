@@ -5,8 +5,7 @@ mod common;
 
 use proptest::prelude::*;
 use starris_channel::{
-    Complex64, DecodingOrder, Fading, Normalisation, Scenario, Side, SlotCoefficients, SurfaceKind,
-    User, sic_rates_bps_hz,
+    Complex64, DecodingOrder, Scenario, Side, SlotCoefficients, SurfaceKind, User, sic_rates_bps_hz,
 };
 use starris_conic::{Mat, c64};
 use starris_srocr::{
@@ -68,10 +67,7 @@ fn small_slot(
         User { name: "T2".into(), side: Side::Transmission, position_m: [-2.0, 3.0] },
     ];
     let s = scenario.validate().unwrap();
-    let fading = Fading::for_scenario(&s);
-    let model =
-        starris_channel::ChannelModel::new(&s, kind, &fading, Normalisation::NoiseNormalised)
-            .unwrap();
+    let model = starris_channel::ChannelModel::for_scenario(&s, kind).unwrap();
     let channel = model.slot(0, s.start_m()).unwrap();
     (channel, vec![s.max_power_w() / 3.0; 3], model.elements_per_side())
 }
@@ -309,16 +305,13 @@ fn srocr_constraint_holds_when_it_is_imposed() {
     let mut imposed = 0;
     for n in [0, 15, 29] {
         let channel = model.slot(n, line[n]).unwrap();
-        let d = &decisions[n];
         let result = beamformer
-            .optimise_slot(&SlotInput {
-                channel: &channel,
-                kind: SurfaceKind::EnergySplitting,
-                start: &d.coefficients,
-                powers_w: &d.powers_w,
-                order: &d.order,
-                noise: 1.0,
-            })
+            .optimise_slot(&SlotInput::from_decision(
+                &channel,
+                SurfaceKind::EnergySplitting,
+                &decisions[n],
+                1.0,
+            ))
             .unwrap();
         assert!(result.exact_after_bps_hz >= result.exact_before_bps_hz);
         for step in result.trace.iter().filter(|s| s.status == starris_conic::Status::Optimal) {

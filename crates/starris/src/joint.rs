@@ -6,8 +6,7 @@ use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
 use starris_channel::{
-    ChannelModel, Fading, Normalisation, SlotDecision, ValidScenario, evaluate_rates,
-    geometry::straight_line_m,
+    ChannelModel, SlotDecision, ValidScenario, evaluate_rates, geometry::straight_line_m,
 };
 use starris_power::{PowerSettings, SlotProblem, SlotStatus, equal_split, optimise_slots};
 use starris_srocr::{Beamformer, BeamformingSettings, SrocrStatus};
@@ -205,9 +204,7 @@ impl JointOptimiser {
     ) -> Result<RunResult, StarrisError> {
         let started = Instant::now();
         let s = &self.settings;
-        let fading = Fading::for_scenario(scenario);
-        let model =
-            ChannelModel::new(scenario, scheme.surface(), &fading, Normalisation::NoiseNormalised)?;
+        let model = ChannelModel::for_scenario(scenario, scheme.surface())?;
         let trajectory_m = straight_line_m(scenario);
         let powers_w = equal_split(scenario.users(), scenario.max_power_w());
         let phases = if scheme == Scheme::RandomPhase { Phases::Random } else { Phases::Aligned };

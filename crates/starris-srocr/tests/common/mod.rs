@@ -4,8 +4,8 @@
 #![allow(dead_code)] // Each test file and the benchmark use a part.
 
 use starris_channel::{
-    ChannelModel, Fading, Normalisation, Scenario, SlotCoefficients, SlotDecision, SurfaceKind,
-    decisions_along, geometry::straight_line_m,
+    ChannelModel, Scenario, SlotCoefficients, SlotDecision, SurfaceKind, decisions_along,
+    geometry::straight_line_m,
 };
 
 /// The model of `kind` on `scenario`, the straight line, and per slot the start decisions.
@@ -14,8 +14,7 @@ pub(crate) fn straight_line(
     kind: SurfaceKind,
 ) -> (ChannelModel, Vec<[f64; 2]>, Vec<SlotDecision>) {
     let s = scenario.validate().unwrap();
-    let fading = Fading::for_scenario(&s);
-    let model = ChannelModel::new(&s, kind, &fading, Normalisation::NoiseNormalised).unwrap();
+    let model = ChannelModel::for_scenario(&s, kind).unwrap();
     let line = straight_line_m(&s);
     let coefficients = SlotCoefficients::initial(kind, model.elements_per_side());
     let powers = vec![s.max_power_w() / s.users() as f64; s.users()];

@@ -2,8 +2,8 @@
 //! equal powers along the straight line.
 
 use starris_channel::{
-    ChannelModel, Fading, Normalisation, Scenario, SlotCoefficients, SlotDecision, SurfaceKind,
-    ValidScenario, decisions_along, geometry::straight_line_m,
+    ChannelModel, Scenario, SlotCoefficients, SlotDecision, SurfaceKind, ValidScenario,
+    decisions_along, geometry::straight_line_m,
 };
 
 /// The scenario, its normalised energy-splitting model, the straight line and decisions with
@@ -12,14 +12,7 @@ pub(crate) fn held_decisions(
     scenario: Scenario,
 ) -> (ValidScenario, ChannelModel, Vec<[f64; 2]>, Vec<SlotDecision>) {
     let s = scenario.validate().unwrap();
-    let fading = Fading::for_scenario(&s);
-    let model = ChannelModel::new(
-        &s,
-        SurfaceKind::EnergySplitting,
-        &fading,
-        Normalisation::NoiseNormalised,
-    )
-    .unwrap();
+    let model = ChannelModel::for_scenario(&s, SurfaceKind::EnergySplitting).unwrap();
     let line = straight_line_m(&s);
     let m = model.elements_per_side();
     let coefficients = SlotCoefficients::initial(SurfaceKind::EnergySplitting, m);
