@@ -49,6 +49,7 @@ mod operators;
 mod problem;
 pub mod sdpa;
 mod solver;
+mod spectral;
 
 pub use dense::hermitian_eigen;
 pub use error::{Location, SdpError, SdpaReason};

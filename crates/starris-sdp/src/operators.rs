@@ -221,14 +221,22 @@ impl Compiled {
                 let mut out = zeros_like(block.kind, block.size);
                 match &mut out {
                     Dense::Full(m) => {
+                        // The low-rank terms as one product V diag(weights) Vᴴ.
+                        let mut weights = vec![0.0; block.pool.ncols()];
                         for part in &block.parts {
                             let yi = y[part.constraint];
                             for &(r, c, v) in &part.full_entries {
                                 m[(r, c)] += v * yi;
                             }
                             for &(w, column) in &part.low_rank {
-                                add_rank_one(m, block.pool.col_as_slice(column), w * yi);
+                                weights[column] += w * yi;
                             }
+                        }
+                        if !weights.is_empty() {
+                            let weighted = Mat::from_fn(block.size, weights.len(), |i, j| {
+                                block.pool[(i, j)] * weights[j]
+                            });
+                            mul_into(m, weighted.as_ref(), block.pool.adjoint(), true, Par::Seq);
                         }
                     }
                     Dense::Diagonal(d) => {

@@ -6,12 +6,13 @@ use faer::{Mat, MatRef, Par, c64};
 use serde::Serialize;
 
 use crate::dense::{
-    cholesky, congruence_by_inverse, frobenius, hermitian_min_eigenvalue_bound,
-    hermitian_part_in_place, inverse_from_cholesky, mul_into,
+    cholesky, congruence_into, frobenius, hermitian_part_in_place, inverse_from_cholesky_inverse,
+    lower_triangular_inverse, mul_into,
 };
 use crate::error::SdpError;
 use crate::operators::{BlockDiagonal, Compiled, Dense, dot_all};
 use crate::problem::{BlockKind, Problem};
+use crate::spectral::{SpectralWorkspace, hermitian_min_eigenvalue_bound};
 
 /// Solver settings. Check them with [`Settings::validate`]; the solver takes only the result.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
@@ -224,9 +225,9 @@ pub struct Solver {
 }
 
 struct Factors {
-    /// Cholesky factors of X and Z for full blocks (None for diagonal blocks).
-    lx: Vec<Option<Mat<c64>>>,
-    lz: Vec<Option<Mat<c64>>>,
+    /// Inverses of the Cholesky factors of X and Z for full blocks (None for diagonal blocks).
+    lx_inv: Vec<Option<Mat<c64>>>,
+    lz_inv: Vec<Option<Mat<c64>>>,
     z_inv: BlockDiagonal,
 }
 
@@ -254,6 +255,7 @@ impl Solver {
         let mut best: Option<(f64, usize, BlockDiagonal, Vec<f64>, BlockDiagonal)> = None;
         // Cholesky factors of the current iterate, when the last step already computed them.
         let mut carried: Option<Factors> = None;
+        let mut step_work = StepWorkspace::new();
 
         let status = loop {
             let iteration = trace.len();
@@ -359,8 +361,8 @@ impl Solver {
             // Its σ is a heuristic, but cheaper estimates of these steps were tried and cost
             // gpp100 its accuracy too: a few Cholesky tests, and Lanczos (also slower at n = 41).
             let (alpha_p, alpha_d) = match (
-                max_step(&x, &factors.lx, &predictor.dx, par),
-                max_step(&z, &factors.lz, &predictor.dz, par),
+                max_step(&x, &factors.lx_inv, &predictor.dx, &mut step_work, par),
+                max_step(&z, &factors.lz_inv, &predictor.dz, &mut step_work, par),
             ) {
                 (Some(p), Some(d)) => (p.min(1.0), d.min(1.0)),
                 _ => break stop(Trouble::NotFinite),
@@ -380,8 +382,8 @@ impl Solver {
             // Equal primal and dual steps keep infeasibility and μ shrinking together; with
             // separate steps μ outran the primal residual on SDPLIB's control2 and stalled.
             let step = match (
-                max_step(&x, &factors.lx, &corrector.dx, par),
-                max_step(&z, &factors.lz, &corrector.dz, par),
+                max_step(&x, &factors.lx_inv, &corrector.dx, &mut step_work, par),
+                max_step(&z, &factors.lz_inv, &corrector.dz, &mut step_work, par),
             ) {
                 (Some(p), Some(d)) => (s.step_fraction * p.min(d)).min(1.0),
                 _ => break stop(Trouble::NotFinite),
@@ -583,23 +585,25 @@ fn backtrack(
 }
 
 fn factorise(x: &BlockDiagonal, z: &BlockDiagonal, par: Par) -> Option<Factors> {
-    let mut factors = Factors { lx: Vec::new(), lz: Vec::new(), z_inv: Vec::new() };
+    let mut factors = Factors { lx_inv: Vec::new(), lz_inv: Vec::new(), z_inv: Vec::new() };
     for (xb, zb) in x.iter().zip(z) {
         match (xb, zb) {
             (Dense::Full(xm), Dense::Full(zm)) => {
-                let lx = cholesky(xm.as_ref(), par)?;
-                let lz = cholesky(zm.as_ref(), par)?;
-                factors.z_inv.push(Dense::Full(inverse_from_cholesky(lz.as_ref(), par)));
-                factors.lx.push(Some(lx));
-                factors.lz.push(Some(lz));
+                let lx_inv = lower_triangular_inverse(cholesky(xm.as_ref(), par)?.as_ref(), par);
+                let lz_inv = lower_triangular_inverse(cholesky(zm.as_ref(), par)?.as_ref(), par);
+                factors
+                    .z_inv
+                    .push(Dense::Full(inverse_from_cholesky_inverse(lz_inv.as_ref(), par)));
+                factors.lx_inv.push(Some(lx_inv));
+                factors.lz_inv.push(Some(lz_inv));
             }
             (Dense::Diagonal(xd), Dense::Diagonal(zd)) => {
                 if xd.iter().chain(zd).any(|v| !(*v > 0.0 && v.is_finite())) {
                     return None;
                 }
                 factors.z_inv.push(Dense::Diagonal(zd.iter().map(|v| 1.0 / v).collect()));
-                factors.lx.push(None);
-                factors.lz.push(None);
+                factors.lx_inv.push(None);
+                factors.lz_inv.push(None);
             }
             _ => unreachable!("blocks of one structure"),
         }
@@ -727,19 +731,41 @@ fn product(a: &BlockDiagonal, w: &BlockDiagonal, z_inv: &BlockDiagonal, par: Par
         .collect()
 }
 
-/// The largest α with V + αΔV ⪰ 0 over all blocks (∞ when every block allows any α).
+/// Scratch space of [`max_step`], kept across iterations.
+struct StepWorkspace {
+    spectral: SpectralWorkspace,
+    /// L⁻¹ ΔV L⁻ᴴ.
+    scaled: Mat<c64>,
+    /// L⁻¹ ΔV.
+    half: Mat<c64>,
+}
+
+impl StepWorkspace {
+    fn new() -> Self {
+        StepWorkspace {
+            spectral: SpectralWorkspace::default(),
+            scaled: Mat::new(),
+            half: Mat::new(),
+        }
+    }
+}
+
+/// The largest α with V + αΔV ⪰ 0 over all blocks (∞ when every block allows any α), from the
+/// inverse Cholesky factors L⁻¹ of V's full blocks.
 fn max_step(
     v: &BlockDiagonal,
-    factors: &[Option<Mat<c64>>],
+    inverse_factors: &[Option<Mat<c64>>],
     dv: &BlockDiagonal,
+    work: &mut StepWorkspace,
     par: Par,
 ) -> Option<f64> {
     let mut alpha = f64::INFINITY;
-    for ((vb, lb), db) in v.iter().zip(factors).zip(dv) {
+    for ((vb, lb), db) in v.iter().zip(inverse_factors).zip(dv) {
         match (vb, lb, db) {
-            (Dense::Full(_), Some(l), Dense::Full(d)) => {
-                let scaled = congruence_by_inverse(l.as_ref(), d.as_ref(), par);
-                let lambda_min = hermitian_min_eigenvalue_bound(scaled.as_ref(), par)?;
+            (Dense::Full(_), Some(l_inv), Dense::Full(d)) => {
+                congruence_into(&mut work.scaled, &mut work.half, l_inv.as_ref(), d.as_ref(), par);
+                let lambda_min =
+                    hermitian_min_eigenvalue_bound(work.scaled.as_ref(), &mut work.spectral)?;
                 if lambda_min < 0.0 {
                     alpha = alpha.min(-1.0 / lambda_min);
                 }
