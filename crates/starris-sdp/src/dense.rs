@@ -8,7 +8,9 @@ use faer::linalg::cholesky::llt::factor::{
 use faer::linalg::evd::{ComputeEigenvectors, self_adjoint_evd, self_adjoint_evd_scratch};
 use faer::linalg::matmul::matmul;
 use faer::linalg::triangular_inverse::invert_lower_triangular;
-use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
+use faer::linalg::triangular_solve::{
+    solve_lower_triangular_in_place, solve_upper_triangular_in_place,
+};
 use faer::prelude::default;
 use faer::traits::Conjugate;
 use faer::{Accum, Mat, MatRef, Par, c64};
@@ -58,9 +60,31 @@ pub(crate) fn cholesky(a: MatRef<'_, c64>, par: Par) -> Option<Mat<c64>> {
     Some(l)
 }
 
-/// Solves L · Y = B in place (L lower triangular).
-pub(crate) fn solve_lower_in_place(l: MatRef<'_, c64>, b: &mut Mat<c64>, par: Par) {
-    solve_lower_triangular_in_place(l, b.as_mut(), par);
+/// The lower Cholesky factor of a real symmetric positive definite `a` (lower triangle read), the
+/// Schur complement's; `None` when `a` is not numerically positive definite.
+pub(crate) fn cholesky_real(a: MatRef<'_, f64>, par: Par) -> Option<Mat<f64>> {
+    let n = a.nrows();
+    let mut l = a.to_owned();
+    let mut buffer = MemBuffer::new(cholesky_in_place_scratch::<f64>(n, par, default()));
+    let stack = MemStack::new(&mut buffer);
+    cholesky_in_place(l.as_mut(), LltRegularization::default(), par, stack, default()).ok()?;
+    for j in 0..n {
+        for i in 0..j {
+            l[(i, j)] = 0.0;
+        }
+        if !(l[(j, j)].is_finite() && l[(j, j)] > 0.0) {
+            return None;
+        }
+    }
+    Some(l)
+}
+
+/// Solves L Lᵀ x = b for the real Cholesky factor L.
+pub(crate) fn cholesky_solve_real(l: MatRef<'_, f64>, rhs: &[f64], par: Par) -> Vec<f64> {
+    let mut x = Mat::from_fn(rhs.len(), 1, |i, _| rhs[i]);
+    solve_lower_triangular_in_place(l, x.as_mut(), par);
+    solve_upper_triangular_in_place(l.transpose(), x.as_mut(), par);
+    x.col_as_slice(0).to_vec()
 }
 
 /// The inverse of a lower-triangular L (itself lower triangular, upper triangle zero).

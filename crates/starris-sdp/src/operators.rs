@@ -19,6 +19,10 @@ pub(crate) enum Dense {
 
 pub(crate) type BlockDiagonal = Vec<Dense>;
 
+/// Per block, X V and Z⁻¹ V for the block's pool V of low-rank vectors (`None` for diagonal
+/// blocks); see [`Compiled::pool_products`].
+pub(crate) type PoolProducts = Vec<Option<(Mat<c64>, Mat<c64>)>>;
+
 /// One constraint's data in one block, in the forms the Schur complement uses.
 #[derive(Debug, Clone)]
 pub(crate) struct Part {
@@ -252,17 +256,127 @@ impl Compiled {
             .collect()
     }
 
+    /// X V and Z⁻¹ V for each full block's pool V of low-rank vectors (`None` for diagonal
+    /// blocks): the Schur complement and every X 𝒜*(y) Z⁻¹ of one iteration use them.
+    pub(crate) fn pool_products(
+        &self,
+        x: &BlockDiagonal,
+        z_inv: &BlockDiagonal,
+        par: Par,
+    ) -> PoolProducts {
+        self.blocks
+            .iter()
+            .zip(x)
+            .zip(z_inv)
+            .map(|((block, xb), zb)| match (xb, zb) {
+                (Dense::Full(xm), Dense::Full(zm)) => Some((
+                    mul(xm.as_ref(), block.pool.as_ref(), par),
+                    mul(zm.as_ref(), block.pool.as_ref(), par),
+                )),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// X 𝒜*(y) Z⁻¹ blockwise, from the structure of 𝒜*(y) = S + V diag(c) Vᴴ (S the sparse
+    /// entries, c the low-rank weights): (X S) Z⁻¹ + (X V) diag(c) (Z⁻¹ V)ᴴ, one dense product
+    /// per block where forming 𝒜*(y) and multiplying would take two.
+    pub(crate) fn x_adjoint_z_inv(
+        &self,
+        x: &BlockDiagonal,
+        z_inv: &BlockDiagonal,
+        pools: &PoolProducts,
+        y: &[f64],
+        par: Par,
+    ) -> BlockDiagonal {
+        let mut out = Vec::with_capacity(self.blocks.len());
+        for (((block, xb), zb), products) in self.blocks.iter().zip(x).zip(z_inv).zip(pools) {
+            out.push(match (xb, zb, products) {
+                (Dense::Full(xm), Dense::Full(zm), Some((xv, zv))) => {
+                    Dense::Full(self.x_adjoint_z_inv_full(block, xm, zm, (xv, zv), y, par))
+                }
+                (Dense::Diagonal(xd), Dense::Diagonal(zd), None) => {
+                    let mut adjoint = vec![0.0; block.size];
+                    for part in &block.parts {
+                        for &(r, _, v) in &part.full_entries {
+                            adjoint[r] += v.re * y[part.constraint];
+                        }
+                    }
+                    Dense::Diagonal((0..block.size).map(|i| xd[i] * adjoint[i] * zd[i]).collect())
+                }
+                _ => unreachable!("X, Z⁻¹ and the pool products share the block structure"),
+            });
+        }
+        out
+    }
+
+    fn x_adjoint_z_inv_full(
+        &self,
+        block: &CompiledBlock,
+        x: &Mat<c64>,
+        z_inv: &Mat<c64>,
+        (xv, zv): (&Mat<c64>, &Mat<c64>),
+        y: &[f64],
+        par: Par,
+    ) -> Mat<c64> {
+        let n = block.size;
+        let entries: usize = block.parts.iter().map(|part| part.full_entries.len()).sum();
+        // X S: a column of X per entry while that is cheaper than the dense product.
+        let mut x_s = Mat::<c64>::zeros(n, n);
+        if entries <= n * n / 2 {
+            for part in &block.parts {
+                let yi = y[part.constraint];
+                for &(r, c, v) in &part.full_entries {
+                    let scale = v * yi;
+                    let source = x.col_as_slice(r);
+                    for (dst, src) in x_s.col_as_slice_mut(c).iter_mut().zip(source) {
+                        *dst += src * scale;
+                    }
+                }
+            }
+        } else {
+            let mut sparse = Mat::<c64>::zeros(n, n);
+            for part in &block.parts {
+                for &(r, c, v) in &part.full_entries {
+                    sparse[(r, c)] += v * y[part.constraint];
+                }
+            }
+            mul_into(&mut x_s, x.as_ref(), sparse.as_ref(), false, par);
+        }
+        let mut out = Mat::<c64>::zeros(n, n);
+        if entries > 0 {
+            mul_into(&mut out, x_s.as_ref(), z_inv.as_ref(), false, par);
+        }
+        let mut weights = vec![0.0; block.pool.ncols()];
+        for part in &block.parts {
+            for &(w, column) in &part.low_rank {
+                weights[column] += w * y[part.constraint];
+            }
+        }
+        if weights.iter().any(|w| *w != 0.0) {
+            let weighted = Mat::from_fn(n, weights.len(), |i, j| xv[(i, j)] * weights[j]);
+            mul_into(&mut out, weighted.as_ref(), zv.adjoint(), true, par);
+        }
+        out
+    }
+
     /// The Schur complement M_ij = Σ_blocks Re Tr(A_i X A_j Z⁻¹) (diagonal blocks:
     /// Σ a_i x a_j / z), symmetric positive definite for X, Z ≻ 0 and independent A_i.
-    pub(crate) fn schur(&self, x: &BlockDiagonal, z_inv: &BlockDiagonal, par: Par) -> Mat<f64> {
+    pub(crate) fn schur(
+        &self,
+        x: &BlockDiagonal,
+        z_inv: &BlockDiagonal,
+        pools: &PoolProducts,
+        par: Par,
+    ) -> Mat<f64> {
         let m = self.constraints();
         let mut schur = Mat::<f64>::zeros(m, m);
-        for ((block, xb), zb) in self.blocks.iter().zip(x).zip(z_inv) {
-            match (xb, zb) {
-                (Dense::Full(xm), Dense::Full(zm)) => {
-                    self.schur_full(block, xm, zm, &mut schur, par)
+        for (((block, xb), zb), products) in self.blocks.iter().zip(x).zip(z_inv).zip(pools) {
+            match (xb, zb, products) {
+                (Dense::Full(xm), Dense::Full(zm), Some((xv, zv))) => {
+                    self.schur_full(block, xm, zm, (xv, zv), &mut schur, par)
                 }
-                (Dense::Diagonal(xd), Dense::Diagonal(zd)) => {
+                (Dense::Diagonal(xd), Dense::Diagonal(zd), None) => {
                     let mut scaled = vec![0.0; block.size];
                     for (a, part) in block.parts.iter().enumerate() {
                         for &(r, _, v) in &part.full_entries {
@@ -292,11 +406,10 @@ impl Compiled {
         block: &CompiledBlock,
         x: &Mat<c64>,
         z_inv: &Mat<c64>,
+        (xv, zv): (&Mat<c64>, &Mat<c64>),
         schur: &mut Mat<f64>,
         par: Par,
     ) {
-        let xv = mul(x.as_ref(), block.pool.as_ref(), par);
-        let zv = mul(z_inv.as_ref(), block.pool.as_ref(), par);
         let lx = mul(block.pool.adjoint(), xv.as_ref(), par); // Vᴴ X V
         let lz = mul(block.pool.adjoint(), zv.as_ref(), par); // Vᴴ Z⁻¹ V
         let mut ax = Mat::<c64>::zeros(block.size, block.size);

@@ -6,11 +6,11 @@ use faer::{Mat, MatRef, Par, c64};
 use serde::Serialize;
 
 use crate::dense::{
-    cholesky, congruence_into, frobenius, hermitian_part_in_place, inverse_from_cholesky_inverse,
-    lower_triangular_inverse, mul_into,
+    cholesky, cholesky_real, cholesky_solve_real, congruence_into, frobenius,
+    hermitian_part_in_place, inverse_from_cholesky_inverse, lower_triangular_inverse, mul_into,
 };
 use crate::error::SdpError;
-use crate::operators::{BlockDiagonal, Compiled, Dense, dot_all};
+use crate::operators::{BlockDiagonal, Compiled, Dense, PoolProducts, dot_all};
 use crate::problem::{BlockKind, Problem};
 use crate::spectral::{SpectralWorkspace, hermitian_min_eigenvalue_bound};
 
@@ -251,8 +251,11 @@ impl Solver {
         let objective: BlockDiagonal = data.blocks.iter().map(|b| b.objective.clone()).collect();
         let c_norm = norm_all(&objective);
         let mut trace: Vec<Iteration> = Vec::new();
-        // The best iterate by max(gap, residuals), returned when the method stops short.
-        let mut best: Option<(f64, usize, BlockDiagonal, Vec<f64>, BlockDiagonal)> = None;
+        // The best iterate by max(gap, residuals), returned when the method stops short: its
+        // merit and index, and the iterate itself once the method has moved on from it
+        // (moved, not copied, when the step is taken).
+        let mut best: Option<(f64, usize)> = None;
+        let mut best_iterate: Option<(BlockDiagonal, Vec<f64>, BlockDiagonal)> = None;
         // Cholesky factors of the current iterate, when the last step already computed them.
         let mut carried: Option<Factors> = None;
         let mut step_work = StepWorkspace::new();
@@ -286,10 +289,11 @@ impl Solver {
                 .relative_gap
                 .max(accuracy.primal_infeasibility)
                 .max(accuracy.dual_infeasibility);
-            if merit.is_finite() && best.as_ref().is_none_or(|b| merit < b.0) {
-                best = Some((merit, iteration, x.clone(), y.clone(), z.clone()));
+            if merit.is_finite() && best.is_none_or(|b| merit < b.0) {
+                best = Some((merit, iteration));
+                best_iterate = None;
             }
-            let best_accuracy = best.as_ref().map_or(accuracy, |b| trace[b.1].accuracy);
+            let best_accuracy = best.map_or(accuracy, |b| trace[b.1].accuracy);
             let stop = |trouble: Trouble| stopped(best_accuracy, trouble, s.tolerance_near);
             let stalled = iteration > STALL_WINDOW && {
                 let merit_of = |i: &Iteration| {
@@ -338,7 +342,8 @@ impl Solver {
                     None => break stop(Trouble::IterateNotPositiveDefinite),
                 },
             };
-            let schur = data.schur(&x, &factors.z_inv, par);
+            let pools = data.pool_products(&x, &factors.z_inv, par);
+            let schur = data.schur(&x, &factors.z_inv, &pools, par);
             let Some(schur_factor) = factor_schur(schur.as_ref(), par) else {
                 break stop(Trouble::SchurNotPositiveDefinite);
             };
@@ -347,6 +352,7 @@ impl Solver {
                 schur_factor: &schur_factor,
                 x: &x,
                 factors: &factors,
+                pools: &pools,
                 r_p: &r_p,
                 r_d: &r_d,
                 par,
@@ -404,10 +410,12 @@ impl Solver {
             last.sigma = sigma;
             last.step_primal = taken_p;
             last.step_dual = taken_d;
-            x = new_x;
-            z = new_z;
-            for (yi, dyi) in y.iter_mut().zip(&corrector.dy) {
-                *yi += taken_d * dyi;
+            let new_y = y.iter().zip(&corrector.dy).map(|(yi, dyi)| yi + taken_d * dyi).collect();
+            let old_x = std::mem::replace(&mut x, new_x);
+            let old_z = std::mem::replace(&mut z, new_z);
+            let old_y = std::mem::replace(&mut y, new_y);
+            if best.is_some_and(|b| b.1 == iteration) {
+                best_iterate = Some((old_x, old_y, old_z));
             }
         };
 
@@ -418,8 +426,11 @@ impl Solver {
                 _,
             )
             | (_, None) => trace.len() - 1,
-            (_, Some((_, index, bx, by, bz))) => {
-                (x, y, z) = (bx, by, bz);
+            (_, Some((_, index))) => {
+                // The best iterate is the current one unless the method moved on from it.
+                if let Some((bx, by, bz)) = best_iterate {
+                    (x, y, z) = (bx, by, bz);
+                }
                 index
             }
         };
@@ -465,45 +476,46 @@ fn norm_all(a: &BlockDiagonal) -> f64 {
     dot_all(a, a).sqrt()
 }
 
-/// Σ_k c_k · A_k blockwise.
+/// Σ_k c_k · A_k blockwise, written column by column in one pass per term.
 fn combine(terms: &[(f64, &BlockDiagonal)]) -> BlockDiagonal {
-    let mut out = terms[0].1.clone();
-    for block in out.iter_mut() {
-        scale(block, terms[0].0);
-    }
-    for &(c, other) in &terms[1..] {
-        for (dst, src) in out.iter_mut().zip(other) {
-            match (dst, src) {
-                (Dense::Full(d), Dense::Full(s)) => {
-                    for j in 0..d.ncols() {
-                        for (a, b) in d.col_as_slice_mut(j).iter_mut().zip(s.col_as_slice(j)) {
+    let (first_scale, first) = terms[0];
+    first
+        .iter()
+        .enumerate()
+        .map(|(index, block)| match block {
+            Dense::Full(m) => {
+                let n = m.nrows();
+                let mut out = Mat::<c64>::zeros(n, m.ncols());
+                for j in 0..m.ncols() {
+                    let dst = out.col_as_slice_mut(j);
+                    for (a, b) in dst.iter_mut().zip(m.col_as_slice(j)) {
+                        *a = b * first_scale;
+                    }
+                    for &(c, other) in &terms[1..] {
+                        let Dense::Full(s) = &other[index] else {
+                            unreachable!("blocks of one structure")
+                        };
+                        for (a, b) in dst.iter_mut().zip(s.col_as_slice(j)) {
                             *a += b * c;
                         }
                     }
                 }
-                (Dense::Diagonal(d), Dense::Diagonal(s)) => {
-                    for (a, b) in d.iter_mut().zip(s) {
+                Dense::Full(out)
+            }
+            Dense::Diagonal(d) => {
+                let mut out: Vec<f64> = d.iter().map(|v| v * first_scale).collect();
+                for &(c, other) in &terms[1..] {
+                    let Dense::Diagonal(s) = &other[index] else {
+                        unreachable!("blocks of one structure")
+                    };
+                    for (a, b) in out.iter_mut().zip(s) {
                         *a += c * b;
                     }
                 }
-                _ => unreachable!("blocks of one structure"),
+                Dense::Diagonal(out)
             }
-        }
-    }
-    out
-}
-
-fn scale(block: &mut Dense, c: f64) {
-    match block {
-        Dense::Full(m) => {
-            if c != 1.0 {
-                for j in 0..m.ncols() {
-                    m.col_as_slice_mut(j).iter_mut().for_each(|v| *v *= c);
-                }
-            }
-        }
-        Dense::Diagonal(d) => d.iter_mut().for_each(|v| *v *= c),
-    }
+        })
+        .collect()
 }
 
 /// Keeps iterates Hermitian, and real in real blocks.
@@ -612,32 +624,26 @@ fn factorise(x: &BlockDiagonal, z: &BlockDiagonal, par: Par) -> Option<Factors> 
 }
 
 /// Cholesky of the Schur complement, with growing diagonal regularisation if it fails.
-fn factor_schur(schur: MatRef<'_, f64>, par: Par) -> Option<Mat<c64>> {
-    let m = schur.nrows();
-    let complex = Mat::from_fn(m, m, |i, j| c64::new(schur[(i, j)], 0.0));
-    if let Some(l) = cholesky(complex.as_ref(), par) {
+fn factor_schur(schur: MatRef<'_, f64>, par: Par) -> Option<Mat<f64>> {
+    if let Some(l) = cholesky_real(schur, par) {
         return Some(l);
     }
+    let m = schur.nrows();
     let diagonal_max =
         (0..m).map(|i| schur[(i, i)].abs()).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
     for exponent in [-14, -12, -10] {
         let delta = diagonal_max * 10f64.powi(exponent);
-        let regularised = Mat::from_fn(m, m, |i, j| {
-            c64::new(schur[(i, j)] + if i == j { delta } else { 0.0 }, 0.0)
-        });
-        if let Some(l) = cholesky(regularised.as_ref(), par) {
+        let regularised =
+            Mat::from_fn(m, m, |i, j| schur[(i, j)] + if i == j { delta } else { 0.0 });
+        if let Some(l) = cholesky_real(regularised.as_ref(), par) {
             return Some(l);
         }
     }
     None
 }
 
-fn solve_schur(l: &Mat<c64>, rhs: &[f64], par: Par) -> Vec<f64> {
-    let mut v = Mat::from_fn(rhs.len(), 1, |i, _| c64::new(rhs[i], 0.0));
-    crate::dense::solve_lower_in_place(l.as_ref(), &mut v, par);
-    let mut w = v.to_owned();
-    faer::linalg::triangular_solve::solve_upper_triangular_in_place(l.adjoint(), w.as_mut(), par);
-    (0..rhs.len()).map(|i| w[(i, 0)].re).collect()
+fn solve_schur(l: &Mat<f64>, rhs: &[f64], par: Par) -> Vec<f64> {
+    cholesky_solve_real(l.as_ref(), rhs, par)
 }
 
 /// A search direction.
@@ -650,9 +656,10 @@ struct Direction {
 /// The Newton system of one iterate, factored once and solved for several right-hand sides.
 struct Newton<'a> {
     data: &'a Compiled,
-    schur_factor: &'a Mat<c64>,
+    schur_factor: &'a Mat<f64>,
     x: &'a BlockDiagonal,
     factors: &'a Factors,
+    pools: &'a PoolProducts,
     r_p: &'a [f64],
     r_d: &'a BlockDiagonal,
     par: Par,
@@ -666,30 +673,37 @@ impl Newton<'_> {
         let ak = data.apply(&k);
         let rhs: Vec<f64> = self.r_p.iter().zip(&ak).map(|(r, a)| r - a).collect();
         let mut dy = solve_schur(self.schur_factor, &rhs, par);
-        let aty = data.adjoint(&dy);
-        let mut dz = combine(&[(1.0, self.r_d), (-1.0, &aty)]);
-        let mut dx = combine(&[(1.0, &k), (1.0, &product(self.x, &aty, &self.factors.z_inv, par))]);
+        let mut dz = combine(&[(1.0, self.r_d), (-1.0, &data.adjoint(&dy))]);
+        let z_inv = &self.factors.z_inv;
+        let x_aty_z_inv = data.x_adjoint_z_inv(self.x, z_inv, self.pools, &dy, par);
+        let mut dx = combine(&[(1.0, &k), (1.0, &x_aty_z_inv)]);
         // Iterative refinement against the operator itself: ΔX depends on Δy through
         // X 𝒜*(Δy) Z⁻¹, so a residual r = r_p − 𝒜(ΔX) is removed by δ = M⁻¹ r. An
         // ill-conditioned M (dense constraints next to sparse ones) otherwise lets the primal
         // residual grow.
         let r_p_norm = norm(self.r_p);
         let b_norm = norm(&data.rhs);
+        let mut previous_norm = f64::INFINITY;
         for _ in 0..REFINEMENTS {
             let adx = data.apply(&dx);
             let residual: Vec<f64> = self.r_p.iter().zip(&adx).map(|(r, a)| r - a).collect();
             let residual_norm = norm(&residual);
-            if !(residual_norm > 1e-3 * r_p_norm && residual_norm > f64::EPSILON * (1.0 + b_norm)) {
+            let converged = residual_norm <= REFINED * r_p_norm
+                || residual_norm <= f64::EPSILON * (1.0 + b_norm);
+            // Stop when refinement no longer halves the residual (the factor is too poor, or
+            // the residual is NaN).
+            let halved = residual_norm < 0.5 * previous_norm;
+            if converged || !halved {
                 break;
             }
+            previous_norm = residual_norm;
             let delta = solve_schur(self.schur_factor, &residual, par);
-            let a_delta = data.adjoint(&delta);
             for (d, e) in dy.iter_mut().zip(&delta) {
                 *d += e;
             }
-            dz = combine(&[(1.0, &dz), (-1.0, &a_delta)]);
-            dx =
-                combine(&[(1.0, &dx), (1.0, &product(self.x, &a_delta, &self.factors.z_inv, par))]);
+            dz = combine(&[(1.0, &dz), (-1.0, &data.adjoint(&delta))]);
+            let correction = data.x_adjoint_z_inv(self.x, z_inv, self.pools, &delta, par);
+            dx = combine(&[(1.0, &dx), (1.0, &correction)]);
         }
         for block in dx.iter_mut() {
             if let Dense::Full(m) = block {
@@ -706,8 +720,13 @@ const STALL_WINDOW: usize = 15;
 /// Stalls are judged only near a solution (far from one, the certificates or the cap decide).
 const STALL_MERIT: f64 = 1e-3;
 
-/// Refinement steps of the Newton system per direction.
-const REFINEMENTS: usize = 2;
+/// Refinement steps of the Newton system per direction, at most.
+const REFINEMENTS: usize = 6;
+
+/// Refinement stops once ‖r_p − 𝒜(ΔX)‖ ≤ REFINED ‖r_p‖. A loose 1e-3 (enough for the primal
+/// residual to fall with the step) left SDPLIB's gpp100 with primal steps collapsing near the
+/// end, and 1e-6 or 1e-8 did too; Newton systems solved this accurately finish it in 20 iterations.
+const REFINED: f64 = 1e-10;
 
 /// A W Z⁻¹ blockwise (elementwise on diagonal blocks).
 fn product(a: &BlockDiagonal, w: &BlockDiagonal, z_inv: &BlockDiagonal, par: Par) -> BlockDiagonal {

@@ -60,12 +60,13 @@ impl SpectralWorkspace {
     /// Copies the lower triangle of `a` into the split parts.
     fn load(&mut self, a: MatRef<'_, c64>) {
         let n = a.nrows();
+        // Every entry read later (the lower triangle) is written here: no clearing.
         for buffer in [&mut self.re, &mut self.im] {
-            buffer.clear();
             buffer.resize(n * n, 0.0);
         }
         for j in 0..n {
             self.re[j * n + j] = a[(j, j)].re;
+            self.im[j * n + j] = 0.0;
             for i in j + 1..n {
                 let value = a[(i, j)];
                 self.re[j * n + i] = value.re;
