@@ -1,5 +1,10 @@
 //! Thin wrappers over faer's dense kernels with the parallelism passed explicitly (no global state).
+//!
+//! Blocks of at most [`SMALL`] rows (P3's K real 2 × 2 rate blocks, SDPLIB's small blocks) take
+//! plain loops instead: faer's kernels are built for large matrices, and their dispatch and
+//! scratch allocation cost more than the arithmetic there.
 
+use faer::Conj;
 use faer::diag::Diag;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::{
@@ -26,9 +31,30 @@ pub(crate) fn mul_into<A, B>(
     A: Conjugate<Canonical = c64>,
     B: Conjugate<Canonical = c64>,
 {
+    if a.nrows().max(a.ncols()).max(b.ncols()) <= SMALL {
+        let (a_conjugated, b_conjugated) =
+            (Conj::get::<A>() == Conj::Yes, Conj::get::<B>() == Conj::Yes);
+        let (a, b) = (a.canonical(), b.canonical());
+        for j in 0..b.ncols() {
+            for i in 0..a.nrows() {
+                let mut total = if add { dst[(i, j)] } else { c64::new(0.0, 0.0) };
+                for k in 0..a.ncols() {
+                    let (x, y) = (a[(i, k)], b[(k, j)]);
+                    let x = if a_conjugated { x.conj() } else { x };
+                    let y = if b_conjugated { y.conj() } else { y };
+                    total += x * y;
+                }
+                dst[(i, j)] = total;
+            }
+        }
+        return;
+    }
     let accum = if add { Accum::Add } else { Accum::Replace };
     matmul(dst.as_mut(), accum, a, b, c64::new(1.0, 0.0), par);
 }
+
+/// Blocks up to this size use plain loops (see the file's header).
+pub(crate) const SMALL: usize = 4;
 
 /// `a · b` as a new matrix.
 pub(crate) fn mul<A, B>(a: MatRef<'_, A>, b: MatRef<'_, B>, par: Par) -> Mat<c64>
@@ -45,6 +71,9 @@ where
 /// read), with the upper triangle zeroed; `None` when `a` is not numerically positive definite.
 pub(crate) fn cholesky(a: MatRef<'_, c64>, par: Par) -> Option<Mat<c64>> {
     let n = a.nrows();
+    if n <= SMALL {
+        return small_cholesky(a);
+    }
     let mut l = a.to_owned();
     let mut buffer = MemBuffer::new(cholesky_in_place_scratch::<c64>(n, par, default()));
     let stack = MemStack::new(&mut buffer);
@@ -55,6 +84,34 @@ pub(crate) fn cholesky(a: MatRef<'_, c64>, par: Par) -> Option<Mat<c64>> {
         }
         if !(l[(j, j)].re.is_finite() && l[(j, j)].re > 0.0) {
             return None;
+        }
+    }
+    Some(l)
+}
+
+/// [`cholesky`] for blocks of at most [`SMALL`] rows (the column-by-column recurrence).
+fn small_cholesky(a: MatRef<'_, c64>) -> Option<Mat<c64>> {
+    let n = a.nrows();
+    let mut l = Mat::<c64>::zeros(n, n);
+    for j in 0..n {
+        let mut pivot = a[(j, j)].re;
+        for k in 0..j {
+            pivot -= l[(j, k)].norm_sqr();
+        }
+        if !(pivot.is_finite() && pivot > 0.0) {
+            return None;
+        }
+        let diagonal = pivot.sqrt();
+        l[(j, j)] = c64::new(diagonal, 0.0);
+        for i in j + 1..n {
+            let mut value = a[(i, j)];
+            for k in 0..j {
+                value -= l[(i, k)] * l[(j, k)].conj();
+            }
+            if !(value.re.is_finite() && value.im.is_finite()) {
+                return None;
+            }
+            l[(i, j)] = value / diagonal;
         }
     }
     Some(l)
@@ -91,6 +148,20 @@ pub(crate) fn cholesky_solve_real(l: MatRef<'_, f64>, rhs: &[f64], par: Par) -> 
 pub(crate) fn lower_triangular_inverse(l: MatRef<'_, c64>, par: Par) -> Mat<c64> {
     let n = l.nrows();
     let mut inverse = Mat::<c64>::zeros(n, n);
+    if n <= SMALL {
+        // Column j of L⁻¹ by forward substitution on e_j.
+        for j in 0..n {
+            inverse[(j, j)] = l[(j, j)].inv();
+            for i in j + 1..n {
+                let mut total = c64::new(0.0, 0.0);
+                for k in j..i {
+                    total += l[(i, k)] * inverse[(k, j)];
+                }
+                inverse[(i, j)] = -total / l[(i, i)];
+            }
+        }
+        return inverse;
+    }
     invert_lower_triangular(inverse.as_mut(), l, par);
     for j in 0..n {
         for i in 0..j {
@@ -176,4 +247,69 @@ pub(crate) fn inner(a: MatRef<'_, c64>, b: MatRef<'_, c64>) -> f64 {
 /// The Frobenius norm.
 pub(crate) fn frobenius(a: MatRef<'_, c64>) -> f64 {
     inner(a, a).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn random_positive_definite(n: usize, seed: u64) -> Mat<c64> {
+        let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let g = Mat::from_fn(n, n, |_, _| c64::new(next(), next()));
+        let mut a = &g * g.adjoint();
+        for i in 0..n {
+            a[(i, i)] += c64::new(0.1, 0.0);
+        }
+        a
+    }
+
+    fn distance(a: MatRef<'_, c64>, b: MatRef<'_, c64>) -> f64 {
+        let difference = Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)] - b[(i, j)]);
+        frobenius(difference.as_ref())
+    }
+
+    /// Both sides of [`SMALL`]: the loops and faer's kernels give the same factor, inverse and
+    /// products (conjugated operands included).
+    #[test]
+    fn small_and_large_kernels_agree() {
+        for n in 1..=SMALL + 3 {
+            let a = random_positive_definite(n, n as u64);
+            let l = cholesky(a.as_ref(), Par::Seq).expect("positive definite");
+            assert!(distance((&l * l.adjoint()).as_ref(), a.as_ref()) <= 1e-12, "n {n}: L Lᴴ");
+            for j in 0..n {
+                for i in 0..j {
+                    assert_eq!(l[(i, j)], c64::new(0.0, 0.0), "n {n}: upper triangle");
+                }
+            }
+            let l_inv = lower_triangular_inverse(l.as_ref(), Par::Seq);
+            let identity = Mat::<c64>::identity(n, n);
+            assert!(distance((&l_inv * &l).as_ref(), identity.as_ref()) <= 1e-10, "n {n}: L⁻¹");
+            let b = random_positive_definite(n, 100 + n as u64);
+            let mut product = Mat::<c64>::zeros(n, n);
+            mul_into(&mut product, a.as_ref(), b.adjoint(), false, Par::Seq);
+            let expected = &a * b.adjoint().to_owned();
+            assert!(distance(product.as_ref(), expected.as_ref()) <= 1e-12, "n {n}: A Bᴴ");
+            mul_into(&mut product, a.adjoint(), b.as_ref(), true, Par::Seq);
+            let expected = &expected + a.adjoint().to_owned() * &b;
+            assert!(distance(product.as_ref(), expected.as_ref()) <= 1e-12, "n {n}: + Aᴴ B");
+        }
+    }
+
+    #[test]
+    fn cholesky_refuses_indefinite_and_non_finite_blocks() {
+        for n in [2, SMALL + 2] {
+            let mut a = random_positive_definite(n, 7);
+            a[(n - 1, n - 1)] = c64::new(-1.0, 0.0);
+            assert!(cholesky(a.as_ref(), Par::Seq).is_none(), "n {n}: indefinite");
+            let mut a = random_positive_definite(n, 8);
+            a[(n - 1, 0)] = c64::new(f64::NAN, 0.0);
+            assert!(cholesky(a.as_ref(), Par::Seq).is_none(), "n {n}: NaN");
+        }
+    }
 }
