@@ -476,6 +476,27 @@ fn norm_all(a: &BlockDiagonal) -> f64 {
     dot_all(a, a).sqrt()
 }
 
+/// `dst += c · src` blockwise (the same arithmetic as [`combine`] with `dst` first).
+fn add_in_place(dst: &mut BlockDiagonal, c: f64, src: &BlockDiagonal) {
+    for (d, s) in dst.iter_mut().zip(src) {
+        match (d, s) {
+            (Dense::Full(d), Dense::Full(s)) => {
+                for j in 0..d.ncols() {
+                    for (a, b) in d.col_as_slice_mut(j).iter_mut().zip(s.col_as_slice(j)) {
+                        *a += b * c;
+                    }
+                }
+            }
+            (Dense::Diagonal(d), Dense::Diagonal(s)) => {
+                for (a, b) in d.iter_mut().zip(s) {
+                    *a += c * b;
+                }
+            }
+            _ => unreachable!("blocks of one structure"),
+        }
+    }
+}
+
 /// Σ_k c_k · A_k blockwise, written column by column in one pass per term.
 fn combine(terms: &[(f64, &BlockDiagonal)]) -> BlockDiagonal {
     let (first_scale, first) = terms[0];
@@ -675,8 +696,8 @@ impl Newton<'_> {
         let mut dy = solve_schur(self.schur_factor, &rhs, par);
         let mut dz = combine(&[(1.0, self.r_d), (-1.0, &data.adjoint(&dy))]);
         let z_inv = &self.factors.z_inv;
-        let x_aty_z_inv = data.x_adjoint_z_inv(self.x, z_inv, self.pools, &dy, par);
-        let mut dx = combine(&[(1.0, &k), (1.0, &x_aty_z_inv)]);
+        let mut dx = k;
+        add_in_place(&mut dx, 1.0, &data.x_adjoint_z_inv(self.x, z_inv, self.pools, &dy, par));
         // Iterative refinement against the operator itself: ΔX depends on Δy through
         // X 𝒜*(Δy) Z⁻¹, so a residual r = r_p − 𝒜(ΔX) is removed by δ = M⁻¹ r. An
         // ill-conditioned M (dense constraints next to sparse ones) otherwise lets the primal
@@ -701,9 +722,9 @@ impl Newton<'_> {
             for (d, e) in dy.iter_mut().zip(&delta) {
                 *d += e;
             }
-            dz = combine(&[(1.0, &dz), (-1.0, &data.adjoint(&delta))]);
+            add_in_place(&mut dz, -1.0, &data.adjoint(&delta));
             let correction = data.x_adjoint_z_inv(self.x, z_inv, self.pools, &delta, par);
-            dx = combine(&[(1.0, &dx), (1.0, &correction)]);
+            add_in_place(&mut dx, 1.0, &correction);
         }
         for block in dx.iter_mut() {
             if let Dense::Full(m) = block {
