@@ -17,7 +17,8 @@ use faer::linalg::triangular_solve::{
     solve_lower_triangular_in_place, solve_upper_triangular_in_place,
 };
 use faer::prelude::default;
-use faer::traits::Conjugate;
+use faer::traits::math_utils::{is_finite, real, zero};
+use faer::traits::{ComplexField, Conjugate};
 use faer::{Accum, Mat, MatRef, Par, c64};
 
 /// `dst ← a · b` (or `dst += a · b` with `add`).
@@ -70,19 +71,25 @@ where
 /// The lower Cholesky factor L of a Hermitian positive definite `a` (only its lower triangle is
 /// read), with the upper triangle zeroed; `None` when `a` is not numerically positive definite.
 pub(crate) fn cholesky(a: MatRef<'_, c64>, par: Par) -> Option<Mat<c64>> {
-    let n = a.nrows();
-    if n <= SMALL {
+    if a.nrows() <= SMALL {
         return small_cholesky(a);
     }
+    faer_cholesky(a, par)
+}
+
+/// faer's Cholesky factor with the upper triangle zeroed, for complex and real matrices; `None`
+/// unless every pivot is finite and positive.
+fn faer_cholesky<T: ComplexField>(a: MatRef<'_, T>, par: Par) -> Option<Mat<T>> {
+    let n = a.nrows();
     let mut l = a.to_owned();
-    let mut buffer = MemBuffer::new(cholesky_in_place_scratch::<c64>(n, par, default()));
+    let mut buffer = MemBuffer::new(cholesky_in_place_scratch::<T>(n, par, default()));
     let stack = MemStack::new(&mut buffer);
     cholesky_in_place(l.as_mut(), LltRegularization::default(), par, stack, default()).ok()?;
     for j in 0..n {
         for i in 0..j {
-            l[(i, j)] = c64::new(0.0, 0.0);
+            l[(i, j)] = zero();
         }
-        if !(l[(j, j)].re.is_finite() && l[(j, j)].re > 0.0) {
+        if !(is_finite(&l[(j, j)]) && real(&l[(j, j)]) > zero()) {
             return None;
         }
     }
@@ -120,20 +127,7 @@ fn small_cholesky(a: MatRef<'_, c64>) -> Option<Mat<c64>> {
 /// The lower Cholesky factor of a real symmetric positive definite `a` (lower triangle read), the
 /// Schur complement's; `None` when `a` is not numerically positive definite.
 pub(crate) fn cholesky_real(a: MatRef<'_, f64>, par: Par) -> Option<Mat<f64>> {
-    let n = a.nrows();
-    let mut l = a.to_owned();
-    let mut buffer = MemBuffer::new(cholesky_in_place_scratch::<f64>(n, par, default()));
-    let stack = MemStack::new(&mut buffer);
-    cholesky_in_place(l.as_mut(), LltRegularization::default(), par, stack, default()).ok()?;
-    for j in 0..n {
-        for i in 0..j {
-            l[(i, j)] = 0.0;
-        }
-        if !(l[(j, j)].is_finite() && l[(j, j)] > 0.0) {
-            return None;
-        }
-    }
-    Some(l)
+    faer_cholesky(a, par)
 }
 
 /// Solves L Lᵀ x = b for the real Cholesky factor L.
@@ -249,19 +243,26 @@ pub(crate) fn frobenius(a: MatRef<'_, c64>) -> f64 {
     inner(a, a).sqrt()
 }
 
+/// A square matrix with entries uniform in [−½, ½) + [−½, ½) i from a xorshift stream of `seed`
+/// (unit tests only).
+#[cfg(test)]
+pub(crate) fn random_matrix(n: usize, seed: u64) -> Mat<c64> {
+    let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    Mat::from_fn(n, n, |_, _| c64::new(next(), next()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn random_positive_definite(n: usize, seed: u64) -> Mat<c64> {
-        let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
-        let g = Mat::from_fn(n, n, |_, _| c64::new(next(), next()));
+        let g = random_matrix(n, seed);
         let mut a = &g * g.adjoint();
         for i in 0..n {
             a[(i, i)] += c64::new(0.1, 0.0);

@@ -3,9 +3,10 @@
 //! A step length needs λ_min(L⁻¹ ΔX L⁻ᴴ) only, on blocks of a few dozen rows, four times per
 //! iteration and block. General-purpose tridiagonalisation is built for large matrices (blocked
 //! updates, overflow-safe norms) and pays for that at n ≈ 40; this file does the unblocked
-//! Householder reduction on split real and imaginary parts, whose loops the compiler vectorises
-//! for the instruction set found at run time (`pulp::Arch`), and then Laguerre's iteration from
-//! below, safeguarded by Sturm counts, on the real tridiagonal matrix.
+//! Householder reduction on split real and imaginary parts, lower triangle only, with explicit
+//! SIMD (pulp's `Simd` trait, dispatched by `pulp::Arch` to the instruction set found at run
+//! time), and then Laguerre's iteration from below, safeguarded by Sturm counts, on the real
+//! tridiagonal matrix.
 
 use faer::{MatRef, c64};
 
@@ -363,14 +364,7 @@ mod tests {
     use faer::Mat;
 
     fn random_hermitian(n: usize, seed: u64) -> Mat<c64> {
-        let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
-        let g = Mat::from_fn(n, n, |_, _| c64::new(next(), next()));
+        let g = crate::dense::random_matrix(n, seed);
         Mat::from_fn(n, n, |i, j| (g[(i, j)] + g[(j, i)].conj()) * 0.5)
     }
 
