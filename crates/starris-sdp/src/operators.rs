@@ -76,6 +76,18 @@ fn add_rank_one(m: &mut Mat<c64>, v: &[c64], scale: f64) {
     }
 }
 
+/// c with 𝒜*(y)'s low-rank part in `block` = V diag(c) Vᴴ: each pool vector's weight times its
+/// constraint's y, summed.
+fn low_rank_weights(block: &CompiledBlock, y: &[f64]) -> Vec<f64> {
+    let mut weights = vec![0.0; block.pool.ncols()];
+    for part in &block.parts {
+        for &(w, column) in &part.low_rank {
+            weights[column] += w * y[part.constraint];
+        }
+    }
+    weights
+}
+
 /// Re Tr(A W) = Σ Re(A_rc W_cr) over the full entries of A.
 fn re_trace_with_entries(entries: &[(usize, usize, c64)], w: &Mat<c64>) -> f64 {
     entries
@@ -225,17 +237,14 @@ impl Compiled {
                 let mut out = zeros_like(block.kind, block.size);
                 match &mut out {
                     Dense::Full(m) => {
-                        // The low-rank terms as one product V diag(weights) Vᴴ.
-                        let mut weights = vec![0.0; block.pool.ncols()];
                         for part in &block.parts {
                             let yi = y[part.constraint];
                             for &(r, c, v) in &part.full_entries {
                                 m[(r, c)] += v * yi;
                             }
-                            for &(w, column) in &part.low_rank {
-                                weights[column] += w * yi;
-                            }
                         }
+                        // The low-rank terms as one product V diag(weights) Vᴴ.
+                        let weights = low_rank_weights(block, y);
                         if !weights.is_empty() {
                             let weighted = Mat::from_fn(block.size, weights.len(), |i, j| {
                                 block.pool[(i, j)] * weights[j]
@@ -347,12 +356,7 @@ impl Compiled {
         if entries > 0 {
             mul_into(&mut out, x_s.as_ref(), z_inv.as_ref(), false, par);
         }
-        let mut weights = vec![0.0; block.pool.ncols()];
-        for part in &block.parts {
-            for &(w, column) in &part.low_rank {
-                weights[column] += w * y[part.constraint];
-            }
-        }
+        let weights = low_rank_weights(block, y);
         if weights.iter().any(|w| *w != 0.0) {
             let weighted = Mat::from_fn(n, weights.len(), |i, j| xv[(i, j)] * weights[j]);
             mul_into(&mut out, weighted.as_ref(), zv.adjoint(), true, par);
@@ -478,4 +482,83 @@ pub(crate) fn dot(a: &Dense, b: &Dense) -> f64 {
 /// ⟨A, B⟩ over all blocks.
 pub(crate) fn dot_all(a: &BlockDiagonal, b: &BlockDiagonal) -> f64 {
     a.iter().zip(b).map(|(x, y)| dot(x, y)).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::problem::{Block, ProblemBuilder};
+
+    /// A problem with every kind of data the structured product handles: sparse entries (on and
+    /// off the diagonal), low-rank terms, both in one constraint, and a diagonal block; with
+    /// `dense`, one more constraint with every entry, which sends the block down the route of
+    /// a dense S.
+    fn mixed_problem(dense: bool) -> Problem {
+        let mut p = ProblemBuilder::new(vec![Block::hermitian(4), Block::diagonal(2)]);
+        let v = |k: f64| (0..4).map(|i| c64::new(1.0 + i as f64 * k, 0.5 - k)).collect::<Vec<_>>();
+        let a = p.add_constraint(1.0);
+        p.constraint_entry(a, 0, 0, 0, c64::new(1.0, 0.0));
+        p.constraint_entry(a, 0, 2, 1, c64::new(0.3, -0.7));
+        p.constraint_low_rank(a, 0, -0.4, v(0.2));
+        p.constraint_entry(a, 1, 0, 0, c64::new(2.0, 0.0));
+        let b = p.add_constraint(0.5);
+        p.constraint_low_rank(b, 0, 1.5, v(-0.3));
+        p.constraint_entry(b, 1, 1, 1, c64::new(-1.0, 0.0));
+        let c = p.add_constraint(2.0);
+        p.constraint_entry(c, 0, 3, 3, c64::new(1.0, 0.0));
+        if dense {
+            let d = p.add_constraint(-1.0);
+            for i in 0..4 {
+                for j in 0..=i {
+                    let im = if i == j { 0.0 } else { 0.1 * (i + j) as f64 };
+                    p.constraint_entry(d, 0, i, j, c64::new(1.0 / (1 + i + j) as f64, im));
+                }
+            }
+        }
+        p.build().expect("valid")
+    }
+
+    #[test]
+    fn structured_x_adjoint_z_inv_equals_the_dense_product() {
+        for dense in [false, true] {
+            check_structured_product(dense);
+        }
+    }
+
+    fn check_structured_product(dense: bool) {
+        let data = Compiled::new(&mixed_problem(dense));
+        let hermitian_positive = |seed: u64| {
+            let g = crate::dense::random_matrix(4, seed);
+            let mut m = &g * g.adjoint();
+            for i in 0..4 {
+                m[(i, i)] += c64::new(1.0, 0.0);
+            }
+            m
+        };
+        let x = vec![Dense::Full(hermitian_positive(1)), Dense::Diagonal(vec![0.7, 1.3])];
+        let z_inv = vec![Dense::Full(hermitian_positive(2)), Dense::Diagonal(vec![2.0, 0.4])];
+        let y = [0.9, -1.7, 0.25, 0.6];
+        let y = &y[..data.constraints()];
+        let pools = data.pool_products(&x, &z_inv, Par::Seq);
+        let structured = data.x_adjoint_z_inv(&x, &z_inv, &pools, y, Par::Seq);
+        let adjoint = data.adjoint(y);
+        match (&structured[0], &x[0], &adjoint[0], &z_inv[0]) {
+            (Dense::Full(s), Dense::Full(xm), Dense::Full(am), Dense::Full(zm)) => {
+                let product = xm * am * zm;
+                let error = (0..4)
+                    .flat_map(|i| (0..4).map(move |j| (i, j)))
+                    .map(|(i, j)| (s[(i, j)] - product[(i, j)]).norm())
+                    .fold(0.0, f64::max);
+                assert!(error <= 1e-12, "dense {dense}: full block differs by {error:e}");
+            }
+            _ => panic!("block kinds"),
+        }
+        match (&structured[1], &adjoint[1]) {
+            (Dense::Diagonal(s), Dense::Diagonal(a)) => {
+                let expected = [0.7 * a[0] * 2.0, 1.3 * a[1] * 0.4];
+                assert!((s[0] - expected[0]).abs() <= 1e-14 && (s[1] - expected[1]).abs() <= 1e-14);
+            }
+            _ => panic!("block kinds"),
+        }
+    }
 }
