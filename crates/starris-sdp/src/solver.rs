@@ -663,10 +663,6 @@ fn factor_schur(schur: MatRef<'_, f64>, par: Par) -> Option<Mat<f64>> {
     None
 }
 
-fn solve_schur(l: &Mat<f64>, rhs: &[f64], par: Par) -> Vec<f64> {
-    cholesky_solve_real(l.as_ref(), rhs, par)
-}
-
 /// A search direction.
 struct Direction {
     dx: BlockDiagonal,
@@ -693,7 +689,7 @@ impl Newton<'_> {
         let (data, par) = (self.data, self.par);
         let ak = data.apply(&k);
         let rhs: Vec<f64> = self.r_p.iter().zip(&ak).map(|(r, a)| r - a).collect();
-        let mut dy = solve_schur(self.schur_factor, &rhs, par);
+        let mut dy = cholesky_solve_real(self.schur_factor.as_ref(), &rhs, par);
         let mut dz = combine(&[(1.0, self.r_d), (-1.0, &data.adjoint(&dy))]);
         let z_inv = &self.factors.z_inv;
         let mut dx = k;
@@ -718,7 +714,7 @@ impl Newton<'_> {
                 break;
             }
             previous_norm = residual_norm;
-            let delta = solve_schur(self.schur_factor, &residual, par);
+            let delta = cholesky_solve_real(self.schur_factor.as_ref(), &residual, par);
             for (d, e) in dy.iter_mut().zip(&delta) {
                 *d += e;
             }
