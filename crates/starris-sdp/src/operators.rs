@@ -416,8 +416,11 @@ impl Compiled {
     ) {
         let lx = mul(block.pool.adjoint(), xv.as_ref(), par); // Vᴴ X V
         let lz = mul(block.pool.adjoint(), zv.as_ref(), par); // Vᴴ Z⁻¹ V
-        let mut ax = Mat::<c64>::zeros(block.size, block.size);
-        let mut g = Mat::<c64>::zeros(block.size, block.size);
+        // Buffers of the heavy route (not allocated for blocks without heavy parts).
+        let heavy = block.parts.iter().any(|part| part.heavy);
+        let dense_size = if heavy { block.size } else { 0 };
+        let mut ax = Mat::<c64>::zeros(dense_size, dense_size);
+        let mut g = Mat::<c64>::zeros(dense_size, dense_size);
         for (a, part) in block.parts.iter().enumerate() {
             let i = part.constraint;
             if part.heavy {

@@ -770,19 +770,14 @@ fn product(a: &BlockDiagonal, w: &BlockDiagonal, z_inv: &BlockDiagonal, par: Par
 /// Scratch space of [`max_step`], kept across iterations.
 struct StepWorkspace {
     spectral: SpectralWorkspace,
-    /// L⁻¹ ΔV L⁻ᴴ.
-    scaled: Mat<c64>,
-    /// L⁻¹ ΔV.
-    half: Mat<c64>,
+    /// Per block, L⁻¹ ΔV L⁻ᴴ and L⁻¹ ΔV (one pair per block, so that blocks of different sizes
+    /// do not resize and refill a shared pair at every call).
+    products: Vec<(Mat<c64>, Mat<c64>)>,
 }
 
 impl StepWorkspace {
     fn new() -> Self {
-        StepWorkspace {
-            spectral: SpectralWorkspace::default(),
-            scaled: Mat::new(),
-            half: Mat::new(),
-        }
+        StepWorkspace { spectral: SpectralWorkspace::default(), products: Vec::new() }
     }
 }
 
@@ -796,12 +791,15 @@ fn max_step(
     par: Par,
 ) -> Option<f64> {
     let mut alpha = f64::INFINITY;
-    for ((vb, lb), db) in v.iter().zip(inverse_factors).zip(dv) {
+    work.products.resize_with(v.len(), || (Mat::new(), Mat::new()));
+    for (((vb, lb), db), (scaled, half)) in
+        v.iter().zip(inverse_factors).zip(dv).zip(work.products.iter_mut())
+    {
         match (vb, lb, db) {
             (Dense::Full(_), Some(l_inv), Dense::Full(d)) => {
-                congruence_into(&mut work.scaled, &mut work.half, l_inv.as_ref(), d.as_ref(), par);
+                congruence_into(scaled, half, l_inv.as_ref(), d.as_ref(), par);
                 let lambda_min =
-                    hermitian_min_eigenvalue_bound(work.scaled.as_ref(), &mut work.spectral)?;
+                    hermitian_min_eigenvalue_bound(scaled.as_ref(), &mut work.spectral)?;
                 if lambda_min < 0.0 {
                     alpha = alpha.min(-1.0 / lambda_min);
                 }
