@@ -23,6 +23,50 @@ pub(crate) type BlockDiagonal = Vec<Dense>;
 /// blocks); see [`Compiled::pool_products`].
 pub(crate) type PoolProducts = Vec<Option<(Mat<c64>, Mat<c64>)>>;
 
+/// Dense blocks no longer needed, kept for reuse. An iteration forms and drops a few dozen
+/// n × n matrices; fresh allocations come back cold and had to be zeroed (6% of a P3 solve in
+/// `memset` alone), recycled ones are warm and are written over.
+#[derive(Debug, Default)]
+pub(crate) struct Pool {
+    free: Vec<Mat<c64>>,
+}
+
+/// Matrices kept by a [`Pool`] at most (an iteration has fewer than this alive at once).
+const POOL_CAPACITY: usize = 64;
+
+impl Pool {
+    /// An n × n matrix with unspecified contents: the caller writes every entry before reading.
+    pub(crate) fn take(&mut self, n: usize) -> Mat<c64> {
+        match self.free.iter().rposition(|m| m.nrows() == n && m.ncols() == n) {
+            Some(index) => self.free.swap_remove(index),
+            None => Mat::zeros(n, n),
+        }
+    }
+
+    /// An n × n zero matrix.
+    pub(crate) fn take_zeroed(&mut self, n: usize) -> Mat<c64> {
+        let mut m = self.take(n);
+        m.as_mut().fill(c64::new(0.0, 0.0));
+        m
+    }
+
+    /// Keeps `m` for reuse.
+    pub(crate) fn give(&mut self, m: Mat<c64>) {
+        if self.free.len() < POOL_CAPACITY {
+            self.free.push(m);
+        }
+    }
+
+    /// Keeps the dense blocks of `blocks` for reuse.
+    pub(crate) fn recycle(&mut self, blocks: BlockDiagonal) {
+        for block in blocks {
+            if let Dense::Full(m) = block {
+                self.give(m);
+            }
+        }
+    }
+}
+
 /// One constraint's data in one block, in the forms the Schur complement uses.
 #[derive(Debug, Clone)]
 pub(crate) struct Part {
@@ -229,12 +273,15 @@ impl Compiled {
         out
     }
 
-    /// 𝒜*(y) = Σ y_i A_i, blockwise dense.
-    pub(crate) fn adjoint(&self, y: &[f64]) -> BlockDiagonal {
+    /// 𝒜*(y) = Σ y_i A_i, blockwise dense, in matrices from `pool`.
+    pub(crate) fn adjoint(&self, y: &[f64], pool: &mut Pool) -> BlockDiagonal {
         self.blocks
             .iter()
             .map(|block| {
-                let mut out = zeros_like(block.kind, block.size);
+                let mut out = match block.kind {
+                    BlockKind::Diagonal => Dense::Diagonal(vec![0.0; block.size]),
+                    _ => Dense::Full(pool.take_zeroed(block.size)),
+                };
                 match &mut out {
                     Dense::Full(m) => {
                         for part in &block.parts {
@@ -296,13 +343,14 @@ impl Compiled {
         z_inv: &BlockDiagonal,
         pools: &PoolProducts,
         y: &[f64],
+        pool: &mut Pool,
         par: Par,
     ) -> BlockDiagonal {
         let mut out = Vec::with_capacity(self.blocks.len());
         for (((block, xb), zb), products) in self.blocks.iter().zip(x).zip(z_inv).zip(pools) {
             out.push(match (xb, zb, products) {
                 (Dense::Full(xm), Dense::Full(zm), Some((xv, zv))) => {
-                    Dense::Full(self.x_adjoint_z_inv_full(block, xm, zm, (xv, zv), y, par))
+                    Dense::Full(self.x_adjoint_z_inv_full(block, (xm, zm), (xv, zv), y, pool, par))
                 }
                 (Dense::Diagonal(xd), Dense::Diagonal(zd), None) => {
                     let mut adjoint = vec![0.0; block.size];
@@ -322,17 +370,18 @@ impl Compiled {
     fn x_adjoint_z_inv_full(
         &self,
         block: &CompiledBlock,
-        x: &Mat<c64>,
-        z_inv: &Mat<c64>,
+        (x, z_inv): (&Mat<c64>, &Mat<c64>),
         (xv, zv): (&Mat<c64>, &Mat<c64>),
         y: &[f64],
+        pool: &mut Pool,
         par: Par,
     ) -> Mat<c64> {
         let n = block.size;
         let entries: usize = block.parts.iter().map(|part| part.full_entries.len()).sum();
         // X S: a column of X per entry while that is cheaper than the dense product.
-        let mut x_s = Mat::<c64>::zeros(n, n);
-        if entries <= n * n / 2 {
+        let sparse_route = entries <= n * n / 2;
+        let mut x_s = if sparse_route { pool.take_zeroed(n) } else { pool.take(n) };
+        if sparse_route {
             for part in &block.parts {
                 let yi = y[part.constraint];
                 for &(r, c, v) in &part.full_entries {
@@ -344,18 +393,23 @@ impl Compiled {
                 }
             }
         } else {
-            let mut sparse = Mat::<c64>::zeros(n, n);
+            let mut sparse = pool.take_zeroed(n);
             for part in &block.parts {
                 for &(r, c, v) in &part.full_entries {
                     sparse[(r, c)] += v * y[part.constraint];
                 }
             }
             mul_into(&mut x_s, x.as_ref(), sparse.as_ref(), false, par);
+            pool.give(sparse);
         }
-        let mut out = Mat::<c64>::zeros(n, n);
+        let mut out;
         if entries > 0 {
+            out = pool.take(n);
             mul_into(&mut out, x_s.as_ref(), z_inv.as_ref(), false, par);
+        } else {
+            out = pool.take_zeroed(n);
         }
+        pool.give(x_s);
         let weights = low_rank_weights(block, y);
         if weights.iter().any(|w| *w != 0.0) {
             let weighted = Mat::from_fn(n, weights.len(), |i, j| xv[(i, j)] * weights[j]);
@@ -543,8 +597,9 @@ mod tests {
         let y = [0.9, -1.7, 0.25, 0.6];
         let y = &y[..data.constraints()];
         let pools = data.pool_products(&x, &z_inv, Par::Seq);
-        let structured = data.x_adjoint_z_inv(&x, &z_inv, &pools, y, Par::Seq);
-        let adjoint = data.adjoint(y);
+        let mut pool = Pool::default();
+        let structured = data.x_adjoint_z_inv(&x, &z_inv, &pools, y, &mut pool, Par::Seq);
+        let adjoint = data.adjoint(y, &mut pool);
         match (&structured[0], &x[0], &adjoint[0], &z_inv[0]) {
             (Dense::Full(s), Dense::Full(xm), Dense::Full(am), Dense::Full(zm)) => {
                 let product = xm * am * zm;

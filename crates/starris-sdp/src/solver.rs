@@ -10,7 +10,7 @@ use crate::dense::{
     hermitian_part_in_place, inverse_from_cholesky_inverse, lower_triangular_inverse, mul_into,
 };
 use crate::error::SdpError;
-use crate::operators::{BlockDiagonal, Compiled, Dense, PoolProducts, dot_all};
+use crate::operators::{BlockDiagonal, Compiled, Dense, Pool, PoolProducts, dot_all};
 use crate::problem::{BlockKind, Problem};
 use crate::spectral::{SpectralWorkspace, hermitian_min_eigenvalue_bound};
 
@@ -259,6 +259,7 @@ impl Solver {
         // Cholesky factors of the current iterate, when the last step already computed them.
         let mut carried: Option<Factors> = None;
         let mut step_work = StepWorkspace::new();
+        let mut pool = Pool::default();
 
         let status = loop {
             let iteration = trace.len();
@@ -266,8 +267,8 @@ impl Solver {
             let dual_objective: f64 = data.rhs.iter().zip(&y).map(|(b, y)| b * y).sum();
             let ax = data.apply(&x);
             let r_p: Vec<f64> = data.rhs.iter().zip(&ax).map(|(b, a)| b - a).collect();
-            let aty = data.adjoint(&y);
-            let r_d = combine(&[(1.0, &objective), (-1.0, &z), (-1.0, &aty)]);
+            let aty = data.adjoint(&y, &mut pool);
+            let r_d = combine(&mut pool, &[(1.0, &objective), (-1.0, &z), (-1.0, &aty)]);
             let accuracy = Accuracy {
                 relative_gap: (primal_objective - dual_objective).abs()
                     / (1.0 + primal_objective.abs() + dual_objective.abs()),
@@ -318,7 +319,9 @@ impl Solver {
             }
             // Certificates (only while the other side is not already feasible).
             if dual_objective > 0.0 && accuracy.primal_infeasibility > s.tolerance_feasibility {
-                let residual = norm_all(&combine(&[(1.0, &aty), (1.0, &z)])) / dual_objective;
+                let certificate = combine(&mut pool, &[(1.0, &aty), (1.0, &z)]);
+                let residual = norm_all(&certificate) / dual_objective;
+                pool.recycle(certificate);
                 if residual <= s.tolerance_infeasibility {
                     break Status::PrimalInfeasible { certificate_residual: residual };
                 }
@@ -335,6 +338,7 @@ impl Solver {
             if stalled {
                 break stop(Trouble::Stalled);
             }
+            pool.recycle(aty);
             let factors = match carried.take() {
                 Some(factors) => factors,
                 None => match factorise(&x, &z, par) {
@@ -359,8 +363,9 @@ impl Solver {
             };
 
             // Predictor (σ = 0): K = −X − X R_d Z⁻¹. X R_d Z⁻¹ serves the corrector too.
-            let x_rd_zinv = product(&x, &r_d, &factors.z_inv, par);
-            let predictor = newton.direction(combine(&[(-1.0, &x), (-1.0, &x_rd_zinv)]));
+            let x_rd_zinv = product(&x, &r_d, &factors.z_inv, &mut pool, par);
+            let predictor_k = combine(&mut pool, &[(-1.0, &x), (-1.0, &x_rd_zinv)]);
+            let predictor = newton.direction(predictor_k, &mut pool);
             // Its step feeds Mehrotra's σ = (μ_aff/μ)³. (A coarse step from a few Cholesky
             // tests was tried: it saved 10% on P3 but cost gpp100 and hinf1 their accuracy.)
             // μ_aff uses each side's own step (one common step here cost gpp100 its accuracy).
@@ -373,18 +378,29 @@ impl Solver {
                 (Some(p), Some(d)) => (p.min(1.0), d.min(1.0)),
                 _ => break stop(Trouble::NotFinite),
             };
-            let x_aff = combine(&[(1.0, &x), (alpha_p, &predictor.dx)]);
-            let z_aff = combine(&[(1.0, &z), (alpha_d, &predictor.dz)]);
+            let x_aff = combine(&mut pool, &[(1.0, &x), (alpha_p, &predictor.dx)]);
+            let z_aff = combine(&mut pool, &[(1.0, &z), (alpha_d, &predictor.dz)]);
             let mu_aff = dot_all(&x_aff, &z_aff) / nu;
+            pool.recycle(x_aff);
+            pool.recycle(z_aff);
             let sigma = (mu_aff / mu).clamp(0.0, 1.0).powi(3);
             // Corrector: K = σμ Z⁻¹ − X − (X R_d + ΔX_a ΔZ_a) Z⁻¹.
-            let second_order = product(&predictor.dx, &predictor.dz, &factors.z_inv, par);
-            let corrector = newton.direction(combine(&[
-                (sigma * mu, &factors.z_inv),
-                (-1.0, &x),
-                (-1.0, &x_rd_zinv),
-                (-1.0, &second_order),
-            ]));
+            let second_order =
+                product(&predictor.dx, &predictor.dz, &factors.z_inv, &mut pool, par);
+            pool.recycle(predictor.dx);
+            pool.recycle(predictor.dz);
+            let corrector_k = combine(
+                &mut pool,
+                &[
+                    (sigma * mu, &factors.z_inv),
+                    (-1.0, &x),
+                    (-1.0, &x_rd_zinv),
+                    (-1.0, &second_order),
+                ],
+            );
+            pool.recycle(x_rd_zinv);
+            pool.recycle(second_order);
+            let corrector = newton.direction(corrector_k, &mut pool);
             // Equal primal and dual steps keep infeasibility and μ shrinking together; with
             // separate steps μ outran the primal residual on SDPLIB's control2 and stalled.
             let step = match (
@@ -400,7 +416,7 @@ impl Solver {
             // Take the step; if rounding put an iterate outside the cone (its Cholesky fails),
             // halve it, a few times at most. The factors found carry to the next iteration.
             let Some((new_x, new_z, new_factors, taken)) =
-                backtrack(&x, &z, &corrector, step, &kinds, par)
+                backtrack(&x, &z, &corrector, step, &kinds, &mut pool, par)
             else {
                 break stop(Trouble::IterateNotPositiveDefinite);
             };
@@ -414,8 +430,14 @@ impl Solver {
             let old_x = std::mem::replace(&mut x, new_x);
             let old_z = std::mem::replace(&mut z, new_z);
             let old_y = std::mem::replace(&mut y, new_y);
+            pool.recycle(corrector.dx);
+            pool.recycle(corrector.dz);
+            pool.recycle(r_d);
             if best.is_some_and(|b| b.1 == iteration) {
                 best_iterate = Some((old_x, old_y, old_z));
+            } else {
+                pool.recycle(old_x);
+                pool.recycle(old_z);
             }
         };
 
@@ -497,16 +519,17 @@ fn add_in_place(dst: &mut BlockDiagonal, c: f64, src: &BlockDiagonal) {
     }
 }
 
-/// Σ_k c_k · A_k blockwise, written column by column in one pass per term.
-fn combine(terms: &[(f64, &BlockDiagonal)]) -> BlockDiagonal {
+/// Σ_k c_k · A_k blockwise, written column by column in one pass per term, into matrices from
+/// `pool`.
+fn combine(pool: &mut Pool, terms: &[(f64, &BlockDiagonal)]) -> BlockDiagonal {
     let (first_scale, first) = terms[0];
     first
         .iter()
         .enumerate()
         .map(|(index, block)| match block {
             Dense::Full(m) => {
-                let n = m.nrows();
-                let mut out = Mat::<c64>::zeros(n, m.ncols());
+                // Every entry is assigned by the first term.
+                let mut out = pool.take(m.nrows());
                 for j in 0..m.ncols() {
                     let dst = out.col_as_slice_mut(j);
                     for (a, b) in dst.iter_mut().zip(m.col_as_slice(j)) {
@@ -601,17 +624,20 @@ fn backtrack(
     direction: &Direction,
     step: f64,
     kinds: &[BlockKind],
+    pool: &mut Pool,
     par: Par,
 ) -> Option<(BlockDiagonal, BlockDiagonal, Factors, f64)> {
     let mut alpha = step;
     for _ in 0..5 {
-        let mut new_x = combine(&[(1.0, x), (alpha, &direction.dx)]);
-        let mut new_z = combine(&[(1.0, z), (alpha, &direction.dz)]);
+        let mut new_x = combine(pool, &[(1.0, x), (alpha, &direction.dx)]);
+        let mut new_z = combine(pool, &[(1.0, z), (alpha, &direction.dz)]);
         project(&mut new_x, kinds);
         project(&mut new_z, kinds);
         if let Some(factors) = factorise(&new_x, &new_z, par) {
             return Some((new_x, new_z, factors, alpha));
         }
+        pool.recycle(new_x);
+        pool.recycle(new_z);
         alpha *= 0.5;
     }
     None
@@ -685,15 +711,19 @@ struct Newton<'a> {
 impl Newton<'_> {
     /// The HKM direction for K = σμ Z⁻¹ − X − (X R_d + second-order term) Z⁻¹:
     /// M Δy = r_p − 𝒜(K), ΔZ = R_d − 𝒜*(Δy), ΔX = H(K + X 𝒜*(Δy) Z⁻¹).
-    fn direction(&self, k: BlockDiagonal) -> Direction {
+    fn direction(&self, k: BlockDiagonal, pool: &mut Pool) -> Direction {
         let (data, par) = (self.data, self.par);
         let ak = data.apply(&k);
         let rhs: Vec<f64> = self.r_p.iter().zip(&ak).map(|(r, a)| r - a).collect();
         let mut dy = cholesky_solve_real(self.schur_factor.as_ref(), &rhs, par);
-        let mut dz = combine(&[(1.0, self.r_d), (-1.0, &data.adjoint(&dy))]);
+        let adjoint = data.adjoint(&dy, pool);
+        let mut dz = combine(pool, &[(1.0, self.r_d), (-1.0, &adjoint)]);
+        pool.recycle(adjoint);
         let z_inv = &self.factors.z_inv;
         let mut dx = k;
-        add_in_place(&mut dx, 1.0, &data.x_adjoint_z_inv(self.x, z_inv, self.pools, &dy, par));
+        let correction = data.x_adjoint_z_inv(self.x, z_inv, self.pools, &dy, pool, par);
+        add_in_place(&mut dx, 1.0, &correction);
+        pool.recycle(correction);
         // Iterative refinement against the operator itself: ΔX depends on Δy through
         // X 𝒜*(Δy) Z⁻¹, so a residual r = r_p − 𝒜(ΔX) is removed by δ = M⁻¹ r. An
         // ill-conditioned M (dense constraints next to sparse ones) otherwise lets the primal
@@ -718,9 +748,12 @@ impl Newton<'_> {
             for (d, e) in dy.iter_mut().zip(&delta) {
                 *d += e;
             }
-            add_in_place(&mut dz, -1.0, &data.adjoint(&delta));
-            let correction = data.x_adjoint_z_inv(self.x, z_inv, self.pools, &delta, par);
+            let adjoint = data.adjoint(&delta, pool);
+            add_in_place(&mut dz, -1.0, &adjoint);
+            pool.recycle(adjoint);
+            let correction = data.x_adjoint_z_inv(self.x, z_inv, self.pools, &delta, pool, par);
             add_in_place(&mut dx, 1.0, &correction);
+            pool.recycle(correction);
         }
         for block in dx.iter_mut() {
             if let Dense::Full(m) = block {
@@ -745,18 +778,25 @@ const REFINEMENTS: usize = 6;
 /// end, and 1e-6 or 1e-8 did too; Newton systems solved this accurately finish it in 20 iterations.
 const REFINED: f64 = 1e-10;
 
-/// A W Z⁻¹ blockwise (elementwise on diagonal blocks).
-fn product(a: &BlockDiagonal, w: &BlockDiagonal, z_inv: &BlockDiagonal, par: Par) -> BlockDiagonal {
+/// A W Z⁻¹ blockwise (elementwise on diagonal blocks), in matrices from `pool`.
+fn product(
+    a: &BlockDiagonal,
+    w: &BlockDiagonal,
+    z_inv: &BlockDiagonal,
+    pool: &mut Pool,
+    par: Par,
+) -> BlockDiagonal {
     a.iter()
         .zip(w)
         .zip(z_inv)
         .map(|((ab, wb), zb)| match (ab, wb, zb) {
             (Dense::Full(am), Dense::Full(wm), Dense::Full(zm)) => {
                 let n = am.nrows();
-                let mut t = Mat::<c64>::zeros(n, n);
+                let mut t = pool.take(n);
                 mul_into(&mut t, am.as_ref(), wm.as_ref(), false, par);
-                let mut out = Mat::<c64>::zeros(n, n);
+                let mut out = pool.take(n);
                 mul_into(&mut out, t.as_ref(), zm.as_ref(), false, par);
+                pool.give(t);
                 Dense::Full(out)
             }
             (Dense::Diagonal(ad), Dense::Diagonal(wd), Dense::Diagonal(zd)) => {
