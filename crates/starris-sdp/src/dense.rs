@@ -21,6 +21,41 @@ use faer::traits::math_utils::{is_finite, real, zero};
 use faer::traits::{ComplexField, Conjugate};
 use faer::{Accum, Mat, MatRef, Par, c64};
 
+/// Dense blocks no longer needed, kept for reuse. An iteration forms and drops a few dozen
+/// n × n matrices; fresh allocations come back cold and had to be zeroed (6% of a P3 solve in
+/// `memset` alone), recycled ones are warm and are written over.
+#[derive(Debug, Default)]
+pub(crate) struct Pool {
+    free: Vec<Mat<c64>>,
+}
+
+/// Matrices kept by a [`Pool`] at most (an iteration has fewer than this alive at once).
+const POOL_CAPACITY: usize = 64;
+
+impl Pool {
+    /// An n × n matrix with unspecified contents: the caller writes every entry before reading.
+    pub(crate) fn take(&mut self, n: usize) -> Mat<c64> {
+        match self.free.iter().rposition(|m| m.nrows() == n && m.ncols() == n) {
+            Some(index) => self.free.swap_remove(index),
+            None => Mat::zeros(n, n),
+        }
+    }
+
+    /// An n × n zero matrix.
+    pub(crate) fn take_zeroed(&mut self, n: usize) -> Mat<c64> {
+        let mut m = self.take(n);
+        m.as_mut().fill(c64::new(0.0, 0.0));
+        m
+    }
+
+    /// Keeps `m` for reuse.
+    pub(crate) fn give(&mut self, m: Mat<c64>) {
+        if self.free.len() < POOL_CAPACITY {
+            self.free.push(m);
+        }
+    }
+}
+
 /// `dst ← a · b` (or `dst += a · b` with `add`).
 pub(crate) fn mul_into<A, B>(
     dst: &mut Mat<c64>,
@@ -70,18 +105,19 @@ where
 
 /// The lower Cholesky factor L of a Hermitian positive definite `a` (only its lower triangle is
 /// read), with the upper triangle zeroed; `None` when `a` is not numerically positive definite.
-pub(crate) fn cholesky(a: MatRef<'_, c64>, par: Par) -> Option<Mat<c64>> {
+pub(crate) fn cholesky(a: MatRef<'_, c64>, pool: &mut Pool, par: Par) -> Option<Mat<c64>> {
     if a.nrows() <= SMALL {
-        return small_cholesky(a);
+        return small_cholesky(a, pool);
     }
-    faer_cholesky(a, par)
+    let mut l = pool.take(a.nrows());
+    l.copy_from(a);
+    faer_cholesky_in_place(l, par)
 }
 
 /// faer's Cholesky factor with the upper triangle zeroed, for complex and real matrices; `None`
 /// unless every pivot is finite and positive.
-fn faer_cholesky<T: ComplexField>(a: MatRef<'_, T>, par: Par) -> Option<Mat<T>> {
-    let n = a.nrows();
-    let mut l = a.to_owned();
+fn faer_cholesky_in_place<T: ComplexField>(mut l: Mat<T>, par: Par) -> Option<Mat<T>> {
+    let n = l.nrows();
     let mut buffer = MemBuffer::new(cholesky_in_place_scratch::<T>(n, par, default()));
     let stack = MemStack::new(&mut buffer);
     cholesky_in_place(l.as_mut(), LltRegularization::default(), par, stack, default()).ok()?;
@@ -97,9 +133,9 @@ fn faer_cholesky<T: ComplexField>(a: MatRef<'_, T>, par: Par) -> Option<Mat<T>> 
 }
 
 /// [`cholesky`] for blocks of at most [`SMALL`] rows (the column-by-column recurrence).
-fn small_cholesky(a: MatRef<'_, c64>) -> Option<Mat<c64>> {
+fn small_cholesky(a: MatRef<'_, c64>, pool: &mut Pool) -> Option<Mat<c64>> {
     let n = a.nrows();
-    let mut l = Mat::<c64>::zeros(n, n);
+    let mut l = pool.take_zeroed(n);
     for j in 0..n {
         let mut pivot = a[(j, j)].re;
         for k in 0..j {
@@ -127,7 +163,7 @@ fn small_cholesky(a: MatRef<'_, c64>) -> Option<Mat<c64>> {
 /// The lower Cholesky factor of a real symmetric positive definite `a` (lower triangle read), the
 /// Schur complement's; `None` when `a` is not numerically positive definite.
 pub(crate) fn cholesky_real(a: MatRef<'_, f64>, par: Par) -> Option<Mat<f64>> {
-    faer_cholesky(a, par)
+    faer_cholesky_in_place(a.to_owned(), par)
 }
 
 /// Solves L Lᵀ x = b for the real Cholesky factor L.
@@ -139,9 +175,9 @@ pub(crate) fn cholesky_solve_real(l: MatRef<'_, f64>, rhs: &[f64], par: Par) -> 
 }
 
 /// The inverse of a lower-triangular L (itself lower triangular, upper triangle zero).
-pub(crate) fn lower_triangular_inverse(l: MatRef<'_, c64>, par: Par) -> Mat<c64> {
+pub(crate) fn lower_triangular_inverse(l: MatRef<'_, c64>, pool: &mut Pool, par: Par) -> Mat<c64> {
     let n = l.nrows();
-    let mut inverse = Mat::<c64>::zeros(n, n);
+    let mut inverse = pool.take_zeroed(n);
     if n <= SMALL {
         // Column j of L⁻¹ by forward substitution on e_j.
         for j in 0..n {
@@ -182,8 +218,13 @@ pub(crate) fn congruence_into(
 
 /// The inverse of a Hermitian positive definite matrix from the inverse of its Cholesky factor:
 /// (L Lᴴ)⁻¹ = L⁻ᴴ L⁻¹.
-pub(crate) fn inverse_from_cholesky_inverse(l_inv: MatRef<'_, c64>, par: Par) -> Mat<c64> {
-    let mut inverse = mul(l_inv.adjoint(), l_inv, par);
+pub(crate) fn inverse_from_cholesky_inverse(
+    l_inv: MatRef<'_, c64>,
+    pool: &mut Pool,
+    par: Par,
+) -> Mat<c64> {
+    let mut inverse = pool.take(l_inv.nrows());
+    mul_into(&mut inverse, l_inv.adjoint(), l_inv, false, par);
     hermitian_part_in_place(&mut inverse);
     inverse
 }
@@ -281,14 +322,15 @@ mod tests {
     fn small_and_large_kernels_agree() {
         for n in 1..=SMALL + 3 {
             let a = random_positive_definite(n, n as u64);
-            let l = cholesky(a.as_ref(), Par::Seq).expect("positive definite");
+            let l =
+                cholesky(a.as_ref(), &mut Pool::default(), Par::Seq).expect("positive definite");
             assert!(distance((&l * l.adjoint()).as_ref(), a.as_ref()) <= 1e-12, "n {n}: L Lᴴ");
             for j in 0..n {
                 for i in 0..j {
                     assert_eq!(l[(i, j)], c64::new(0.0, 0.0), "n {n}: upper triangle");
                 }
             }
-            let l_inv = lower_triangular_inverse(l.as_ref(), Par::Seq);
+            let l_inv = lower_triangular_inverse(l.as_ref(), &mut Pool::default(), Par::Seq);
             let identity = Mat::<c64>::identity(n, n);
             assert!(distance((&l_inv * &l).as_ref(), identity.as_ref()) <= 1e-10, "n {n}: L⁻¹");
             let b = random_positive_definite(n, 100 + n as u64);
@@ -307,10 +349,13 @@ mod tests {
         for n in [2, SMALL + 2] {
             let mut a = random_positive_definite(n, 7);
             a[(n - 1, n - 1)] = c64::new(-1.0, 0.0);
-            assert!(cholesky(a.as_ref(), Par::Seq).is_none(), "n {n}: indefinite");
+            assert!(
+                cholesky(a.as_ref(), &mut Pool::default(), Par::Seq).is_none(),
+                "n {n}: indefinite"
+            );
             let mut a = random_positive_definite(n, 8);
             a[(n - 1, 0)] = c64::new(f64::NAN, 0.0);
-            assert!(cholesky(a.as_ref(), Par::Seq).is_none(), "n {n}: NaN");
+            assert!(cholesky(a.as_ref(), &mut Pool::default(), Par::Seq).is_none(), "n {n}: NaN");
         }
     }
 }

@@ -5,7 +5,7 @@
 
 use faer::{Mat, Par, c64};
 
-use crate::dense::{inner, mul, mul_into};
+use crate::dense::{Pool, inner, mul, mul_into};
 use crate::problem::{BlockData, BlockKind, Problem};
 
 /// A block-diagonal dense matrix: one dense block or one diagonal per block.
@@ -23,40 +23,7 @@ pub(crate) type BlockDiagonal = Vec<Dense>;
 /// blocks); see [`Compiled::pool_products`].
 pub(crate) type PoolProducts = Vec<Option<(Mat<c64>, Mat<c64>)>>;
 
-/// Dense blocks no longer needed, kept for reuse. An iteration forms and drops a few dozen
-/// n × n matrices; fresh allocations come back cold and had to be zeroed (6% of a P3 solve in
-/// `memset` alone), recycled ones are warm and are written over.
-#[derive(Debug, Default)]
-pub(crate) struct Pool {
-    free: Vec<Mat<c64>>,
-}
-
-/// Matrices kept by a [`Pool`] at most (an iteration has fewer than this alive at once).
-const POOL_CAPACITY: usize = 64;
-
 impl Pool {
-    /// An n × n matrix with unspecified contents: the caller writes every entry before reading.
-    pub(crate) fn take(&mut self, n: usize) -> Mat<c64> {
-        match self.free.iter().rposition(|m| m.nrows() == n && m.ncols() == n) {
-            Some(index) => self.free.swap_remove(index),
-            None => Mat::zeros(n, n),
-        }
-    }
-
-    /// An n × n zero matrix.
-    pub(crate) fn take_zeroed(&mut self, n: usize) -> Mat<c64> {
-        let mut m = self.take(n);
-        m.as_mut().fill(c64::new(0.0, 0.0));
-        m
-    }
-
-    /// Keeps `m` for reuse.
-    pub(crate) fn give(&mut self, m: Mat<c64>) {
-        if self.free.len() < POOL_CAPACITY {
-            self.free.push(m);
-        }
-    }
-
     /// Keeps the dense blocks of `blocks` for reuse.
     pub(crate) fn recycle(&mut self, blocks: BlockDiagonal) {
         for block in blocks {

@@ -6,11 +6,11 @@ use faer::{Mat, MatRef, Par, c64};
 use serde::Serialize;
 
 use crate::dense::{
-    cholesky, cholesky_real, cholesky_solve_real, congruence_into, frobenius,
+    Pool, cholesky, cholesky_real, cholesky_solve_real, congruence_into, frobenius,
     hermitian_part_in_place, inverse_from_cholesky_inverse, lower_triangular_inverse, mul_into,
 };
 use crate::error::SdpError;
-use crate::operators::{BlockDiagonal, Compiled, Dense, Pool, PoolProducts, dot_all};
+use crate::operators::{BlockDiagonal, Compiled, Dense, PoolProducts, dot_all};
 use crate::problem::{BlockKind, Problem};
 use crate::spectral::{SpectralWorkspace, hermitian_min_eigenvalue_bound};
 
@@ -231,6 +231,16 @@ struct Factors {
     z_inv: BlockDiagonal,
 }
 
+impl Factors {
+    /// Gives the factors' matrices back to `pool`.
+    fn recycle(self, pool: &mut Pool) {
+        for m in self.lx_inv.into_iter().chain(self.lz_inv).flatten() {
+            pool.give(m);
+        }
+        pool.recycle(self.z_inv);
+    }
+}
+
 impl Solver {
     /// The settings in use.
     pub fn settings(&self) -> &Settings {
@@ -341,7 +351,7 @@ impl Solver {
             pool.recycle(aty);
             let factors = match carried.take() {
                 Some(factors) => factors,
-                None => match factorise(&x, &z, par) {
+                None => match factorise(&x, &z, &mut pool, par) {
                     Some(factors) => factors,
                     None => break stop(Trouble::IterateNotPositiveDefinite),
                 },
@@ -421,6 +431,7 @@ impl Solver {
                 break stop(Trouble::IterateNotPositiveDefinite);
             };
             carried = Some(new_factors);
+            factors.recycle(&mut pool);
             let (taken_p, taken_d) = (taken, taken);
             let last = trace.last_mut().expect("pushed above");
             last.sigma = sigma;
@@ -633,7 +644,7 @@ fn backtrack(
         let mut new_z = combine(pool, &[(1.0, z), (alpha, &direction.dz)]);
         project(&mut new_x, kinds);
         project(&mut new_z, kinds);
-        if let Some(factors) = factorise(&new_x, &new_z, par) {
+        if let Some(factors) = factorise(&new_x, &new_z, pool, par) {
             return Some((new_x, new_z, factors, alpha));
         }
         pool.recycle(new_x);
@@ -643,16 +654,22 @@ fn backtrack(
     None
 }
 
-fn factorise(x: &BlockDiagonal, z: &BlockDiagonal, par: Par) -> Option<Factors> {
+fn factorise(x: &BlockDiagonal, z: &BlockDiagonal, pool: &mut Pool, par: Par) -> Option<Factors> {
     let mut factors = Factors { lx_inv: Vec::new(), lz_inv: Vec::new(), z_inv: Vec::new() };
     for (xb, zb) in x.iter().zip(z) {
         match (xb, zb) {
             (Dense::Full(xm), Dense::Full(zm)) => {
-                let lx_inv = lower_triangular_inverse(cholesky(xm.as_ref(), par)?.as_ref(), par);
-                let lz_inv = lower_triangular_inverse(cholesky(zm.as_ref(), par)?.as_ref(), par);
-                factors
-                    .z_inv
-                    .push(Dense::Full(inverse_from_cholesky_inverse(lz_inv.as_ref(), par)));
+                let lx = cholesky(xm.as_ref(), pool, par)?;
+                let lx_inv = lower_triangular_inverse(lx.as_ref(), pool, par);
+                pool.give(lx);
+                let lz = cholesky(zm.as_ref(), pool, par)?;
+                let lz_inv = lower_triangular_inverse(lz.as_ref(), pool, par);
+                pool.give(lz);
+                factors.z_inv.push(Dense::Full(inverse_from_cholesky_inverse(
+                    lz_inv.as_ref(),
+                    pool,
+                    par,
+                )));
                 factors.lx_inv.push(Some(lx_inv));
                 factors.lz_inv.push(Some(lz_inv));
             }
