@@ -6,7 +6,8 @@ fn main() {
     let elements: usize = std::env::args().nth(1).map_or(40, |a| a.parse().unwrap());
     let repeats: usize = std::env::args().nth(2).map_or(20, |a| a.parse().unwrap());
     let instance = common::p3::p3_instance(elements, 5, 2, 0.5, elements as u64);
-    let fraction: f64 = std::env::var("FRACTION").map_or(0.95, |v| v.parse().unwrap());
+    // FRACTION=γ for a fixed step fraction (the default is the adaptive one).
+    let fraction: Option<f64> = std::env::var("FRACTION").ok().map(|v| v.parse().unwrap());
     let solver =
         starris_sdp::Settings { step_fraction: fraction, ..Default::default() }.validate().unwrap();
     let started = std::time::Instant::now();

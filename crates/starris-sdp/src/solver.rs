@@ -28,8 +28,11 @@ pub struct Settings {
     pub tolerance_near: f64,
     /// Iteration cap.
     pub max_iterations: usize,
-    /// Fraction of the distance to the cone boundary taken per step, in (0, 1).
-    pub step_fraction: f64,
+    /// Fraction γ of the distance to the cone boundary taken per step: `None` (the default) for
+    /// SDPT3's adaptive γ = 0.9 + 0.09 min(α_p, α_d) with the predictor's step lengths α, which
+    /// comes close to the boundary only when the affine step could go far; `Some(γ)` with
+    /// γ ∈ (0, 1) for a fixed fraction.
+    pub step_fraction: Option<f64>,
     /// Threads for the dense kernels (1 = sequential; only large blocks profit).
     pub threads: usize,
 }
@@ -42,7 +45,7 @@ impl Default for Settings {
             tolerance_infeasibility: 1e-8,
             tolerance_near: 1e-5,
             max_iterations: 100,
-            step_fraction: 0.95,
+            step_fraction: None,
             threads: 1,
         }
     }
@@ -62,7 +65,9 @@ impl Settings {
         tolerance("tolerance_feasibility", self.tolerance_feasibility)?;
         tolerance("tolerance_infeasibility", self.tolerance_infeasibility)?;
         tolerance("tolerance_near", self.tolerance_near)?;
-        tolerance("step_fraction", self.step_fraction)?;
+        if let Some(fraction) = self.step_fraction {
+            tolerance("step_fraction", fraction)?;
+        }
         if self.max_iterations == 0 {
             return Err(SdpError::InvalidSetting {
                 field: "max_iterations",
@@ -376,11 +381,11 @@ impl Solver {
             let x_rd_zinv = product(&x, &r_d, &factors.z_inv, &mut pool, par);
             let predictor_k = combine(&mut pool, &[(-1.0, &x), (-1.0, &x_rd_zinv)]);
             let predictor = newton.direction(predictor_k, &mut pool);
-            // Its step feeds Mehrotra's σ = (μ_aff/μ)³. (A coarse step from a few Cholesky
-            // tests was tried: it saved 10% on P3 but cost gpp100 and hinf1 their accuracy.)
-            // μ_aff uses each side's own step (one common step here cost gpp100 its accuracy).
-            // Its σ is a heuristic, but cheaper estimates of these steps were tried and cost
-            // gpp100 its accuracy too: a few Cholesky tests, and Lanczos (also slower at n = 41).
+            // Its steps feed Mehrotra's σ = (μ_aff/μ)³ and the adaptive step fraction. (A coarse
+            // step from a few Cholesky tests was tried: it saved 10% on P3 but cost gpp100 and
+            // hinf1 their accuracy.) μ_aff uses each side's own step (one common step here cost
+            // gpp100 its accuracy). Cheaper estimates of these steps were tried and cost gpp100
+            // its accuracy too: a few Cholesky tests, and Lanczos (also slower at n = 41).
             let (alpha_p, alpha_d) = match (
                 max_step(&x, &factors.lx_inv, &predictor.dx, &mut step_work, par),
                 max_step(&z, &factors.lz_inv, &predictor.dz, &mut step_work, par),
@@ -417,7 +422,10 @@ impl Solver {
                 max_step(&x, &factors.lx_inv, &corrector.dx, &mut step_work, par),
                 max_step(&z, &factors.lz_inv, &corrector.dz, &mut step_work, par),
             ) {
-                (Some(p), Some(d)) => (s.step_fraction * p.min(d)).min(1.0),
+                (Some(p), Some(d)) => {
+                    let fraction = s.step_fraction.unwrap_or(0.9 + 0.09 * alpha_p.min(alpha_d));
+                    (fraction * p.min(d)).min(1.0)
+                }
                 _ => break stop(Trouble::NotFinite),
             };
             if step < 1e-10 {

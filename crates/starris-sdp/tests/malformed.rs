@@ -136,7 +136,7 @@ fn invalid_settings() {
     let bad = [
         Settings { tolerance_gap: 0.0, ..Settings::default() },
         Settings { tolerance_feasibility: f64::NAN, ..Settings::default() },
-        Settings { step_fraction: 1.0, ..Settings::default() },
+        Settings { step_fraction: Some(1.0), ..Settings::default() },
         Settings { max_iterations: 0, ..Settings::default() },
         Settings { threads: 0, ..Settings::default() },
     ];
