@@ -56,15 +56,6 @@ impl Pool {
     }
 }
 
-/// Runs `f` compiled for the instruction set found at run time (pulp's dispatch, as faer's
-/// kernels do), so that the plain elementwise loops in it are vectorised with AVX2 where the
-/// processor has it rather than with the SSE2 baseline. They stay the same IEEE operations (the
-/// compiler forms no fused multiply-adds), so results do not change.
-#[inline(always)]
-pub(crate) fn vectorised<R>(f: impl FnOnce() -> R) -> R {
-    pulp::Arch::new().dispatch(f)
-}
-
 /// `dst ← a · b` (or `dst += a · b` with `add`).
 pub(crate) fn mul_into<A, B>(
     dst: &mut Mat<c64>,

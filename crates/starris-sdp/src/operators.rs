@@ -5,7 +5,7 @@
 
 use faer::{Mat, Par, c64};
 
-use crate::dense::{Pool, inner, mul, mul_into, vectorised};
+use crate::dense::{Pool, inner, mul, mul_into};
 use crate::problem::{BlockData, BlockKind, Problem};
 
 /// A block-diagonal dense matrix: one dense block or one diagonal per block.
@@ -349,18 +349,16 @@ impl Compiled {
         let sparse_route = entries <= n * n / 2;
         let mut x_s = if sparse_route { pool.take_zeroed(n) } else { pool.take(n) };
         if sparse_route {
-            vectorised(|| {
-                for part in &block.parts {
-                    let yi = y[part.constraint];
-                    for &(r, c, v) in &part.full_entries {
-                        let scale = v * yi;
-                        let source = x.col_as_slice(r);
-                        for (dst, src) in x_s.col_as_slice_mut(c).iter_mut().zip(source) {
-                            *dst += src * scale;
-                        }
+            for part in &block.parts {
+                let yi = y[part.constraint];
+                for &(r, c, v) in &part.full_entries {
+                    let scale = v * yi;
+                    let source = x.col_as_slice(r);
+                    for (dst, src) in x_s.col_as_slice_mut(c).iter_mut().zip(source) {
+                        *dst += src * scale;
                     }
                 }
-            });
+            }
         } else {
             let mut sparse = pool.take_zeroed(n);
             for part in &block.parts {

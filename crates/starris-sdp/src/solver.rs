@@ -8,7 +8,6 @@ use serde::Serialize;
 use crate::dense::{
     Pool, cholesky, cholesky_real, cholesky_solve_real, congruence_into, frobenius,
     hermitian_part_in_place, inverse_from_cholesky_inverse, lower_triangular_inverse, mul_into,
-    vectorised,
 };
 use crate::error::SdpError;
 use crate::operators::{BlockDiagonal, Compiled, Dense, PoolProducts, dot_all};
@@ -522,13 +521,13 @@ fn norm_all(a: &BlockDiagonal) -> f64 {
 fn add_in_place(dst: &mut BlockDiagonal, c: f64, src: &BlockDiagonal) {
     for (d, s) in dst.iter_mut().zip(src) {
         match (d, s) {
-            (Dense::Full(d), Dense::Full(s)) => vectorised(|| {
+            (Dense::Full(d), Dense::Full(s)) => {
                 for j in 0..d.ncols() {
                     for (a, b) in d.col_as_slice_mut(j).iter_mut().zip(s.col_as_slice(j)) {
                         *a += b * c;
                     }
                 }
-            }),
+            }
             (Dense::Diagonal(d), Dense::Diagonal(s)) => {
                 for (a, b) in d.iter_mut().zip(s) {
                     *a += c * b;
@@ -550,22 +549,20 @@ fn combine(pool: &mut Pool, terms: &[(f64, &BlockDiagonal)]) -> BlockDiagonal {
             Dense::Full(m) => {
                 // Every entry is assigned by the first term.
                 let mut out = pool.take(m.nrows());
-                vectorised(|| {
-                    for j in 0..m.ncols() {
-                        let dst = out.col_as_slice_mut(j);
-                        for (a, b) in dst.iter_mut().zip(m.col_as_slice(j)) {
-                            *a = b * first_scale;
-                        }
-                        for &(c, other) in &terms[1..] {
-                            let Dense::Full(s) = &other[index] else {
-                                unreachable!("blocks of one structure")
-                            };
-                            for (a, b) in dst.iter_mut().zip(s.col_as_slice(j)) {
-                                *a += b * c;
-                            }
+                for j in 0..m.ncols() {
+                    let dst = out.col_as_slice_mut(j);
+                    for (a, b) in dst.iter_mut().zip(m.col_as_slice(j)) {
+                        *a = b * first_scale;
+                    }
+                    for &(c, other) in &terms[1..] {
+                        let Dense::Full(s) = &other[index] else {
+                            unreachable!("blocks of one structure")
+                        };
+                        for (a, b) in dst.iter_mut().zip(s.col_as_slice(j)) {
+                            *a += b * c;
                         }
                     }
-                });
+                }
                 Dense::Full(out)
             }
             Dense::Diagonal(d) => {
