@@ -41,10 +41,12 @@
 //! Accuracy on ill-posed problems: when the primal has no strictly feasible point (SDPLIB's
 //! gpp100: ⟨J, X⟩ = 0 with diag X = 1 forces X to be singular) or strict complementarity fails
 //! (hinf1), the last iterations run with badly conditioned X and Z (on gpp100, Z⁻¹ of norm
-//! about 1e9) and the Newton systems lose most of their digits. The solver refines each of them against the operator itself, to 1e-10
-//! of the primal residual, but whether such a problem ends [`Status::Optimal`] at 1e-8 or
-//! [`Status::NearOptimal`] just above it can depend on rounding (the compiler's and the CPU's).
-//! `docs/performance.md` records what was measured.
+//! about 1e9) and the Newton systems lose most of their digits. The solver refines each of
+//! them against the operator itself, to 1e-10 of the primal residual, but whether such a
+//! problem ends [`Status::Optimal`] at 1e-8 or [`Status::NearOptimal`] just above it depends on
+//! rounding (the compiler's and the CPU's): with its step lengths perturbed at the level of
+//! their own rounding, gpp100 ends optimal in about half of the runs and near optimal, mostly
+//! at gaps of 1.1e-8 to 1.8e-8, in the others. `docs/performance.md` records what was measured.
 //!
 //! Input is checked when a [`Problem`] is built ([`ProblemBuilder::build`]) or read
 //! ([`sdpa::read`]); settings when validated ([`Settings::validate`]). A solve never fails:
