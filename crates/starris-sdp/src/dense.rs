@@ -358,4 +358,26 @@ mod tests {
             assert!(cholesky(a.as_ref(), &mut Pool::default(), Par::Seq).is_none(), "n {n}: NaN");
         }
     }
+
+    #[test]
+    fn pool_hands_back_matrices_of_the_asked_size_and_clears_on_request() {
+        let mut pool = Pool::default();
+        let mut dirty = Mat::<c64>::zeros(3, 3);
+        dirty[(1, 2)] = c64::new(5.0, -1.0);
+        pool.give(dirty);
+        pool.give(Mat::zeros(2, 2));
+        // A size the pool does not hold is allocated.
+        let fresh = pool.take(4);
+        assert_eq!((fresh.nrows(), fresh.ncols()), (4, 4));
+        let cleared = pool.take_zeroed(3);
+        assert_eq!((cleared.nrows(), cleared.ncols()), (3, 3));
+        assert!((0..3).all(|j| cleared.col_as_slice(j).iter().all(|v| *v == c64::new(0.0, 0.0))));
+        let small = pool.take(2);
+        assert_eq!((small.nrows(), small.ncols()), (2, 2));
+        // Past its capacity the pool drops what it is given.
+        for _ in 0..POOL_CAPACITY + 5 {
+            pool.give(Mat::zeros(1, 1));
+        }
+        assert_eq!(pool.free.len(), POOL_CAPACITY);
+    }
 }
