@@ -62,6 +62,10 @@ enum Command {
         /// Also print the per-iteration trace (objectives, gap, residuals, μ, σ, step).
         #[arg(long)]
         trace: bool,
+        /// Solve the problem as given, without removing constraints ⟨A, X⟩ = 0 with A ⪰ 0 by
+        /// facial reduction first.
+        #[arg(long)]
+        no_facial_reduction: bool,
     },
     /// Run one joint optimisation (Algorithm 4), print a short summary and write the result
     /// (`starris-result/1` JSON) atomically: an interrupted run leaves no partial file.
@@ -166,8 +170,15 @@ fn run(cli: Cli) -> anyhow::Result<bool> {
             }
             Ok(true)
         }
-        Command::Sdp { file, json, tolerance, max_iterations, trace } => {
-            let report = sdp::solve(&file, tolerance, max_iterations, trace)?;
+        Command::Sdp { file, json, tolerance, max_iterations, trace, no_facial_reduction } => {
+            let settings = starris_sdp::Settings {
+                tolerance_gap: tolerance,
+                tolerance_feasibility: tolerance,
+                max_iterations,
+                facial_reduction: !no_facial_reduction,
+                ..Default::default()
+            };
+            let report = sdp::solve(&file, settings, trace)?;
             if json {
                 output::stdout(&(serde_json::to_string_pretty(&report)? + "\n"))?;
             } else {

@@ -22,29 +22,21 @@ pub(crate) struct Report {
     dual_infeasibility: f64,
     iterations: usize,
     time_s: f64,
+    /// Constraints removed by facial reduction before the solve, in the file's numbering (from
+    /// 1 in SDPA files, from 0 in JSON ones).
+    removed_constraints: Vec<usize>,
     /// The per-iteration trace, when asked for (in the solver's own convention).
     #[serde(skip_serializing_if = "Option::is_none")]
     trace: Option<Vec<Iteration>>,
 }
 
 /// Reads, solves and summarises `file`.
-pub(crate) fn solve(
-    file: &Path,
-    tolerance: f64,
-    max_iterations: usize,
-    trace: bool,
-) -> anyhow::Result<Report> {
+pub(crate) fn solve(file: &Path, settings: Settings, trace: bool) -> anyhow::Result<Report> {
     let text =
         std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))?;
     let is_json = file.extension().is_some_and(|e| e == "json");
     let problem = if is_json { json::read(&text) } else { sdpa::read(&text) }
         .with_context(|| format!("{} is not a valid problem", file.display()))?;
-    let settings = Settings {
-        tolerance_gap: tolerance,
-        tolerance_feasibility: tolerance,
-        max_iterations,
-        ..Settings::default()
-    };
     let solution = settings.validate().context("invalid solver settings")?.solve(&problem);
     let (primal_objective, dual_objective, status) = if is_json {
         (solution.primal_objective, solution.dual_objective, status_name(&solution.status, false))
@@ -65,6 +57,11 @@ pub(crate) fn solve(
         dual_infeasibility: solution.accuracy.dual_infeasibility,
         iterations: solution.iterations,
         time_s: solution.solve_time.as_secs_f64(),
+        removed_constraints: solution
+            .removed_constraints
+            .iter()
+            .map(|i| if is_json { *i } else { i + 1 })
+            .collect(),
         trace: trace.then(|| solution.trace.clone()),
     })
 }
@@ -113,7 +110,7 @@ impl Report {
                 ));
             }
         }
-        text + &format!(
+        text.push_str(&format!(
             "{}: {} constraints, {} blocks ({} convention)\n\
              status: {}\n\
              primal objective {:.10e}, dual objective {:.10e}\n\
@@ -131,6 +128,15 @@ impl Report {
             self.dual_infeasibility,
             self.iterations,
             self.time_s * 1e3
-        )
+        ));
+        if !self.removed_constraints.is_empty() {
+            let list: Vec<String> =
+                self.removed_constraints.iter().map(|i| i.to_string()).collect();
+            text.push_str(&format!(
+                "facial reduction removed constraint(s) {} first (the trace is the reduced problem's)\n",
+                list.join(", ")
+            ));
+        }
+        text
     }
 }

@@ -231,15 +231,35 @@ pub(crate) fn inverse_from_cholesky_inverse(
 
 /// Eigenvalues (non-decreasing) and eigenvectors (columns) of a Hermitian matrix.
 pub fn hermitian_eigen(a: MatRef<'_, c64>, par: Par) -> Option<(Vec<f64>, Mat<c64>)> {
+    self_adjoint_evd_of(a, par)
+}
+
+/// [`hermitian_eigen`], in real arithmetic when `real` (a real symmetric `a`, whose eigenvectors
+/// then come out real, as a real block's data must stay).
+pub(crate) fn self_adjoint_eigen(
+    a: MatRef<'_, c64>,
+    real: bool,
+    par: Par,
+) -> Option<(Vec<f64>, Mat<c64>)> {
+    if !real {
+        return hermitian_eigen(a, par);
+    }
+    let real_part = Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)].re);
+    let (values, u) = self_adjoint_evd_of(real_part.as_ref(), par)?;
+    Some((values, Mat::from_fn(u.nrows(), u.ncols(), |i, j| c64::new(u[(i, j)], 0.0))))
+}
+
+/// faer's self-adjoint eigendecomposition (lower triangle read), values non-decreasing; `None`
+/// if it fails or a value is not finite.
+fn self_adjoint_evd_of<T: ComplexField<Real = f64>>(
+    a: MatRef<'_, T>,
+    par: Par,
+) -> Option<(Vec<f64>, Mat<T>)> {
     let n = a.nrows();
-    let mut values = Diag::<c64>::zeros(n);
-    let mut vectors = Mat::<c64>::zeros(n, n);
-    let mut buffer = MemBuffer::new(self_adjoint_evd_scratch::<c64>(
-        n,
-        ComputeEigenvectors::Yes,
-        par,
-        default(),
-    ));
+    let mut values = Diag::<T>::zeros(n);
+    let mut vectors = Mat::<T>::zeros(n, n);
+    let mut buffer =
+        MemBuffer::new(self_adjoint_evd_scratch::<T>(n, ComputeEigenvectors::Yes, par, default()));
     self_adjoint_evd(
         a,
         values.as_mut(),
@@ -249,7 +269,7 @@ pub fn hermitian_eigen(a: MatRef<'_, c64>, par: Par) -> Option<(Vec<f64>, Mat<c6
         default(),
     )
     .ok()?;
-    let values: Vec<f64> = values.column_vector().iter().map(|v| v.re).collect();
+    let values: Vec<f64> = values.column_vector().iter().map(real).collect();
     values.iter().all(|v| v.is_finite()).then_some((values, vectors))
 }
 

@@ -38,15 +38,19 @@
 //! # Ok::<(), starris_sdp::SdpError>(())
 //! ```
 //!
-//! Accuracy on ill-posed problems: when the primal has no strictly feasible point (SDPLIB's
-//! gpp100: ⟨J, X⟩ = 0 with diag X = 1 forces X to be singular) or strict complementarity fails
-//! (hinf1), the last iterations run with badly conditioned X and Z (on gpp100, Z⁻¹ of norm
-//! about 1e9) and the Newton systems lose most of their digits. The solver refines each of
-//! them against the operator itself, to 1e-10 of the primal residual, but whether such a
-//! problem ends [`Status::Optimal`] at 1e-8 or [`Status::NearOptimal`] just above it depends on
-//! rounding (the compiler's and the CPU's): with its step lengths perturbed at the level of
-//! their own rounding, gpp100 ends optimal in about half of the runs and near optimal, mostly
-//! at gaps of 1.1e-8 to 1.8e-8, in the others. `docs/performance.md` records what was measured.
+//! Problems without a strictly feasible X: a constraint ⟨A, X⟩ = 0 with A ⪰ 0 (or ⪯ 0) confines
+//! X to a face of the cone. By default such constraints are removed first by facial reduction
+//! (`facial.rs`, [`Settings::facial_reduction`]): the method runs on the face, where the
+//! problem can have the interior it lacked, and the solution is lifted back, with the removed
+//! multipliers chosen so that Z ⪰ 0 ([`Solution::removed_constraints`]). SDPLIB's gpp100
+//! (⟨J, X⟩ = 0 next to diag X = 1) is then solved in 12 iterations to a certified optimum;
+//! without the reduction its last iterations ran with ‖Z⁻¹‖ about 1e9, and whether it ended
+//! [`Status::Optimal`] at 1e-8 depended on rounding. When the original dual has no optimal
+//! solution, the removed multiplier grows like 1/μ and Z's rounding with it; the lifted
+//! accuracy then decides the status ([`Trouble::Lifting`]). Problems that are ill-posed in
+//! other ways (hinf1: no strictly complementary solution) still end with the Newton systems
+//! losing their digits; the solver refines each of them against the operator itself, to 1e-10
+//! of the primal residual, and reports [`Status::NearOptimal`] when it stalls.
 //!
 //! Input is checked when a [`Problem`] is built ([`ProblemBuilder::build`]) or read
 //! ([`sdpa::read`]); settings when validated ([`Settings::validate`]). A solve never fails:
@@ -54,6 +58,7 @@
 
 mod dense;
 mod error;
+mod facial;
 pub mod json;
 mod operators;
 mod problem;

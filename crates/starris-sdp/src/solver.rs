@@ -10,6 +10,7 @@ use crate::dense::{
     hermitian_part_in_place, inverse_from_cholesky_inverse, lower_triangular_inverse, mul_into,
 };
 use crate::error::SdpError;
+use crate::facial;
 use crate::operators::{BlockDiagonal, Compiled, Dense, PoolProducts, dot_all};
 use crate::problem::{BlockKind, Problem};
 use crate::spectral::{SpectralWorkspace, hermitian_min_eigenvalue_bound};
@@ -35,6 +36,10 @@ pub struct Settings {
     pub step_fraction: Option<f64>,
     /// Threads for the dense kernels (1 = sequential; only large blocks profit).
     pub threads: usize,
+    /// Whether constraints ⟨A, X⟩ = 0 with A ⪰ 0 or A ⪯ 0 are removed before the solve by
+    /// restricting X to the face they define, where the problem can have the interior it lacks
+    /// (SDPLIB's gpp100), and the solution lifted back; see [`Solution::removed_constraints`].
+    pub facial_reduction: bool,
 }
 
 impl Default for Settings {
@@ -47,6 +52,7 @@ impl Default for Settings {
             max_iterations: 100,
             step_fraction: None,
             threads: 1,
+            facial_reduction: true,
         }
     }
 }
@@ -113,6 +119,9 @@ pub enum Trouble {
     Stalled,
     /// A NaN or infinity appeared.
     NotFinite,
+    /// The facially reduced problem was solved, but its solution lifted back to the original
+    /// problem misses the tolerances there.
+    Lifting,
 }
 
 /// How a solve ended. Infeasible, limited and troubled solves are statuses, not errors.
@@ -217,8 +226,13 @@ pub struct Solution {
     pub accuracy: Accuracy,
     /// Iterations taken.
     pub iterations: usize,
-    /// One entry per iterate.
+    /// One entry per iterate (of the reduced problem when constraints were removed).
     pub trace: Vec<Iteration>,
+    /// Constraints removed by facial reduction (see [`Settings::facial_reduction`]), in
+    /// increasing order: the method ran on the problem without them, restricted to their face,
+    /// and their multipliers in `y` were recovered afterwards so that Z ⪰ 0. X, y, Z, the
+    /// objectives and `accuracy` are the original problem's.
+    pub removed_constraints: Vec<usize>,
     /// Wall time of the solve.
     pub solve_time: Duration,
 }
@@ -255,6 +269,60 @@ impl Solver {
     /// Solves `problem`. Never panics on a validated problem; trouble is a [`Status`].
     pub fn solve(&self, problem: &Problem) -> Solution {
         let started = Instant::now();
+        let reduction = if self.settings.facial_reduction { facial::reduce(problem) } else { None };
+        let Some(reduction) = reduction else {
+            let run = self.iterate(problem);
+            let last = run.trace[run.returned];
+            return Solution {
+                status: run.status,
+                x: run.x.into_iter().map(into_value).collect(),
+                y: run.y,
+                z: run.z.into_iter().map(into_value).collect(),
+                primal_objective: last.primal_objective,
+                dual_objective: last.dual_objective,
+                accuracy: last.accuracy,
+                iterations: run.trace.len() - 1,
+                trace: run.trace,
+                removed_constraints: Vec::new(),
+                solve_time: started.elapsed(),
+            };
+        };
+        let run = self.iterate(&reduction.problem);
+        let (x, y, z) = reduction.lift(run.x, run.y, run.z, run.trace[run.returned].mu);
+        // The accuracy the original problem sees.
+        let data = Compiled::new(problem);
+        let objective: BlockDiagonal = data.blocks.iter().map(|b| b.objective.clone()).collect();
+        let mut pool = Pool::default();
+        let measured = measure(&data, &objective, &x, &y, &z, &mut pool);
+        let s = &self.settings;
+        let within = |a: &Accuracy| {
+            a.relative_gap <= s.tolerance_gap
+                && a.primal_infeasibility <= s.tolerance_feasibility
+                && a.dual_infeasibility <= s.tolerance_feasibility
+        };
+        let status = match run.status {
+            Status::Optimal if !within(&measured.accuracy) => {
+                stopped(measured.accuracy, Trouble::Lifting, s.tolerance_near)
+            }
+            status => status,
+        };
+        Solution {
+            status,
+            x: x.into_iter().map(into_value).collect(),
+            y,
+            z: z.into_iter().map(into_value).collect(),
+            primal_objective: measured.primal_objective,
+            dual_objective: measured.dual_objective,
+            accuracy: measured.accuracy,
+            iterations: run.trace.len() - 1,
+            trace: run.trace,
+            removed_constraints: reduction.removed_constraints(),
+            solve_time: started.elapsed(),
+        }
+    }
+
+    /// The interior-point iteration on `problem` as given.
+    fn iterate(&self, problem: &Problem) -> Run {
         let s = &self.settings;
         let par = if s.threads > 1 { Par::rayon(s.threads) } else { Par::Seq };
         let data = Compiled::new(problem);
@@ -262,9 +330,7 @@ impl Solver {
         let kinds: Vec<BlockKind> = data.blocks.iter().map(|b| b.kind).collect();
         let (mut x, mut z) = starting_point(&data);
         let mut y = vec![0.0; data.constraints()];
-        let b_norm = data.rhs.iter().map(|v| v * v).sum::<f64>().sqrt();
         let objective: BlockDiagonal = data.blocks.iter().map(|b| b.objective.clone()).collect();
-        let c_norm = norm_all(&objective);
         let mut trace: Vec<Iteration> = Vec::new();
         // The best iterate by max(gap, residuals), returned when the method stops short: its
         // merit and index, and the iterate itself once the method has moved on from it
@@ -278,18 +344,8 @@ impl Solver {
 
         let status = loop {
             let iteration = trace.len();
-            let primal_objective = data.objective_value(&x);
-            let dual_objective: f64 = data.rhs.iter().zip(&y).map(|(b, y)| b * y).sum();
-            let ax = data.apply(&x);
-            let r_p: Vec<f64> = data.rhs.iter().zip(&ax).map(|(b, a)| b - a).collect();
-            let aty = data.adjoint(&y, &mut pool);
-            let r_d = combine(&mut pool, &[(1.0, &objective), (-1.0, &z), (-1.0, &aty)]);
-            let accuracy = Accuracy {
-                relative_gap: (primal_objective - dual_objective).abs()
-                    / (1.0 + primal_objective.abs() + dual_objective.abs()),
-                primal_infeasibility: norm(&r_p) / (1.0 + b_norm),
-                dual_infeasibility: norm_all(&r_d) / (1.0 + c_norm),
-            };
+            let Measured { primal_objective, dual_objective, ax, r_p, aty, r_d, accuracy } =
+                measure(&data, &objective, &x, &y, &z, &mut pool);
             let mu = dot_all(&x, &z) / nu;
             trace.push(Iteration {
                 iteration,
@@ -475,20 +531,57 @@ impl Solver {
                 index
             }
         };
-        let last = trace[returned];
-        Solution {
-            status,
-            x: x.into_iter().map(into_value).collect(),
-            y,
-            z: z.into_iter().map(into_value).collect(),
-            primal_objective: last.primal_objective,
-            dual_objective: last.dual_objective,
-            accuracy: last.accuracy,
-            iterations: trace.len() - 1,
-            trace,
-            solve_time: started.elapsed(),
-        }
+        Run { status, x, y, z, trace, returned }
     }
+}
+
+/// What [`Solver::iterate`] ends with: the status, the returned iterate and its index in the trace.
+struct Run {
+    status: Status,
+    x: BlockDiagonal,
+    y: Vec<f64>,
+    z: BlockDiagonal,
+    trace: Vec<Iteration>,
+    returned: usize,
+}
+
+/// Objectives, residuals and accuracy of one iterate.
+struct Measured {
+    primal_objective: f64,
+    dual_objective: f64,
+    /// 𝒜(X).
+    ax: Vec<f64>,
+    /// b − 𝒜(X).
+    r_p: Vec<f64>,
+    /// 𝒜*(y).
+    aty: BlockDiagonal,
+    /// C − Z − 𝒜*(y).
+    r_d: BlockDiagonal,
+    accuracy: Accuracy,
+}
+
+/// Measures (X, y, Z) against `data` (`objective` is its C), with matrices from `pool`.
+fn measure(
+    data: &Compiled,
+    objective: &BlockDiagonal,
+    x: &BlockDiagonal,
+    y: &[f64],
+    z: &BlockDiagonal,
+    pool: &mut Pool,
+) -> Measured {
+    let primal_objective = data.objective_value(x);
+    let dual_objective: f64 = data.rhs.iter().zip(y).map(|(b, y)| b * y).sum();
+    let ax = data.apply(x);
+    let r_p: Vec<f64> = data.rhs.iter().zip(&ax).map(|(b, a)| b - a).collect();
+    let aty = data.adjoint(y, pool);
+    let r_d = combine(pool, &[(1.0, objective), (-1.0, z), (-1.0, &aty)]);
+    let accuracy = Accuracy {
+        relative_gap: (primal_objective - dual_objective).abs()
+            / (1.0 + primal_objective.abs() + dual_objective.abs()),
+        primal_infeasibility: norm(&r_p) / (1.0 + norm(&data.rhs)),
+        dual_infeasibility: norm_all(&r_d) / (1.0 + norm_all(objective)),
+    };
+    Measured { primal_objective, dual_objective, ax, r_p, aty, r_d, accuracy }
 }
 
 fn stopped(reached: Accuracy, trouble: Trouble, near: f64) -> Status {

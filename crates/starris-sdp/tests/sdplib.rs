@@ -2,24 +2,22 @@
 
 #![allow(clippy::print_stderr)] // Each solve reports what it reached (shown with --nocapture).
 
-use std::path::PathBuf;
+mod common;
 
+use common::sdplib;
 use starris_sdp::{Settings, Status, sdpa};
-
-/// The SDPLIB folder: `$STARRIS_SDPLIB`, or `shared/sdplib` beside the workspace.
-fn sdplib() -> PathBuf {
-    if let Some(path) = std::env::var_os("STARRIS_SDPLIB") {
-        return PathBuf::from(path);
-    }
-    let workspace = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let path = workspace.join("../shared/sdplib");
-    assert!(path.is_dir(), "SDPLIB not found at {}; set STARRIS_SDPLIB", path.display());
-    path
-}
 
 enum Expected {
     /// The published optimum as printed in the README (its digits bound the comparison).
     Optimum(&'static str),
+    /// A published optimum whose last printed digit is off by one from the certified value:
+    /// gpp100's −4.49435e+01. Its solution here is certified (tests/facial.rs: X feasible to
+    /// 2e-15 and ⪰ 0, Z = C − 𝒜*(y) ⪰ 0 up to rounding, gap 4e-9), which puts the optimum in
+    /// [−44.9435511, −44.9435507]; SDPA-GMP in 200-bit arithmetic prints −44.943550775891146.
+    /// Rounded to six digits that is −4.49436e+01: the README's value (SDPA's, 1999) is met to
+    /// one unit of its last digit, not to half of one, and that is what is checked, with the
+    /// high-precision value to 1e-8 relative.
+    OptimumLastDigit { published: &'static str, high_precision: f64 },
     /// hinf1: ill-posed (no strictly complementary solution); the gap stalls near 1e-5, so the
     /// solve must end solved or stalled with relative gap ≤ 2e-5 and the objective within 1e-4.
     IllPosed(&'static str),
@@ -43,12 +41,30 @@ fn check(name: &str, expected: Expected) {
             assert_eq!(solution.status, Status::Optimal, "{name}");
             let value: f64 = published.parse().unwrap();
             // 1e-6 relative, or half a unit of the last printed digit when the README prints
-            // fewer digits than that (gpp100's −4.49435e+01 is only known to ±5e-5).
+            // fewer digits than that.
             let tolerance = (1e-6 * value.abs()).max(half_unit_of_last_digit(published));
             let error = (primal - value).abs();
             assert!(
                 error <= tolerance,
                 "{name}: objective {primal} vs published {published}: {error:e}"
+            );
+            assert!(
+                (primal - dual).abs() <= 1e-7 * (1.0 + primal.abs()),
+                "{name}: SDPA gap {primal} / {dual}"
+            );
+        }
+        Expected::OptimumLastDigit { published, high_precision } => {
+            assert_eq!(solution.status, Status::Optimal, "{name}");
+            let value: f64 = published.parse().unwrap();
+            let error = (primal - value).abs();
+            assert!(
+                error <= 2.0 * half_unit_of_last_digit(published),
+                "{name}: objective {primal} vs published {published}: {error:e}"
+            );
+            let error = (primal - high_precision).abs();
+            assert!(
+                error <= 1e-8 * high_precision.abs(),
+                "{name}: objective {primal} vs {high_precision}: {error:e}"
             );
             assert!(
                 (primal - dual).abs() <= 1e-7 * (1.0 + primal.abs()),
@@ -106,7 +122,13 @@ macro_rules! sdplib_test {
 sdplib_test!(arch0, Expected::Optimum("5.66517e-01"));
 sdplib_test!(control1, Expected::Optimum("1.778463e+01"));
 sdplib_test!(control2, Expected::Optimum("8.300000e+00"));
-sdplib_test!(gpp100, Expected::Optimum("-4.49435e+01"));
+sdplib_test!(
+    gpp100,
+    Expected::OptimumLastDigit {
+        published: "-4.49435e+01",
+        high_precision: -44.943_550_775_891_15
+    }
+);
 sdplib_test!(hinf1, Expected::IllPosed("2.0326e+00"));
 sdplib_test!(infd1, Expected::SdpaDualInfeasible);
 sdplib_test!(infp1, Expected::SdpaPrimalInfeasible);

@@ -6,6 +6,17 @@ use starris_sdp::{
     Block, BlockData, BlockKind, BlockValue, Mat, Par, Problem, Solution, c64, hermitian_eigen,
 };
 
+/// The SDPLIB folder: `$STARRIS_SDPLIB`, or `shared/sdplib` beside the workspace.
+pub fn sdplib() -> std::path::PathBuf {
+    if let Some(path) = std::env::var_os("STARRIS_SDPLIB") {
+        return std::path::PathBuf::from(path);
+    }
+    let workspace = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let path = workspace.join("../shared/sdplib");
+    assert!(path.is_dir(), "SDPLIB not found at {}; set STARRIS_SDPLIB", path.display());
+    path
+}
+
 /// The dense n × n matrix of one block's data (both triangles, low-rank terms expanded).
 pub fn dense(data: &BlockData, size: usize) -> Mat<c64> {
     let mut m = Mat::<c64>::zeros(size, size);
