@@ -13,7 +13,10 @@ use crate::error::SdpError;
 use crate::facial;
 use crate::operators::{BlockDiagonal, Compiled, Dense, PoolProducts, dot_all};
 use crate::problem::{BlockKind, Problem};
-use crate::spectral::{SpectralWorkspace, hermitian_min_eigenvalue_bound};
+use crate::spectral::{
+    BatchWorkspace, SpectralWorkspace, hermitian_min_eigenvalue_bound,
+    hermitian_min_eigenvalue_bounds,
+};
 
 /// Solver settings. Check them with [`Settings::validate`]; the solver takes only the result.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
@@ -442,12 +445,13 @@ impl Solver {
             // hinf1 their accuracy.) μ_aff uses each side's own step (one common step here cost
             // gpp100 its accuracy). Cheaper estimates of these steps were tried and cost gpp100
             // its accuracy too: a few Cholesky tests, and Lanczos (also slower at n = 41).
-            let (alpha_p, alpha_d) = match (
-                max_step(&x, &factors.lx_inv, &predictor.dx, &mut step_work, par),
-                max_step(&z, &factors.lz_inv, &predictor.dz, &mut step_work, par),
+            let (alpha_p, alpha_d) = match max_steps(
+                [(&x, &factors.lx_inv, &predictor.dx), (&z, &factors.lz_inv, &predictor.dz)],
+                &mut step_work,
+                par,
             ) {
-                (Some(p), Some(d)) => (p.min(1.0), d.min(1.0)),
-                _ => break stop(Trouble::NotFinite),
+                Some((p, d)) => (p.min(1.0), d.min(1.0)),
+                None => break stop(Trouble::NotFinite),
             };
             let x_aff = combine(&mut pool, &[(1.0, &x), (alpha_p, &predictor.dx)]);
             let z_aff = combine(&mut pool, &[(1.0, &z), (alpha_d, &predictor.dz)]);
@@ -474,15 +478,16 @@ impl Solver {
             let corrector = newton.direction(corrector_k, &mut pool);
             // Equal primal and dual steps keep infeasibility and μ shrinking together; with
             // separate steps μ outran the primal residual on SDPLIB's control2 and stalled.
-            let step = match (
-                max_step(&x, &factors.lx_inv, &corrector.dx, &mut step_work, par),
-                max_step(&z, &factors.lz_inv, &corrector.dz, &mut step_work, par),
+            let step = match max_steps(
+                [(&x, &factors.lx_inv, &corrector.dx), (&z, &factors.lz_inv, &corrector.dz)],
+                &mut step_work,
+                par,
             ) {
-                (Some(p), Some(d)) => {
+                Some((p, d)) => {
                     let fraction = s.step_fraction.unwrap_or(0.9 + 0.09 * alpha_p.min(alpha_d));
                     (fraction * p.min(d)).min(1.0)
                 }
-                _ => break stop(Trouble::NotFinite),
+                None => break stop(Trouble::NotFinite),
             };
             if step < 1e-10 {
                 break stop(Trouble::StepTooSmall);
@@ -925,52 +930,84 @@ fn product(
         .collect()
 }
 
-/// Scratch space of [`max_step`], kept across iterations.
+/// Scratch space of [`max_steps`], kept across iterations.
 struct StepWorkspace {
     spectral: SpectralWorkspace,
-    /// Per block, L⁻¹ ΔV L⁻ᴴ and L⁻¹ ΔV (one pair per block, so that blocks of different sizes
-    /// do not resize and refill a shared pair at every call).
+    batch: BatchWorkspace,
+    /// Per side and block, L⁻¹ ΔV L⁻ᴴ and L⁻¹ ΔV (one pair each, so that blocks of different
+    /// sizes do not resize and refill a shared pair at every call).
     products: Vec<(Mat<c64>, Mat<c64>)>,
 }
 
 impl StepWorkspace {
     fn new() -> Self {
-        StepWorkspace { spectral: SpectralWorkspace::default(), products: Vec::new() }
+        StepWorkspace {
+            spectral: SpectralWorkspace::default(),
+            batch: BatchWorkspace::default(),
+            products: Vec::new(),
+        }
     }
 }
 
-/// The largest α with V + αΔV ⪰ 0 over all blocks (∞ when every block allows any α), from the
-/// inverse Cholesky factors L⁻¹ of V's full blocks.
-fn max_step(
-    v: &BlockDiagonal,
-    inverse_factors: &[Option<Mat<c64>>],
-    dv: &BlockDiagonal,
-    work: &mut StepWorkspace,
-    par: Par,
-) -> Option<f64> {
-    let mut alpha = f64::INFINITY;
-    work.products.resize_with(v.len(), || (Mat::new(), Mat::new()));
-    for (((vb, lb), db), (scaled, half)) in
-        v.iter().zip(inverse_factors).zip(dv).zip(work.products.iter_mut())
-    {
-        match (vb, lb, db) {
-            (Dense::Full(_), Some(l_inv), Dense::Full(d)) => {
-                congruence_into(scaled, half, l_inv.as_ref(), d.as_ref(), par);
-                let lambda_min =
-                    hermitian_min_eigenvalue_bound(scaled.as_ref(), &mut work.spectral)?;
-                if lambda_min < 0.0 {
-                    alpha = alpha.min(-1.0 / lambda_min);
+/// One side of a step: the iterate V, the inverse Cholesky factors L⁻¹ of its full blocks and
+/// the direction ΔV.
+type Side<'a> = (&'a BlockDiagonal, &'a [Option<Mat<c64>>], &'a BlockDiagonal);
+
+/// Same-size blocks from this many on have their λ_min reduced together, a SIMD vector's width
+/// at a time ([`hermitian_min_eigenvalue_bounds`]). Fewer leave lanes idle. Measured on this
+/// project's machine (AVX2 lanes, four matrices a vector; best of five runs of 2000 calls):
+/// four matrices of n = 41 took 0.64 to 0.82× as long batched as one after the other, two of
+/// n = 41 1.0 to 1.7×, two of n = 100 1.45 to 1.9×.
+const BATCH_FROM: usize = 3;
+
+/// The largest α_p with X + α_p ΔX ⪰ 0 and α_d with Z + α_d ΔZ ⪰ 0 over all blocks (∞ when a
+/// side allows any α), from λ_min(L⁻¹ ΔV L⁻ᴴ) of every full block and the entries of the
+/// diagonal ones; `None` if a value is not finite.
+fn max_steps(sides: [Side<'_>; 2], work: &mut StepWorkspace, par: Par) -> Option<(f64, f64)> {
+    let mut alpha = [f64::INFINITY; 2];
+    let blocks = sides[0].0.len();
+    let StepWorkspace { spectral, batch, products } = work;
+    products.resize_with(2 * blocks, || (Mat::new(), Mat::new()));
+    // (side, index into `products`) of every full block's congruence.
+    let mut full: Vec<(usize, usize)> = Vec::with_capacity(2 * blocks);
+    for (side, (v, inverse_factors, dv)) in sides.iter().enumerate() {
+        for (block, ((vb, lb), db)) in
+            v.iter().zip(inverse_factors.iter()).zip(dv.iter()).enumerate()
+        {
+            match (vb, lb, db) {
+                (Dense::Full(_), Some(l_inv), Dense::Full(d)) => {
+                    let index = side * blocks + block;
+                    let (scaled, half) = &mut products[index];
+                    congruence_into(scaled, half, l_inv.as_ref(), d.as_ref(), par);
+                    full.push((side, index));
                 }
-            }
-            (Dense::Diagonal(vd), None, Dense::Diagonal(d)) => {
-                for (value, delta) in vd.iter().zip(d) {
-                    if *delta < 0.0 {
-                        alpha = alpha.min(-value / delta);
+                (Dense::Diagonal(vd), None, Dense::Diagonal(d)) => {
+                    for (value, delta) in vd.iter().zip(d) {
+                        if *delta < 0.0 {
+                            alpha[side] = alpha[side].min(-value / delta);
+                        }
                     }
                 }
+                _ => return None,
             }
-            _ => return None,
         }
     }
-    if alpha.is_nan() { None } else { Some(alpha) }
+    // Group by size (the sort is stable: the order within a group is the blocks' order).
+    full.sort_by_key(|&(_, index)| products[index].0.nrows());
+    for group in full.chunk_by(|a, b| products[a.1].0.nrows() == products[b.1].0.nrows()) {
+        let matrices: Vec<MatRef<'_, c64>> =
+            group.iter().map(|&(_, index)| products[index].0.as_ref()).collect();
+        let bounds = if matrices.len() >= BATCH_FROM {
+            hermitian_min_eigenvalue_bounds(&matrices, batch)
+        } else {
+            matrices.iter().map(|m| hermitian_min_eigenvalue_bound(*m, spectral)).collect()
+        };
+        for (&(side, _), bound) in group.iter().zip(bounds) {
+            let lambda_min = bound?;
+            if lambda_min < 0.0 {
+                alpha[side] = alpha[side].min(-1.0 / lambda_min);
+            }
+        }
+    }
+    if alpha.iter().any(|a| a.is_nan()) { None } else { Some((alpha[0], alpha[1])) }
 }

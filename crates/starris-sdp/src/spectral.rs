@@ -6,7 +6,9 @@
 //! Householder reduction on split real and imaginary parts, lower triangle only, with explicit
 //! SIMD (pulp's `Simd` trait, dispatched by `pulp::Arch` to the instruction set found at run
 //! time), and then Laguerre's iteration from below, safeguarded by Sturm counts, on the real
-//! tridiagonal matrix.
+//! tridiagonal matrix. Several matrices of one size (the blocks of X and Z in one step length)
+//! can be reduced together, one per SIMD lane ([`hermitian_min_eigenvalue_bounds`]), which
+//! turns every column operation into full-width vector arithmetic.
 
 use faer::{MatRef, c64};
 
@@ -257,6 +259,244 @@ fn subtract_rank_two<S: pulp::Simd>(
     }
 }
 
+/// Several Hermitian matrices of one size, interleaved so that one SIMD vector holds the same
+/// entry of each (lane ℓ is matrix ℓ): the reduction of [`SpectralWorkspace`] then runs on all
+/// of them at once with every operation a full vector operation, without the per-column
+/// remainders and horizontal sums that dominate a single reduction at n ≈ 40.
+#[derive(Debug, Default)]
+pub(crate) struct BatchWorkspace {
+    re: Vec<f64>,
+    im: Vec<f64>,
+    u_re: Vec<f64>,
+    u_im: Vec<f64>,
+    p_re: Vec<f64>,
+    p_im: Vec<f64>,
+    /// Per step, τ of each lane.
+    tau: Vec<f64>,
+    /// Diagonal and squared off-diagonal of the tridiagonal matrices, interleaved.
+    diagonal: Vec<f64>,
+    off_squared: Vec<f64>,
+    /// One lane's diagonal and squared off-diagonal, for the eigenvalue iteration.
+    lane_diagonal: Vec<f64>,
+    lane_off_squared: Vec<f64>,
+}
+
+/// [`hermitian_min_eigenvalue_bound`] of each of `matrices` (square, all of one size; lower
+/// triangles read), reduced a SIMD vector's width at a time. The arithmetic of each matrix is
+/// its own, whatever the others are: the bounds do not depend on how the matrices are batched.
+pub(crate) fn hermitian_min_eigenvalue_bounds(
+    matrices: &[MatRef<'_, c64>],
+    work: &mut BatchWorkspace,
+) -> Vec<Option<f64>> {
+    if matrices.first().is_none_or(|m| m.nrows() == 0) {
+        return vec![Some(f64::INFINITY); matrices.len()];
+    }
+    pulp::Arch::new().dispatch(BatchedSmallestEigenvalues { work, matrices })
+}
+
+struct BatchedSmallestEigenvalues<'a, 'm> {
+    work: &'a mut BatchWorkspace,
+    matrices: &'a [MatRef<'m, c64>],
+}
+
+impl pulp::WithSimd for BatchedSmallestEigenvalues<'_, '_> {
+    type Output = Vec<Option<f64>>;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) -> Vec<Option<f64>> {
+        let lanes = S::F64_LANES;
+        let mut bounds = Vec::with_capacity(self.matrices.len());
+        for batch in self.matrices.chunks(lanes) {
+            self.work.load(batch, lanes);
+            self.work.tridiagonalise(simd);
+            let n = batch[0].nrows();
+            let work = &mut *self.work;
+            for lane in 0..batch.len() {
+                work.lane_diagonal.clear();
+                work.lane_diagonal.extend((0..n).map(|k| work.diagonal[k * lanes + lane]));
+                work.lane_off_squared.clear();
+                work.lane_off_squared
+                    .extend((0..n - 1).map(|k| work.off_squared[k * lanes + lane]));
+                bounds.push(tridiagonal_min_eigenvalue_bound(
+                    &work.lane_diagonal,
+                    &work.lane_off_squared,
+                ));
+            }
+        }
+        bounds
+    }
+}
+
+impl BatchWorkspace {
+    /// Interleaves the lower triangles of `batch` (at most `lanes` matrices of one size); lanes
+    /// past the batch hold zero matrices, whose reduction is the identity.
+    fn load(&mut self, batch: &[MatRef<'_, c64>], lanes: usize) {
+        let n = batch[0].nrows();
+        for buffer in [&mut self.re, &mut self.im] {
+            buffer.clear();
+            buffer.resize(n * n * lanes, 0.0);
+        }
+        for (lane, a) in batch.iter().enumerate() {
+            for j in 0..n {
+                self.re[(j * n + j) * lanes + lane] = a[(j, j)].re;
+                for i in j + 1..n {
+                    let value = a[(i, j)];
+                    self.re[(j * n + i) * lanes + lane] = value.re;
+                    self.im[(j * n + i) * lanes + lane] = value.im;
+                }
+            }
+        }
+        for buffer in [&mut self.u_re, &mut self.u_im, &mut self.p_re, &mut self.p_im] {
+            buffer.clear();
+            buffer.resize(n * lanes, 0.0);
+        }
+        self.tau.clear();
+        self.tau.resize(lanes, 0.0);
+        self.diagonal.clear();
+        self.diagonal.resize(n * lanes, 0.0);
+        self.off_squared.clear();
+        self.off_squared.resize(n * lanes, 0.0);
+    }
+
+    /// [`SpectralWorkspace::tridiagonalise`] lane by lane, in vector operations: the reflector of
+    /// each lane is set up in scalars (a lane whose column is already a multiple of e₁ gets
+    /// τ = 0, the identity), then p = τ A u, w = p − (τ/2)(uᴴp) u and A ← A − u wᴴ − w uᴴ run
+    /// on whole vectors.
+    #[inline(always)]
+    fn tridiagonalise<S: pulp::Simd>(&mut self, simd: S) {
+        let lanes = S::F64_LANES;
+        let n = self.u_re.len() / lanes;
+        let Self { re, im, u_re, u_im, p_re, p_im, tau, diagonal, off_squared, .. } = self;
+        for k in 0..n {
+            diagonal[k * lanes..(k + 1) * lanes]
+                .copy_from_slice(&re[(k * n + k) * lanes..(k * n + k + 1) * lanes]);
+            if k + 1 == n {
+                break;
+            }
+            let first = k + 1;
+            let m = n - first;
+            let column = (k * n + first) * lanes..(k * n + n) * lanes;
+            // The squared norm of each lane's column below the diagonal.
+            let (x_re, x_im) = (&re[column.clone()], &im[column]);
+            {
+                let (xr, _) = S::as_simd_f64s(x_re);
+                let (xi, _) = S::as_simd_f64s(x_im);
+                let mut total = simd.splat_f64s(0.0);
+                for (r, i) in xr.iter().zip(xi) {
+                    total = simd.mul_add_e_f64s(*r, *r, simd.mul_add_e_f64s(*i, *i, total));
+                }
+                let (out, _) = S::as_mut_simd_f64s(&mut off_squared[k * lanes..(k + 1) * lanes]);
+                out[0] = total;
+            }
+            u_re[..m * lanes].copy_from_slice(x_re);
+            u_im[..m * lanes].copy_from_slice(x_im);
+            for lane in 0..lanes {
+                let (a_re, a_im) = (x_re[lane], x_im[lane]);
+                let alpha_squared = a_re * a_re + a_im * a_im;
+                let norm_squared = off_squared[k * lanes + lane];
+                if norm_squared - alpha_squared <= 0.0 || !norm_squared.is_finite() {
+                    // Already a multiple of e₁ (or not finite, caught by the iteration): H = I.
+                    tau[lane] = if norm_squared.is_finite() { 0.0 } else { f64::NAN };
+                    continue;
+                }
+                let norm = norm_squared.sqrt();
+                let alpha_modulus = alpha_squared.sqrt();
+                let (phase_re, phase_im) = if alpha_modulus > 0.0 {
+                    (a_re / alpha_modulus, a_im / alpha_modulus)
+                } else {
+                    (1.0, 0.0)
+                };
+                u_re[lane] += phase_re * norm;
+                u_im[lane] += phase_im * norm;
+                tau[lane] = 1.0 / (norm * (norm + alpha_modulus));
+            }
+            let (tau_v, _) = S::as_simd_f64s(tau);
+            let tau_v = tau_v[0];
+            let (u_re_v, _) = S::as_simd_f64s(&u_re[..m * lanes]);
+            let (u_im_v, _) = S::as_simd_f64s(&u_im[..m * lanes]);
+            let (p_re_v, _) = S::as_mut_simd_f64s(&mut p_re[..m * lanes]);
+            let (p_im_v, _) = S::as_mut_simd_f64s(&mut p_im[..m * lanes]);
+            let zero = simd.splat_f64s(0.0);
+            p_re_v.fill(zero);
+            p_im_v.fill(zero);
+            // p = τ A u from the lower triangle (as in the single reduction).
+            {
+                let (a_re_all, _) = S::as_simd_f64s(re);
+                let (a_im_all, _) = S::as_simd_f64s(im);
+                for j in 0..m {
+                    let start = (first + j) * n + first + j;
+                    let (a_re, a_im) =
+                        (&a_re_all[start..start + m - j], &a_im_all[start..start + m - j]);
+                    let uj_re = simd.mul_f64s(tau_v, u_re_v[j]);
+                    let uj_im = simd.mul_f64s(tau_v, u_im_v[j]);
+                    p_re_v[j] = simd.mul_add_e_f64s(a_re[0], uj_re, p_re_v[j]);
+                    p_im_v[j] = simd.mul_add_e_f64s(a_re[0], uj_im, p_im_v[j]);
+                    let neg_uj_im = simd.neg_f64s(uj_im);
+                    // conj(a) v = (ar vr + ai vi) + i (ar vi − ai vr), in four sums that do not
+                    // wait on each other (one chain of dependent fused multiply-adds would set
+                    // the pace at its latency).
+                    let mut dots = [zero; 4];
+                    for i in 1..m - j {
+                        let (ar, ai) = (a_re[i], a_im[i]);
+                        let (vr, vi) = (u_re_v[j + i], u_im_v[j + i]);
+                        p_re_v[j + i] = simd.mul_add_e_f64s(
+                            ar,
+                            uj_re,
+                            simd.mul_add_e_f64s(ai, neg_uj_im, p_re_v[j + i]),
+                        );
+                        p_im_v[j + i] = simd.mul_add_e_f64s(
+                            ar,
+                            uj_im,
+                            simd.mul_add_e_f64s(ai, uj_re, p_im_v[j + i]),
+                        );
+                        dots[0] = simd.mul_add_e_f64s(ar, vr, dots[0]);
+                        dots[1] = simd.mul_add_e_f64s(ai, vi, dots[1]);
+                        dots[2] = simd.mul_add_e_f64s(ar, vi, dots[2]);
+                        dots[3] = simd.mul_add_e_f64s(ai, vr, dots[3]);
+                    }
+                    let dot_re = simd.add_f64s(dots[0], dots[1]);
+                    let dot_im = simd.sub_f64s(dots[2], dots[3]);
+                    p_re_v[j] = simd.mul_add_e_f64s(tau_v, dot_re, p_re_v[j]);
+                    p_im_v[j] = simd.mul_add_e_f64s(tau_v, dot_im, p_im_v[j]);
+                }
+            }
+            // w = p − (τ/2) Re(uᴴp) u, in place of p.
+            let (mut real_part, mut imaginary_part) = (zero, zero);
+            for i in 0..m {
+                real_part = simd.mul_add_e_f64s(u_re_v[i], p_re_v[i], real_part);
+                imaginary_part = simd.mul_add_e_f64s(u_im_v[i], p_im_v[i], imaginary_part);
+            }
+            let u_dot_p = simd.add_f64s(real_part, imaginary_part);
+            let neg_half = simd.mul_f64s(simd.splat_f64s(-0.5), simd.mul_f64s(tau_v, u_dot_p));
+            for i in 0..m {
+                p_re_v[i] = simd.mul_add_e_f64s(neg_half, u_re_v[i], p_re_v[i]);
+                p_im_v[i] = simd.mul_add_e_f64s(neg_half, u_im_v[i], p_im_v[i]);
+            }
+            // A ← A − u wᴴ − w uᴴ on the lower triangle.
+            let (a_re_all, _) = S::as_mut_simd_f64s(re);
+            let (a_im_all, _) = S::as_mut_simd_f64s(im);
+            for j in 0..m {
+                let start = (first + j) * n + first + j;
+                let (a_re, a_im) =
+                    (&mut a_re_all[start..start + m - j], &mut a_im_all[start..start + m - j]);
+                // conj(w_j) and conj(u_j), with negated parts.
+                let (ncw_re, cw_im) = (simd.neg_f64s(p_re_v[j]), simd.neg_f64s(p_im_v[j]));
+                let (ncu_re, cu_im) = (simd.neg_f64s(u_re_v[j]), simd.neg_f64s(u_im_v[j]));
+                let (ncw_im, ncu_im) = (simd.neg_f64s(cw_im), simd.neg_f64s(cu_im));
+                for i in 0..m - j {
+                    let (ur, ui, wr, wi) =
+                        (u_re_v[j + i], u_im_v[j + i], p_re_v[j + i], p_im_v[j + i]);
+                    let fma = |a, b, c| simd.mul_add_e_f64s(a, b, c);
+                    a_re[i] =
+                        fma(ur, ncw_re, fma(ui, cw_im, fma(wr, ncu_re, fma(wi, cu_im, a_re[i]))));
+                    a_im[i] =
+                        fma(ur, ncw_im, fma(ui, ncw_re, fma(wr, ncu_im, fma(wi, ncu_re, a_im[i]))));
+                }
+            }
+        }
+    }
+}
+
 /// A lower bound, tight to 1e-12 of the spectral range, on the smallest eigenvalue λ₁ of the real
 /// symmetric tridiagonal matrix T with `diagonal` and squared off-diagonal `off_squared`.
 ///
@@ -442,6 +682,44 @@ mod tests {
             assert!(bound <= exact + 1e-13 * spread, "bound {bound} above {exact}");
             assert!(exact - bound <= 1e-11 * spread, "bound {bound} far below {exact}");
         }
+    }
+
+    /// Batched bounds are as tight as single ones, and a matrix's bound is the same bit for bit
+    /// whatever else is in its batch.
+    #[test]
+    fn batched_bounds_match_single_ones_and_do_not_depend_on_the_batch() {
+        let mut single = SpectralWorkspace::default();
+        let mut batch = BatchWorkspace::default();
+        for (n, count) in [(1, 1), (2, 3), (5, 6), (41, 4), (41, 9), (100, 2)] {
+            let matrices: Vec<Mat<c64>> =
+                (0..count).map(|s| random_hermitian(n, 100 * n as u64 + s as u64)).collect();
+            let refs: Vec<MatRef<'_, c64>> = matrices.iter().map(|m| m.as_ref()).collect();
+            let bounds = hermitian_min_eigenvalue_bounds(&refs, &mut batch);
+            assert_eq!(bounds.len(), count);
+            for (a, bound) in matrices.iter().zip(&bounds) {
+                let bound = bound.expect("finite");
+                let exact = smallest_by_faer(a);
+                let spread = a.norm_l2().max(1.0);
+                assert!(bound <= exact + 1e-13 * spread, "n {n}: bound {bound} above {exact}");
+                assert!(exact - bound <= 1e-11 * spread, "n {n}: bound {bound} far below {exact}");
+                let alone = hermitian_min_eigenvalue_bounds(&[a.as_ref()], &mut batch)[0];
+                assert_eq!(alone, Some(bound), "n {n}: batch-dependent");
+                let close = hermitian_min_eigenvalue_bound(a.as_ref(), &mut single).unwrap();
+                assert!((close - bound).abs() <= 1e-12 * spread, "n {n}: {close} vs {bound}");
+            }
+        }
+        // Spectra the single kernel is tested on: clustered and graded, and non-finite entries.
+        let mut graded = vec![-1e-9, 1e-6, 1e-3, 1.0];
+        graded.extend((0..37).map(|i| 10f64.powi(i % 5)));
+        let a = with_spectrum(&graded, 12);
+        let bound = hermitian_min_eigenvalue_bounds(&[a.as_ref()], &mut batch)[0].unwrap();
+        assert!(bound <= -1e-9 + 1e-13 * 1e4 && -1e-9 - bound <= 1e-11 * 1e4, "{bound}");
+        let mut broken = random_hermitian(4, 9);
+        broken[(2, 1)] = c64::new(f64::NAN, 0.0);
+        let fine = random_hermitian(4, 10);
+        let bounds = hermitian_min_eigenvalue_bounds(&[broken.as_ref(), fine.as_ref()], &mut batch);
+        assert_eq!(bounds[0], None);
+        assert!(bounds[1].is_some());
     }
 
     #[test]
