@@ -49,7 +49,7 @@
 //! solution, the removed multiplier grows like 1/μ and Z's rounding with it; the lifted
 //! accuracy then decides the status ([`Trouble::Lifting`]). Problems that are ill-posed in
 //! other ways (hinf1: no strictly complementary solution) still end with the Newton systems
-//! losing their digits; the solver refines each of them against the operator itself, to 1e-10
+//! losing their digits; the solver refines each of them against the operator itself, to 1e-3
 //! of the primal residual, and reports [`Status::NearOptimal`] when it stalls.
 //!
 //! Input is checked when a [`Problem`] is built ([`ProblemBuilder::build`]) or read

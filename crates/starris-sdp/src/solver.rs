@@ -896,10 +896,12 @@ const STALL_MERIT: f64 = 1e-3;
 /// Refinement steps of the Newton system per direction, at most.
 const REFINEMENTS: usize = 6;
 
-/// Refinement stops once ‖r_p − 𝒜(ΔX)‖ ≤ REFINED ‖r_p‖. A loose 1e-3 (enough for the primal
-/// residual to fall with the step) left SDPLIB's gpp100 with primal steps collapsing near the
-/// end, and 1e-6 or 1e-8 did too; Newton systems solved this accurately finish it in 20 iterations.
-const REFINED: f64 = 1e-10;
+/// Refinement stops once ‖r_p − 𝒜(ΔX)‖ ≤ REFINED ‖r_p‖: enough for the primal residual to fall
+/// with the step. (It was 1e-10 while SDPLIB's gpp100 was solved without facial reduction,
+/// where the refinement's result was a matter of rounding anyway; with 1e-3, P3 at M = 40 takes
+/// 4 refinement steps per solve instead of 24, in the same iterations, and every SDPLIB problem
+/// the same iterations and status.)
+const REFINED: f64 = 1e-3;
 
 /// A W Z⁻¹ blockwise (elementwise on diagonal blocks), in matrices from `pool`.
 fn product(
