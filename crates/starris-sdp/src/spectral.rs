@@ -332,17 +332,19 @@ impl BatchWorkspace {
     /// past the batch hold zero matrices, whose reduction is the identity.
     fn load(&mut self, batch: &[MatRef<'_, c64>], lanes: usize) {
         let n = batch[0].nrows();
+        // Every entry read later (the lower triangle, but for the imaginary parts of the
+        // diagonal, which are never read) is written here, for every lane: no clearing.
         for buffer in [&mut self.re, &mut self.im] {
-            buffer.clear();
             buffer.resize(n * n * lanes, 0.0);
         }
-        for (lane, a) in batch.iter().enumerate() {
-            for j in 0..n {
-                self.re[(j * n + j) * lanes + lane] = a[(j, j)].re;
-                for i in j + 1..n {
-                    let value = a[(i, j)];
-                    self.re[(j * n + i) * lanes + lane] = value.re;
-                    self.im[(j * n + i) * lanes + lane] = value.im;
+        for j in 0..n {
+            for i in j..n {
+                let at = (j * n + i) * lanes;
+                let (re, im) = (&mut self.re[at..at + lanes], &mut self.im[at..at + lanes]);
+                for lane in 0..lanes {
+                    let value = batch.get(lane).map_or(c64::new(0.0, 0.0), |a| a[(i, j)]);
+                    re[lane] = value.re;
+                    im[lane] = value.im;
                 }
             }
         }
@@ -530,28 +532,40 @@ pub(crate) fn tridiagonal_min_eigenvalue_bound(
     let width = |lo: f64| RELATIVE_WIDTH * scale.max(lo.abs()) + f64::MIN_POSITIVE;
     // The Laguerre candidate from lo, if lo's pivots are all positive.
     let mut from_lo = laguerre_candidate(diagonal, off_squared, lo, pivot_floor);
+    // Whether hi was just lowered to a rejected Laguerre point.
+    let mut rejected = false;
     for _ in 0..MAX_EVALUATIONS {
         let tolerance = width(lo);
         if hi - lo <= tolerance {
             break;
         }
         // A converged Laguerre step (shorter than the tolerance) tests lo + tolerance, which
-        // closes the bracket when λ₁ is that close.
+        // closes the bracket when λ₁ is that close. A Laguerre point from below lies below λ₁
+        // but for rounding, so one that was rejected (or a candidate at or above hi) puts λ₁
+        // just below hi: hi − tolerance is tested once, which closes the bracket then; any
+        // other case bisects.
         let x = match from_lo {
-            Some(candidate) if candidate < hi => candidate.max(lo + tolerance),
+            Some(candidate) if candidate < hi && !rejected => candidate.max(lo + tolerance),
+            Some(_) if !rejected => hi - tolerance,
+            _ if rejected => hi - tolerance,
             _ => 0.5 * (lo + hi),
         };
+        let x = if x > lo && x < hi { x } else { 0.5 * (lo + hi) };
         if !(x > lo && x < hi) {
             break; // The bracket cannot be split in floating point.
         }
+        let tested_below_hi = x == hi - tolerance;
         match laguerre_candidate(diagonal, off_squared, x, pivot_floor) {
             Some(next) => {
                 lo = x;
                 from_lo = Some(next);
+                rejected = false;
             }
             None => {
                 hi = x;
-                // A rejected Laguerre candidate is not tried again: bisect next.
+                // A rejected Laguerre point is followed by one test just below it; a rejected
+                // test just below hi by bisection.
+                rejected = !tested_below_hi && from_lo.is_some();
                 from_lo = None;
             }
         }
@@ -705,7 +719,8 @@ mod tests {
                 let alone = hermitian_min_eigenvalue_bounds(&[a.as_ref()], &mut batch)[0];
                 assert_eq!(alone, Some(bound), "n {n}: batch-dependent");
                 let close = hermitian_min_eigenvalue_bound(a.as_ref(), &mut single).unwrap();
-                assert!((close - bound).abs() <= 1e-12 * spread, "n {n}: {close} vs {bound}");
+                // Each is within 1e-12 of the Gershgorin scale (up to √n ‖a‖) below λ_min.
+                assert!((close - bound).abs() <= 1e-11 * spread, "n {n}: {close} vs {bound}");
             }
         }
         // Spectra the single kernel is tested on: clustered and graded, and non-finite entries.
