@@ -59,6 +59,7 @@
 mod dense;
 mod error;
 mod facial;
+mod factor;
 pub mod json;
 mod operators;
 mod problem;

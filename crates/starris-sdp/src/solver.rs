@@ -6,11 +6,12 @@ use faer::{Mat, MatRef, Par, c64};
 use serde::Serialize;
 
 use crate::dense::{
-    Pool, cholesky, cholesky_real, cholesky_solve_real, congruence_into, frobenius,
+    Pool, SMALL, cholesky, cholesky_real, cholesky_solve_real, congruence_into, frobenius,
     hermitian_part_in_place, inverse_from_cholesky_inverse, lower_triangular_inverse, mul_into,
 };
 use crate::error::SdpError;
 use crate::facial;
+use crate::factor::{FactorBatch, inverse_cholesky_factors};
 use crate::operators::{BlockDiagonal, Compiled, Dense, PoolProducts, dot_all};
 use crate::problem::{BlockKind, Problem};
 use crate::spectral::{
@@ -344,6 +345,7 @@ impl Solver {
         let mut carried: Option<Factors> = None;
         let mut step_work = StepWorkspace::new();
         let mut pool = Pool::default();
+        let mut factor_batch = FactorBatch::default();
 
         let status = loop {
             let iteration = trace.len();
@@ -415,7 +417,7 @@ impl Solver {
             pool.recycle(aty);
             let factors = match carried.take() {
                 Some(factors) => factors,
-                None => match factorise(&x, &z, &mut pool, par) {
+                None => match factorise(&x, &z, (&mut pool, &mut factor_batch), par) {
                     Some(factors) => factors,
                     None => break stop(Trouble::IterateNotPositiveDefinite),
                 },
@@ -495,7 +497,7 @@ impl Solver {
             // Take the step; if rounding put an iterate outside the cone (its Cholesky fails),
             // halve it, a few times at most. The factors found carry to the next iteration.
             let Some((new_x, new_z, new_factors, taken)) =
-                backtrack(&x, &z, &corrector, step, &kinds, &mut pool, par)
+                backtrack(&x, &z, &corrector, step, &kinds, (&mut pool, &mut factor_batch), par)
             else {
                 break stop(Trouble::IterateNotPositiveDefinite);
             };
@@ -741,7 +743,7 @@ fn backtrack(
     direction: &Direction,
     step: f64,
     kinds: &[BlockKind],
-    pool: &mut Pool,
+    (pool, batch): (&mut Pool, &mut FactorBatch),
     par: Par,
 ) -> Option<(BlockDiagonal, BlockDiagonal, Factors, f64)> {
     let mut alpha = step;
@@ -750,7 +752,7 @@ fn backtrack(
         let mut new_z = combine(pool, &[(1.0, z), (alpha, &direction.dz)]);
         project(&mut new_x, kinds);
         project(&mut new_z, kinds);
-        if let Some(factors) = factorise(&new_x, &new_z, pool, par) {
+        if let Some(factors) = factorise(&new_x, &new_z, (&mut *pool, &mut *batch), par) {
             return Some((new_x, new_z, factors, alpha));
         }
         pool.recycle(new_x);
@@ -760,37 +762,86 @@ fn backtrack(
     None
 }
 
-fn factorise(x: &BlockDiagonal, z: &BlockDiagonal, pool: &mut Pool, par: Par) -> Option<Factors> {
-    let mut factors = Factors { lx_inv: Vec::new(), lz_inv: Vec::new(), z_inv: Vec::new() };
-    for (xb, zb) in x.iter().zip(z) {
+/// The inverse Cholesky factors of X's and Z's full blocks and Z⁻¹, or `None` if a block is not
+/// numerically positive definite. Same-size full blocks, from [`BATCH_FROM`] on, are factored
+/// together ([`inverse_cholesky_factors`]), the others one by one with faer.
+fn factorise(
+    x: &BlockDiagonal,
+    z: &BlockDiagonal,
+    (pool, batch): (&mut Pool, &mut FactorBatch),
+    par: Par,
+) -> Option<Factors> {
+    let blocks = x.len();
+    // Per side and block (X's first), L⁻¹ of the full blocks.
+    let mut inverse_factors: Vec<Option<Mat<c64>>> = (0..2 * blocks).map(|_| None).collect();
+    let mut full: Vec<(usize, usize)> = Vec::with_capacity(2 * blocks);
+    for (block, (xb, zb)) in x.iter().zip(z).enumerate() {
         match (xb, zb) {
-            (Dense::Full(xm), Dense::Full(zm)) => {
-                let lx = cholesky(xm.as_ref(), pool, par)?;
-                let lx_inv = lower_triangular_inverse(lx.as_ref(), pool, par);
-                pool.give(lx);
-                let lz = cholesky(zm.as_ref(), pool, par)?;
-                let lz_inv = lower_triangular_inverse(lz.as_ref(), pool, par);
-                pool.give(lz);
-                factors.z_inv.push(Dense::Full(inverse_from_cholesky_inverse(
-                    lz_inv.as_ref(),
-                    pool,
-                    par,
-                )));
-                factors.lx_inv.push(Some(lx_inv));
-                factors.lz_inv.push(Some(lz_inv));
+            (Dense::Full(xm), Dense::Full(_)) => {
+                full.push((block, xm.nrows()));
+                full.push((blocks + block, xm.nrows()));
             }
             (Dense::Diagonal(xd), Dense::Diagonal(zd)) => {
                 if xd.iter().chain(zd).any(|v| !(*v > 0.0 && v.is_finite())) {
                     return None;
                 }
-                factors.z_inv.push(Dense::Diagonal(zd.iter().map(|v| 1.0 / v).collect()));
-                factors.lx_inv.push(None);
-                factors.lz_inv.push(None);
             }
             _ => unreachable!("blocks of one structure"),
         }
     }
-    Some(factors)
+    let matrix = |index: usize| {
+        let Dense::Full(m) = (if index < blocks { &x[index] } else { &z[index - blocks] }) else {
+            unreachable!("listed as full")
+        };
+        m.as_ref()
+    };
+    // Group by size (stable: the blocks' order within a group).
+    full.sort_by_key(|&(_, size)| size);
+    let mut factored = true;
+    for group in full.chunk_by(|a, b| a.1 == b.1) {
+        if group[0].1 > SMALL && group.len() >= BATCH_FROM {
+            let matrices: Vec<MatRef<'_, c64>> = group.iter().map(|&(i, _)| matrix(i)).collect();
+            let Some(inverses) = inverse_cholesky_factors(&matrices, batch, pool) else {
+                factored = false;
+                break;
+            };
+            for (&(index, _), inverse) in group.iter().zip(inverses) {
+                inverse_factors[index] = Some(inverse);
+            }
+        } else {
+            for &(index, _) in group {
+                let Some(l) = cholesky(matrix(index), pool, par) else {
+                    factored = false;
+                    break;
+                };
+                inverse_factors[index] = Some(lower_triangular_inverse(l.as_ref(), pool, par));
+                pool.give(l);
+            }
+            if !factored {
+                break;
+            }
+        }
+    }
+    if !factored {
+        for m in inverse_factors.into_iter().flatten() {
+            pool.give(m);
+        }
+        return None;
+    }
+    let lz_inv = inverse_factors.split_off(blocks);
+    let lx_inv = inverse_factors;
+    let z_inv = z
+        .iter()
+        .zip(&lz_inv)
+        .map(|(zb, l)| match (zb, l) {
+            (Dense::Full(_), Some(l_inv)) => {
+                Dense::Full(inverse_from_cholesky_inverse(l_inv.as_ref(), pool, par))
+            }
+            (Dense::Diagonal(zd), None) => Dense::Diagonal(zd.iter().map(|v| 1.0 / v).collect()),
+            _ => unreachable!("factored above"),
+        })
+        .collect();
+    Some(Factors { lx_inv, lz_inv, z_inv })
 }
 
 /// Cholesky of the Schur complement, with growing diagonal regularisation if it fails.
