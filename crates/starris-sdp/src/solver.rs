@@ -297,7 +297,8 @@ impl Solver {
         let data = Compiled::new(problem);
         let objective: BlockDiagonal = data.blocks.iter().map(|b| b.objective.clone()).collect();
         let mut pool = Pool::default();
-        let measured = measure(&data, &objective, &x, &y, &z, &mut pool);
+        let norms = (norm(&data.rhs), norm_all(&objective));
+        let measured = measure(&data, (&objective, norms), &x, &y, &z, &mut pool);
         let s = &self.settings;
         let within = |a: &Accuracy| {
             a.relative_gap <= s.tolerance_gap
@@ -335,6 +336,7 @@ impl Solver {
         let (mut x, mut z) = starting_point(&data);
         let mut y = vec![0.0; data.constraints()];
         let objective: BlockDiagonal = data.blocks.iter().map(|b| b.objective.clone()).collect();
+        let norms = (norm(&data.rhs), norm_all(&objective));
         let mut trace: Vec<Iteration> = Vec::new();
         // The best iterate by max(gap, residuals), returned when the method stops short: its
         // merit and index, and the iterate itself once the method has moved on from it
@@ -350,7 +352,7 @@ impl Solver {
         let status = loop {
             let iteration = trace.len();
             let Measured { primal_objective, dual_objective, ax, r_p, aty, r_d, accuracy } =
-                measure(&data, &objective, &x, &y, &z, &mut pool);
+                measure(&data, (&objective, norms), &x, &y, &z, &mut pool);
             let mu = dot_all(&x, &z) / nu;
             trace.push(Iteration {
                 iteration,
@@ -567,10 +569,11 @@ struct Measured {
     accuracy: Accuracy,
 }
 
-/// Measures (X, y, Z) against `data` (`objective` is its C), with matrices from `pool`.
+/// Measures (X, y, Z) against `data` (`objective` is its C, `norms` are ‖b‖ and ‖C‖_F), with
+/// matrices from `pool`.
 fn measure(
     data: &Compiled,
-    objective: &BlockDiagonal,
+    (objective, norms): (&BlockDiagonal, (f64, f64)),
     x: &BlockDiagonal,
     y: &[f64],
     z: &BlockDiagonal,
@@ -585,8 +588,8 @@ fn measure(
     let accuracy = Accuracy {
         relative_gap: (primal_objective - dual_objective).abs()
             / (1.0 + primal_objective.abs() + dual_objective.abs()),
-        primal_infeasibility: norm(&r_p) / (1.0 + norm(&data.rhs)),
-        dual_infeasibility: norm_all(&r_d) / (1.0 + norm_all(objective)),
+        primal_infeasibility: norm(&r_p) / (1.0 + norms.0),
+        dual_infeasibility: norm_all(&r_d) / (1.0 + norms.1),
     };
     Measured { primal_objective, dual_objective, ax, r_p, aty, r_d, accuracy }
 }
