@@ -30,7 +30,7 @@
 
 use faer::{Mat, MatRef, Par, c64};
 
-use crate::dense::{hermitian_eigen, hermitian_part_in_place, mul, self_adjoint_eigen};
+use crate::dense::{frobenius, hermitian_eigen, hermitian_part_in_place, mul, self_adjoint_eigen};
 use crate::operators::{BlockDiagonal, Compiled, Dense};
 use crate::problem::{Block, BlockData, BlockKind, BlockMatrix, Problem, ProblemBuilder};
 
@@ -419,7 +419,7 @@ impl Restricted {
 /// Vᴴ A V for one part (A itself without a face): as rank-one terms w u uᴴ when there are at
 /// most half as many as the face's size (Vᴴ e_r for a diagonal entry, ½ (a ± v̄ b) for an
 /// off-diagonal one with a = Vᴴ e_r, b = Vᴴ e_c, (w, Vᴴ u) for a term w u uᴴ), as dense entries
-/// otherwise.
+/// from two products otherwise.
 fn restrict_part(data: &BlockData, face: Option<&Face>, size: usize) -> Restricted {
     let Some(face) = face else {
         let mut terms: Vec<Term> =
@@ -428,53 +428,67 @@ fn restrict_part(data: &BlockData, face: Option<&Face>, size: usize) -> Restrict
         return Restricted { terms, vanishes: false };
     };
     let v = face.null.as_ref();
-    let row = |r: usize| -> Vec<c64> { (0..size).map(|k| v[(r, k)].conj()).collect() };
-    let mut rank_one: Vec<(f64, Vec<c64>)> = Vec::new();
-    let mut norm_bound = 0.0;
-    for &(r, c, value) in &data.entries {
-        if r == c {
-            rank_one.push((value.re, row(r)));
-            norm_bound += value.re.abs();
-        } else {
-            let (a, b) = (row(r), row(c));
-            let plus = a.iter().zip(&b).map(|(x, y)| x + value.conj() * y).collect();
-            let minus = a.iter().zip(&b).map(|(x, y)| x - value.conj() * y).collect();
-            rank_one.push((0.5, plus));
-            rank_one.push((-0.5, minus));
-            norm_bound += 2.0 * value.norm();
-        }
-    }
-    for (w, u) in &data.low_rank {
-        let projected =
-            (0..size).map(|k| (0..u.len()).map(|i| v[(i, k)].conj() * u[i]).sum::<c64>()).collect();
-        rank_one.push((*w, projected));
-        norm_bound += w.abs() * u.iter().map(|x| x.norm_sqr()).sum::<f64>();
-    }
-    let mut restricted = Mat::<c64>::zeros(size, size);
-    for (w, u) in &rank_one {
-        for j in 0..size {
-            let uj = u[j].conj() * *w;
-            for i in 0..size {
-                restricted[(i, j)] += u[i] * uj;
+    // ‖A‖_F is at most this (each term's norm, summed).
+    let norm_bound: f64 = data
+        .entries
+        .iter()
+        .map(|&(r, c, value)| if r == c { value.re.abs() } else { 2.0 * value.norm() })
+        .sum::<f64>()
+        + data
+            .low_rank
+            .iter()
+            .map(|(w, u)| w.abs() * u.iter().map(|x| x.norm_sqr()).sum::<f64>())
+            .sum::<f64>();
+    let rank_one_count =
+        data.entries.iter().map(|&(r, c, _)| if r == c { 1 } else { 2 }).sum::<usize>()
+            + data.low_rank.len();
+    let (norm, terms) = if 2 * rank_one_count <= size {
+        let row = |r: usize| -> Vec<c64> { (0..size).map(|k| v[(r, k)].conj()).collect() };
+        let mut rank_one: Vec<(f64, Vec<c64>)> = Vec::with_capacity(rank_one_count);
+        for &(r, c, value) in &data.entries {
+            if r == c {
+                rank_one.push((value.re, row(r)));
+            } else {
+                let (a, b) = (row(r), row(c));
+                let plus = a.iter().zip(&b).map(|(x, y)| x + value.conj() * y).collect();
+                let minus = a.iter().zip(&b).map(|(x, y)| x - value.conj() * y).collect();
+                rank_one.push((0.5, plus));
+                rank_one.push((-0.5, minus));
             }
         }
-    }
-    let norm = restricted.norm_l2();
-    let vanishes = norm <= NULL_TOLERANCE * size as f64 * norm_bound;
-    let terms = if 2 * rank_one.len() <= size {
-        rank_one.into_iter().map(|(w, u)| Term::LowRank(w, u)).collect()
+        for (w, u) in &data.low_rank {
+            let projected = (0..size)
+                .map(|k| (0..u.len()).map(|i| v[(i, k)].conj() * u[i]).sum::<c64>())
+                .collect();
+            rank_one.push((*w, projected));
+        }
+        // ‖Σ w_i u_i u_iᴴ‖_F² = Σ_ij w_i w_j |u_iᴴ u_j|², without forming the sum.
+        let mut norm_squared = 0.0;
+        for (wi, ui) in &rank_one {
+            for (wj, uj) in &rank_one {
+                let inner: c64 = ui.iter().zip(uj).map(|(a, b)| a.conj() * b).sum();
+                norm_squared += wi * wj * inner.norm_sqr();
+            }
+        }
+        let terms = rank_one.into_iter().map(|(w, u)| Term::LowRank(w, u)).collect();
+        (norm_squared.max(0.0).sqrt(), terms)
     } else {
+        // Many terms: Vᴴ A V by two dense products.
+        let a = dense(v.nrows(), data, 1.0);
+        let restricted = mul(mul(v.adjoint(), a.as_ref(), Par::Seq).as_ref(), v, Par::Seq);
         let mut terms = Vec::new();
         for j in 0..size {
             for i in 0..=j {
-                let value = restricted[(i, j)];
+                // The mean of the two mirrored entries: exactly Hermitian, as the builder wants.
+                let value = (restricted[(i, j)] + restricted[(j, i)].conj()) * 0.5;
                 let value = if i == j { c64::new(value.re, 0.0) } else { value };
                 if value != c64::new(0.0, 0.0) {
                     terms.push(Term::Entry(i, j, value));
                 }
             }
         }
-        terms
+        (frobenius(restricted.as_ref()), terms)
     };
+    let vanishes = norm <= NULL_TOLERANCE * size as f64 * norm_bound;
     Restricted { terms, vanishes }
 }
