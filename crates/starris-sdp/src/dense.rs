@@ -318,17 +318,23 @@ pub(crate) fn random_matrix(n: usize, seed: u64) -> Mat<c64> {
     Mat::from_fn(n, n, |_, _| c64::new(next(), next()))
 }
 
+/// G Gᴴ + shift · I for G = [`random_matrix`] (unit tests only).
+#[cfg(test)]
+pub(crate) fn random_positive_definite(n: usize, seed: u64, shift: f64) -> Mat<c64> {
+    let g = random_matrix(n, seed);
+    let mut a = &g * g.adjoint();
+    for i in 0..n {
+        a[(i, i)] += c64::new(shift, 0.0);
+    }
+    a
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn random_positive_definite(n: usize, seed: u64) -> Mat<c64> {
-        let g = random_matrix(n, seed);
-        let mut a = &g * g.adjoint();
-        for i in 0..n {
-            a[(i, i)] += c64::new(0.1, 0.0);
-        }
-        a
+        super::random_positive_definite(n, seed, 0.1)
     }
 
     fn distance(a: MatRef<'_, c64>, b: MatRef<'_, c64>) -> f64 {

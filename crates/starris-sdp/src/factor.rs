@@ -194,16 +194,11 @@ impl FactorBatch {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::dense::{cholesky, lower_triangular_inverse, random_matrix};
+    use crate::dense::{cholesky, lower_triangular_inverse};
     use faer::Par;
 
     fn random_positive_definite(n: usize, seed: u64) -> Mat<c64> {
-        let g = random_matrix(n, seed);
-        let mut a = &g * g.adjoint();
-        for i in 0..n {
-            a[(i, i)] += c64::new(0.5, 0.0);
-        }
-        a
+        crate::dense::random_positive_definite(n, seed, 0.5)
     }
 
     /// L⁻¹ A L⁻ᴴ = I for the batched factors, they agree with faer's to rounding, and a
