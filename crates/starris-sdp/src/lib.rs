@@ -50,7 +50,9 @@
 //! accuracy then decides the status ([`Trouble::Lifting`]). Problems that are ill-posed in
 //! other ways (hinf1: no strictly complementary solution) still end with the Newton systems
 //! losing their digits; the solver refines each of them against the operator itself, to 1e-3
-//! of the primal residual, and reports [`Status::NearOptimal`] when it stalls.
+//! of the primal residual, and reports a stall ([`Trouble::Stalled`]: near optimal when the
+//! best iterate is within `tolerance_near`, a numerical failure otherwise; hinf1 lands on
+//! either side of 1e-5, by rounding).
 //!
 //! Input is checked when a [`Problem`] is built ([`ProblemBuilder::build`]) or read
 //! ([`sdpa::read`]); settings when validated ([`Settings::validate`]). A solve never fails:
