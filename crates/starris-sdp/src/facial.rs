@@ -32,7 +32,7 @@ use faer::{Mat, MatRef, Par, c64};
 
 use crate::dense::{frobenius, hermitian_eigen, hermitian_part_in_place, mul, self_adjoint_eigen};
 use crate::operators::{BlockDiagonal, Compiled, Dense};
-use crate::problem::{Block, BlockData, BlockKind, BlockMatrix, Problem, ProblemBuilder};
+use crate::problem::{Block, BlockData, BlockKind, BlockMatrix, Problem, ProblemBuilder, Term};
 
 /// A chain of reductions and the innermost problem, the one solved.
 #[derive(Debug)]
@@ -351,14 +351,9 @@ fn restrict(
     let mut builder = ProblemBuilder::new(blocks.clone());
     for (block, data) in &problem.objective {
         let part = restrict_part(data, faces[*block].as_ref(), blocks[*block].size);
-        part.emit(*block, |block, term| match term {
-            Term::Entry(r, c, v) => {
-                builder.objective_entry(block, r, c, v);
-            }
-            Term::LowRank(w, v) => {
-                builder.objective_low_rank(block, w, v);
-            }
-        });
+        for term in part.terms {
+            builder.objective_term(*block, term);
+        }
     }
     let mut kept = Vec::new();
     for (index, matrix) in problem.constraints.iter().enumerate() {
@@ -380,14 +375,9 @@ fn restrict(
         }
         let id = builder.add_constraint(problem.rhs[index]);
         for (block, part) in parts {
-            part.emit(block, |block, term| match term {
-                Term::Entry(r, c, v) => {
-                    builder.constraint_entry(id, block, r, c, v);
-                }
-                Term::LowRank(w, v) => {
-                    builder.constraint_low_rank(id, block, w, v);
-                }
-            });
+            for term in part.terms {
+                builder.constraint_term(id, block, term);
+            }
         }
         kept.push(index);
     }
@@ -396,24 +386,11 @@ fn restrict(
     builder.build().ok().map(|inner| (inner, kept))
 }
 
-enum Term {
-    Entry(usize, usize, c64),
-    LowRank(f64, Vec<c64>),
-}
-
 /// One part on its face.
 struct Restricted {
     terms: Vec<Term>,
     /// Whether Vᴴ A V is zero to rounding (relative to A).
     vanishes: bool,
-}
-
-impl Restricted {
-    fn emit(self, block: usize, mut add: impl FnMut(usize, Term)) {
-        for term in self.terms {
-            add(block, term);
-        }
-    }
 }
 
 /// Vᴴ A V for one part (A itself without a face): as rank-one terms w u uᴴ when there are at

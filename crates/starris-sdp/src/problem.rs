@@ -105,8 +105,10 @@ pub struct ProblemBuilder {
     unknown_handle: Option<usize>,
 }
 
+/// One term of a data matrix as given to the builder: an entry (row, col, value) or a weighted
+/// rank-one term (w, v) for w · v vᴴ.
 #[derive(Debug, Clone)]
-enum Term {
+pub(crate) enum Term {
     Entry(usize, usize, c64),
     LowRank(f64, Vec<c64>),
 }
@@ -137,6 +139,22 @@ impl ProblemBuilder {
     pub fn objective_low_rank(&mut self, block: usize, weight: f64, v: Vec<c64>) -> &mut Self {
         self.objective.push((block, Term::LowRank(weight, v)));
         self
+    }
+
+    /// Adds `term` to block `block` of C (for in-crate callers holding terms).
+    pub(crate) fn objective_term(&mut self, block: usize, term: Term) -> &mut Self {
+        self.objective.push((block, term));
+        self
+    }
+
+    /// Adds `term` to block `block` of constraint `id` (for in-crate callers holding terms).
+    pub(crate) fn constraint_term(
+        &mut self,
+        id: ConstraintId,
+        block: usize,
+        term: Term,
+    ) -> &mut Self {
+        self.push(id, block, term)
     }
 
     /// Adds a constraint ⟨A, X⟩ = `rhs` with A = 0 so far; returns its handle.
