@@ -163,3 +163,253 @@ fn evaluation_shares_the_channel_code_not_the_optimiser() {
         }
     }
 }
+
+/// Every tracked file (`git ls-files`; the whole tree but build output when this is not a git
+/// checkout), with its path relative to the root.
+fn tracked_files() -> Vec<PathBuf> {
+    let listed = std::process::Command::new("git")
+        .arg("-C")
+        .arg(root())
+        .args(["ls-files", "-z"])
+        .output()
+        .ok()
+        .filter(|out| out.status.success() && !out.stdout.is_empty());
+    let files: Vec<PathBuf> = match listed {
+        Some(out) => out
+            .stdout
+            .split(|&b| b == 0)
+            .filter(|name| !name.is_empty())
+            .map(|name| PathBuf::from(String::from_utf8_lossy(name).into_owned()))
+            .collect(),
+        None => {
+            let mut found = Vec::new();
+            walk(&root(), &mut found);
+            found.into_iter().map(|p| p.strip_prefix(root()).unwrap().to_path_buf()).collect()
+        }
+    };
+    assert!(files.len() > 50, "the listing found too few files: {files:?}");
+    files
+}
+
+fn walk(folder: &Path, found: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(folder) else { return };
+    for entry in entries.flatten() {
+        let path = entry.path();
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if path.is_dir() {
+            if name != "target" && !name.starts_with('.') && name != "cases" {
+                walk(&path, found);
+            }
+        } else {
+            found.push(path);
+        }
+    }
+}
+
+/// The text of every tracked UTF-8 file (fonts and figures are skipped), with its path; this
+/// file is left out, since its planted mistakes are the checks' own test data.
+fn tracked_texts() -> Vec<(PathBuf, String)> {
+    tracked_files()
+        .into_iter()
+        .filter(|path| path != Path::new("tests/tests/tidy.rs"))
+        .filter_map(|path| {
+            let text = String::from_utf8(std::fs::read(root().join(&path)).ok()?).ok()?;
+            Some((path, text))
+        })
+        .collect()
+}
+
+/// Where in `text` a path-like token begins: after a quote, bracket, space or line start.
+fn token_starts(text: &str, prefix: &str) -> Vec<usize> {
+    text.match_indices(prefix)
+        .map(|(i, _)| i)
+        .filter(|&i| text[..i].chars().next_back().is_none_or(|c| " \t\n\"'`([<=".contains(c)))
+        .collect()
+}
+
+fn path_token(text: &str, start: usize) -> &str {
+    let end = text[start..]
+        .find(|c: char| c.is_whitespace() || "\"'`)]>,;:".contains(c))
+        .map_or(text.len(), |e| start + e);
+    text[start..end].trim_end_matches('.')
+}
+
+/// `path` (relative, possibly with `..`) joined to `folder`, normalised; `None` if it climbs
+/// above the repository root.
+fn resolve_inside(folder: &Path, path: &str) -> Option<PathBuf> {
+    let mut parts: Vec<String> =
+        folder.components().map(|c| c.as_os_str().to_string_lossy().into_owned()).collect();
+    for part in path.split('/') {
+        match part {
+            "" | "." => {}
+            ".." => {
+                parts.pop()?;
+            }
+            other => parts.push(other.to_owned()),
+        }
+    }
+    Some(parts.iter().collect())
+}
+
+/// Paths outside the repository that a tracked file names, as `file: token` lines.
+fn references_outside(files: &[(PathBuf, String)]) -> Vec<String> {
+    // Spelt in pieces so that this file does not match itself.
+    let forbidden = [
+        concat!("..", "/shared"),
+        concat!("shared", "/sdplib"),
+        concat!("shared", "/spec"),
+        concat!("shared", "/seeds"),
+    ];
+    let machine = ["/work/", "/home/", "/root/", "/Users/", "/mnt/", "/tmp/"];
+    let mut found = Vec::new();
+    for (path, text) in files {
+        for needle in forbidden {
+            if text.contains(needle) {
+                found.push(format!("{}: {needle}", path.display()));
+            }
+        }
+        for prefix in machine {
+            for start in token_starts(text, prefix) {
+                found.push(format!("{}: {}", path.display(), path_token(text, start)));
+            }
+        }
+        let folder = path.parent().unwrap_or(Path::new(""));
+        for start in token_starts(text, "../") {
+            let token = path_token(text, start);
+            match resolve_inside(folder, token) {
+                Some(target) if root().join(&target).exists() => {}
+                _ => found.push(format!("{}: {token}", path.display())),
+            }
+        }
+    }
+    found
+}
+
+/// `docs/*.md` files that a tracked file names but the repository does not have.
+fn missing_docs(files: &[(PathBuf, String)]) -> Vec<String> {
+    let mut found = Vec::new();
+    for (path, text) in files {
+        for (start, _) in text.match_indices("docs/") {
+            let token = path_token(text, start);
+            let name = token.split('#').next().unwrap_or(token);
+            if name.ends_with(".md") && !root().join(name).is_file() {
+                found.push(format!("{}: {name}", path.display()));
+            }
+        }
+    }
+    found
+}
+
+/// The section numbers ("1", "2", "4.1") of `docs/MODEL.md`'s headings `## 1. …`, `### 4.1 …`.
+fn model_sections(model: &str) -> Vec<String> {
+    model
+        .lines()
+        .filter_map(|line| line.strip_prefix("## ").or_else(|| line.strip_prefix("### ")))
+        .filter_map(|heading| {
+            let number: String =
+                heading.chars().take_while(|c| c.is_ascii_digit() || *c == '.').collect();
+            let number = number.trim_end_matches('.');
+            (!number.is_empty()).then(|| number.to_owned())
+        })
+        .collect()
+}
+
+/// Every section a "MODEL.md §n" citation names: `§n`, `§n.m`, ranges `§1–2` and lists
+/// `§3 and §6`, `§1, §2`.
+fn model_citations(text: &str) -> Vec<String> {
+    let mut cited = Vec::new();
+    for (start, needle) in text.match_indices("MODEL.md") {
+        let mut rest = &text[start + needle.len()..];
+        rest = rest.strip_prefix('`').unwrap_or(rest);
+        rest = rest.strip_prefix("'s").unwrap_or(rest);
+        loop {
+            let trimmed = rest.trim_start();
+            let Some(after) = trimmed.strip_prefix('§') else { break };
+            let number: String =
+                after.chars().take_while(|c| c.is_ascii_digit() || *c == '.').collect();
+            let number = number.trim_end_matches('.').to_owned();
+            if number.is_empty() {
+                break;
+            }
+            rest = &after[number.len()..];
+            if let Some(upper) = rest.strip_prefix('–').or_else(|| rest.strip_prefix('-')) {
+                let to: String = upper.chars().take_while(|c| c.is_ascii_digit()).collect();
+                if let (Ok(a), Ok(b)) = (number.parse::<u32>(), to.parse::<u32>()) {
+                    cited.extend((a..=b).map(|n| n.to_string()));
+                    rest = &upper[to.len()..];
+                } else {
+                    cited.push(number);
+                }
+            } else {
+                cited.push(number);
+            }
+            let next = rest.trim_start();
+            match [", ", "and ", "or "].iter().find_map(|sep| next.strip_prefix(sep)) {
+                Some(more) if more.trim_start().starts_with('§') => rest = more,
+                _ => break,
+            }
+        }
+    }
+    cited
+}
+
+/// Citations of `docs/MODEL.md` sections that it does not have, as `file: §n` lines.
+fn dangling_model_citations(files: &[(PathBuf, String)], model: &str) -> Vec<String> {
+    let sections = model_sections(model);
+    let mut found = Vec::new();
+    for (path, text) in files {
+        for cited in model_citations(text) {
+            if !sections.contains(&cited) {
+                found.push(format!("{}: MODEL.md §{cited}", path.display()));
+            }
+        }
+    }
+    found
+}
+
+#[test]
+fn no_tracked_file_reaches_outside_the_repository() {
+    let found = references_outside(&tracked_texts());
+    assert!(found.is_empty(), "paths outside the repository:\n{}", found.join("\n"));
+}
+
+#[test]
+fn every_docs_file_named_exists() {
+    let found = missing_docs(&tracked_texts());
+    assert!(found.is_empty(), "missing docs files:\n{}", found.join("\n"));
+}
+
+#[test]
+fn every_model_citation_names_a_section_of_docs_model() {
+    let model = std::fs::read_to_string(root().join("docs/MODEL.md")).unwrap();
+    assert!(model_sections(&model).len() >= 7, "docs/MODEL.md lost its numbered sections");
+    let files = tracked_texts();
+    let citations: usize = files.iter().map(|(_, text)| model_citations(text).len()).sum();
+    assert!(citations > 20, "the scan found too few citations ({citations})");
+    let found = dangling_model_citations(&files, &model);
+    assert!(found.is_empty(), "citations of missing sections:\n{}", found.join("\n"));
+}
+
+/// The checks above catch what they are for (so that they cannot pass by finding nothing).
+#[test]
+fn the_reference_checks_catch_planted_mistakes() {
+    let model = "# Model\n\n## 1. Scenario\n\n## 2. Channels\n\n### 2.1 Rates\n";
+    assert_eq!(model_sections(model), ["1", "2", "2.1"]);
+    let file = "crates/starris-sdp/benches/planted.rs";
+    let planted = |text: &str| vec![(PathBuf::from(file), text.to_owned())];
+    for outside in [
+        concat!("see ", "../", "shared/sdplib for the data"),
+        concat!("let p = \"", "/work", "/main/data\";"),
+        "#[path = \"../../../../elsewhere/mod.rs\"]",
+        "#[path = \"../src/missing.rs\"]",
+    ] {
+        assert!(!references_outside(&planted(outside)).is_empty(), "not caught: {outside}");
+    }
+    assert!(references_outside(&planted("#[path = \"../tests/common/mod.rs\"]")).is_empty());
+    assert_eq!(missing_docs(&planted("see docs/NOWHERE.md")).len(), 1);
+    assert!(missing_docs(&planted("see docs/MODEL.md §1")).is_empty());
+    let cited = model_citations("MODEL.md §1–2, MODEL.md's §2.1 and §9; (MODEL.md §3)");
+    assert_eq!(cited, ["1", "2", "2.1", "9", "3"]);
+    let dangling = dangling_model_citations(&planted("MODEL.md §2 and §9"), model);
+    assert_eq!(dangling, [format!("{file}: MODEL.md §9")]);
+}

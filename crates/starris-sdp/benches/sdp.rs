@@ -1,7 +1,5 @@
 //! Criterion benchmarks: P3-shaped SDPs at M = 10…60 (K = 5) and the SDPLIB set.
 
-use std::path::PathBuf;
-
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use starris_sdp::{Settings, sdpa};
 
@@ -25,9 +23,7 @@ fn p3(c: &mut Criterion) {
 }
 
 fn sdplib(c: &mut Criterion) {
-    let folder = std::env::var_os("STARRIS_SDPLIB").map(PathBuf::from).unwrap_or_else(|| {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/sdplib")
-    });
+    let folder = common::sdplib();
     let solver = Settings::default().validate().expect("default settings are valid");
     let mut group = c.benchmark_group("sdplib");
     group.sample_size(10);
@@ -35,9 +31,9 @@ fn sdplib(c: &mut Criterion) {
         "control1", "control2", "hinf1", "qap5", "theta1", "truss1", "truss3", "truss4", "gpp100",
         "mcp100", "infp1", "infd1", "arch0",
     ] {
-        let Ok(text) = std::fs::read_to_string(folder.join(format!("{name}.dat-s"))) else {
-            continue;
-        };
+        let path = folder.join(format!("{name}.dat-s"));
+        let text = std::fs::read_to_string(&path)
+            .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
         let problem = sdpa::read(&text).expect("SDPLIB files parse");
         group.bench_with_input(BenchmarkId::from_parameter(name), &problem, |b, problem| {
             b.iter(|| solver.solve(problem))

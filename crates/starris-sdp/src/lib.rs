@@ -12,7 +12,7 @@
 //! per-slot SDP in the lifted coefficient matrices E^r, E^t of size M + 1 (complex Hermitian),
 //! with the SCA-linearised rate constraint (eq. 16) and the SROCR constraint (eq. 19): a few
 //! dozen equality constraints, almost all unit entries or rank-one terms. The project's
-//! `SDP-NOTES.md` writes P3 in this form.
+//! `docs/sdp-solver.md` writes P3 in this form.
 //!
 //! Method: infeasible-start primal-dual path following with the HKM search direction and
 //! Mehrotra's predictor–corrector. HKM (rather than NT) because its Schur complement

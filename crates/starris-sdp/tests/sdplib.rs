@@ -1,4 +1,4 @@
-//! SDPLIB 1.2: every problem of `../shared/sdplib/` solves with the status and optimum its README gives.
+//! SDPLIB 1.2: every problem of `tests/data/sdplib/` solves with the status and optimum its README gives.
 
 #![allow(clippy::print_stderr)] // Each solve reports what it reached (shown with --nocapture).
 

@@ -5,11 +5,11 @@
 //! e_maxᴴ E e_max ≥ α Tr E (P3, eq. 13): Algorithm 1 ([`Beamformer::optimise_slot`]).
 //!
 //! P3 is an SDP with two complex Hermitian (M+1)-blocks, solved by the native solver of
-//! `starris-sdp` through `starris-conic` (SDP-NOTES.md's form). Every extracted rank-one point
-//! ([`principal`]) is evaluated with the exact rates of `starris-channel`, and a slot's result is
-//! never worse than its start. The three surface kinds of MODEL.md §6 (energy splitting, mode
-//! selection, the conventional pair) share the loop; slots run in parallel
-//! ([`Beamformer::optimise_slots`]).
+//! `starris-sdp` through `starris-conic` (in the form of the project's docs/sdp-solver.md §6).
+//! Every extracted rank-one point ([`principal`]) is evaluated with the exact rates of
+//! `starris-channel`, and a slot's result is never worse than its start. The three surface kinds
+//! of MODEL.md §6 (energy splitting, mode selection, the conventional pair) share the loop; slots
+//! run in parallel ([`Beamformer::optimise_slots`]).
 
 mod algorithm;
 mod error;

@@ -1,5 +1,5 @@
 //! One P3 (MODEL.md §3, letter eq. 13 with the SROCR constraint) built with starris-conic in the
-//! form of SDP-NOTES.md, solved by the native SDP backend.
+//! form of docs/sdp-solver.md §6, solved by the native SDP backend.
 
 use starris_conic::{
     Affine, Backend, Constraint, Domain, MatVar, MatrixKind, Model, Settings, c64,

@@ -293,7 +293,8 @@ fn malformed_inputs_are_refused() {
 /// The SROCR path itself: with υ = 1e-9 the near-rank-one relaxations of the default scenario
 /// (λ_max/Tr about 1 − 1e-7) do get the constraint e_maxᴴ E e_max ≥ α Tr E, with α > 0; every
 /// step solved to full accuracy honours it (to 1e-6; steps at α = 1, the degenerate case of
-/// SDP-NOTES.md, end almost optimal and are not counted), and the slot ends no worse than its start.
+/// docs/sdp-solver.md §6, end almost optimal and are not counted), and the slot ends no worse
+/// than its start.
 #[test]
 fn srocr_constraint_holds_when_it_is_imposed() {
     let beamformer =

@@ -6,13 +6,13 @@ use starris_sdp::{
     Block, BlockData, BlockKind, BlockValue, Mat, Par, Problem, Solution, c64, hermitian_eigen,
 };
 
-/// The SDPLIB folder: `$STARRIS_SDPLIB`, or `shared/sdplib` beside the workspace.
+/// The SDPLIB folder: `$STARRIS_SDPLIB` when set (another copy, e.g. the whole library), else
+/// the subset kept in the repository (`tests/data/sdplib/`, its README names the source).
 pub fn sdplib() -> std::path::PathBuf {
-    if let Some(path) = std::env::var_os("STARRIS_SDPLIB") {
-        return std::path::PathBuf::from(path);
-    }
-    let workspace = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let path = workspace.join("../shared/sdplib");
+    let path = match std::env::var_os("STARRIS_SDPLIB") {
+        Some(path) => std::path::PathBuf::from(path),
+        None => std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/sdplib"),
+    };
     assert!(path.is_dir(), "SDPLIB not found at {}; set STARRIS_SDPLIB", path.display());
     path
 }

@@ -1,4 +1,5 @@
-//! P3-shaped instances (SDP-NOTES.md): two complex (M+1)-blocks, K real 2×2 blocks, slacks.
+//! P3-shaped instances (docs/sdp-solver.md §6): two complex (M+1)-blocks, K real 2×2 blocks,
+//! slacks.
 //!
 //! Synthetic noise-normalised channels of the default scenario's magnitudes (direct links about
 //! 30 dB at full power, cascade terms about −17 dB per element): users 0…R−1 on the reflection
