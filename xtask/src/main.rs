@@ -1,6 +1,8 @@
-//! `cargo xtask`: project automation that needs no tool beyond cargo (reproduce-paper, bench).
+//! `cargo xtask`: project automation that needs no tool beyond cargo (reproduce-paper, bench,
+//! downstream).
 
 mod bench;
+mod downstream;
 mod figures;
 mod paper;
 mod report;
@@ -47,6 +49,9 @@ enum Task {
         #[arg(long)]
         sdplib: bool,
     },
+    /// Build and run a throwaway crate outside the workspace that depends on starris-channel and
+    /// starris-sdp by path, so that both work as plain dependencies of someone else's crate.
+    Downstream,
 }
 
 /// Writes `bytes` atomically (see `starris::write_atomically`).
@@ -85,6 +90,11 @@ fn main() -> anyhow::Result<()> {
             use std::io::Write;
             let line = format!("wrote the summary table of {}\n", path.display());
             std::io::stdout().write_all(line.as_bytes()).context("writing to standard output")
+        }
+        Task::Downstream => {
+            let output = downstream::downstream()?;
+            use std::io::Write;
+            std::io::stdout().write_all(output.as_bytes()).context("writing to standard output")
         }
     }
 }

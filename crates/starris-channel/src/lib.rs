@@ -21,6 +21,11 @@
 //! Fading is drawn once from the scenario's seed ([`Fading`]). Optimisers use the
 //! [`Normalisation::NoiseNormalised`] form (channels divided by σ); rates agree either way.
 
+/// The examples of this crate's README.md, compiled and run as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeExamples;
+
 mod budget;
 mod channel;
 mod constraints;

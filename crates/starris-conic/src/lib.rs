@@ -39,6 +39,11 @@
 //! # Ok::<(), starris_conic::ConicError>(())
 //! ```
 
+/// The examples of this crate's README.md, compiled and run as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeExamples;
+
 mod clarabel_backend;
 mod error;
 mod model;

@@ -10,6 +10,11 @@
 //! Everything is in the noise-normalised form of `starris-channel` (gains |g|²/σ², noise 1)
 //! unless the caller passes another noise power.
 
+/// The examples of this crate's README.md, compiled and run as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeExamples;
+
 mod error;
 mod kkt;
 mod sca;

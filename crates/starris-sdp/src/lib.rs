@@ -58,6 +58,11 @@
 //! ([`sdpa::read`]); settings when validated ([`Settings::validate`]). A solve never fails:
 //! infeasibility, iteration limits and numerical trouble are a [`Status`] in the [`Solution`].
 
+/// The examples of this crate's README.md, compiled and run as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeExamples;
+
 mod dense;
 mod error;
 mod facial;

@@ -11,6 +11,11 @@
 //! of MODEL.md §6 (energy splitting, mode selection, the conventional pair) share the loop; slots
 //! run in parallel ([`Beamformer::optimise_slots`]).
 
+/// The examples of this crate's README.md, compiled and run as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeExamples;
+
 mod algorithm;
 mod error;
 mod extract;

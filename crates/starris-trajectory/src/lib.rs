@@ -11,6 +11,11 @@
 //! under a trust region ([`optimise_trajectory`]). Returned trajectories satisfy P4's
 //! constraints ([`trajectory_violation`]).
 
+/// The examples of this crate's README.md, compiled and run as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeExamples;
+
 mod bounds;
 mod error;
 mod sca;

@@ -24,6 +24,11 @@
 //!
 //! Coefficients enter the channel as u_m = √β_m · e^{jθ_m} in g_kn = h_kn + r_kᴴ diag(u) g_n.
 
+/// The examples of this crate's README.md, compiled and run as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeExamples;
+
 mod error;
 mod evaluate;
 mod files;
