@@ -111,6 +111,16 @@ pub enum Reason {
         /// The exclusive upper bound.
         len: usize,
     },
+    /// A number outside the physically meaningful range the project accepts (MODEL.md §1).
+    #[error("is {value}, outside the accepted range [{min}, {max}]")]
+    OutsideRange {
+        /// The value given.
+        value: f64,
+        /// The smallest accepted value.
+        min: f64,
+        /// The largest accepted value.
+        max: f64,
+    },
     /// An index given twice in what should be a permutation.
     #[error("holds index {index} twice")]
     Repeated {

@@ -13,6 +13,22 @@ pub const MAX_SLOTS: usize = 100_000;
 pub const MAX_ELEMENTS: usize = 4_096;
 /// Largest user count accepted.
 pub const MAX_USERS: usize = 64;
+/// Largest |coordinate| of any horizontal position, in metres (100 km).
+pub const MAX_COORDINATE_M: f64 = 1e5;
+/// Accepted range of the UAV altitude and the surface height, in metres.
+pub const HEIGHT_RANGE_M: (f64, f64) = (0.0, 1e4);
+/// Accepted range of the UAV's largest step per slot, in metres.
+pub const MAX_STEP_RANGE_M: (f64, f64) = (0.0, 1e5);
+/// Accepted range of the UAV's power budget, in dBm (1 µW to 1 kW).
+pub const MAX_POWER_RANGE_DBM: (f64, f64) = (-30.0, 60.0);
+/// Accepted range of the noise power, in dBm.
+pub const NOISE_RANGE_DBM: (f64, f64) = (-200.0, 0.0);
+/// Accepted range of the path gain at 1 m, in dB.
+pub const REFERENCE_GAIN_RANGE_DB: (f64, f64) = (-100.0, 0.0);
+/// Accepted range of every path-loss exponent.
+pub const EXPONENT_RANGE: (f64, f64) = (1.0, 10.0);
+/// Accepted range of the element spacing, in wavelengths.
+pub const SPACING_RANGE_WAVELENGTHS: (f64, f64) = (0.0, 10.0);
 
 /// A scenario as written by a user: not yet checked. Call [`Scenario::validate`] to use it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -39,8 +55,10 @@ pub struct Uav {
     /// Flight altitude H.
     pub altitude_m: f64,
     /// Initial horizontal position q_1⁰.
+    #[serde(deserialize_with = "point")]
     pub start_m: [f64; 2],
     /// Final horizontal position q_{N+1}⁰.
+    #[serde(deserialize_with = "point")]
     pub end_m: [f64; 2],
     /// Largest horizontal move per slot, D.
     pub max_step_m: f64,
@@ -55,6 +73,7 @@ pub struct Uav {
 #[serde(deny_unknown_fields)]
 pub struct Surface {
     /// Horizontal position ω_R of the first element.
+    #[serde(deserialize_with = "point")]
     pub position_m: [f64; 2],
     /// Height z_R.
     pub height_m: f64,
@@ -89,7 +108,18 @@ pub struct User {
     /// Which space of the surface the user is in; must agree with the position.
     pub side: Side,
     /// Horizontal position ω_k (users are on the ground, z = 0).
+    #[serde(deserialize_with = "point")]
     pub position_m: [f64; 2],
+}
+
+/// Reads a horizontal point `[x, y]` and refuses any other length (TOML readers otherwise drop
+/// a third value silently).
+fn point<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<[f64; 2], D::Error> {
+    let values = Vec::<f64>::deserialize(deserializer)?;
+    match values[..] {
+        [x, y] => Ok([x, y]),
+        _ => Err(serde::de::Error::invalid_length(values.len(), &"a point [x, y] in metres")),
+    }
 }
 
 impl Scenario {
@@ -168,9 +198,20 @@ fn non_negative(field: &str, value: f64) -> Result<f64, ChannelError> {
     }
 }
 
+/// A finite `value` in `[min, max]` (a `min` of 0 is exclusive where `positive`, as for
+/// heights of the UAV and step lengths).
+fn within(field: &str, value: f64, (min, max): (f64, f64)) -> Result<f64, ChannelError> {
+    finite(field, value)?;
+    if (min..=max).contains(&value) {
+        Ok(value)
+    } else {
+        Err(ChannelError::invalid(field, Reason::OutsideRange { value, min, max }))
+    }
+}
+
 fn finite_point(field: &str, point: [f64; 2]) -> Result<[f64; 2], ChannelError> {
-    for value in point {
-        finite(field, value)?;
+    for (axis, value) in ["0", "1"].into_iter().zip(point) {
+        within(&format!("{field}.{axis}"), value, (-MAX_COORDINATE_M, MAX_COORDINATE_M))?;
     }
     Ok(point)
 }
@@ -186,13 +227,16 @@ fn count(field: &str, value: usize, max: usize) -> Result<usize, ChannelError> {
 fn validate(s: &Scenario) -> Result<(), ChannelError> {
     let slots = count("uav.slots", s.uav.slots, MAX_SLOTS)?;
     let altitude_m = positive("uav.altitude_m", s.uav.altitude_m)?;
+    within("uav.altitude_m", altitude_m, HEIGHT_RANGE_M)?;
     let start = finite_point("uav.start_m", s.uav.start_m)?;
     let end = finite_point("uav.end_m", s.uav.end_m)?;
     let max_step_m = positive("uav.max_step_m", s.uav.max_step_m)?;
-    finite("uav.max_power_dbm", s.uav.max_power_dbm)?;
+    within("uav.max_step_m", max_step_m, MAX_STEP_RANGE_M)?;
+    within("uav.max_power_dbm", s.uav.max_power_dbm, MAX_POWER_RANGE_DBM)?;
 
     let surface = finite_point("surface.position_m", s.surface.position_m)?;
     let height_m = non_negative("surface.height_m", s.surface.height_m)?;
+    within("surface.height_m", height_m, HEIGHT_RANGE_M)?;
     if altitude_m <= height_m {
         return Err(ChannelError::invalid(
             "uav.altitude_m",
@@ -203,13 +247,15 @@ fn validate(s: &Scenario) -> Result<(), ChannelError> {
     if elements % 2 == 1 {
         return Err(ChannelError::invalid("surface.elements", Reason::Odd { value: elements }));
     }
-    positive("surface.spacing_wavelengths", s.surface.spacing_wavelengths)?;
+    let spacing = positive("surface.spacing_wavelengths", s.surface.spacing_wavelengths)?;
+    within("surface.spacing_wavelengths", spacing, SPACING_RANGE_WAVELENGTHS)?;
 
-    finite("propagation.reference_gain_db", s.propagation.reference_gain_db)?;
-    finite("propagation.noise_dbm", s.propagation.noise_dbm)?;
-    positive("propagation.exponent_uav_user", s.propagation.exponent_uav_user)?;
-    positive("propagation.exponent_uav_surface", s.propagation.exponent_uav_surface)?;
-    positive("propagation.exponent_surface_user", s.propagation.exponent_surface_user)?;
+    let p = &s.propagation;
+    within("propagation.reference_gain_db", p.reference_gain_db, REFERENCE_GAIN_RANGE_DB)?;
+    within("propagation.noise_dbm", p.noise_dbm, NOISE_RANGE_DBM)?;
+    within("propagation.exponent_uav_user", p.exponent_uav_user, EXPONENT_RANGE)?;
+    within("propagation.exponent_uav_surface", p.exponent_uav_surface, EXPONENT_RANGE)?;
+    within("propagation.exponent_surface_user", p.exponent_surface_user, EXPONENT_RANGE)?;
 
     // The UAV's endpoints lie on the reflection side: that side is defined as the UAV's.
     for (field, point) in [("uav.start_m", start), ("uav.end_m", end)] {

@@ -115,7 +115,7 @@ fn nan_altitude() {
 fn infinite_user_coordinate() {
     assert_invalid(
         edited(|s| s.users[4].position_m[1] = f64::INFINITY),
-        "users[4].position_m",
+        "users[4].position_m.1",
         |r| matches!(r, Reason::NotFinite { .. }),
     );
 }
@@ -210,7 +210,7 @@ fn negative_path_loss_exponent() {
     assert_invalid(
         edited(|s| s.propagation.exponent_surface_user = -2.8),
         "propagation.exponent_surface_user",
-        |r| matches!(r, Reason::NotPositive { .. }),
+        |r| matches!(r, Reason::OutsideRange { value, min, .. } if *value == -2.8 && *min == 1.0),
     );
 }
 
@@ -239,4 +239,75 @@ fn not_toml_at_all() {
 #[test]
 fn wrong_type() {
     assert_parse_error_mentions(text_with("elements = 40", "elements = \"forty\""), &["elements"]);
+}
+
+/// Every number is bounded to a physically meaningful range (MODEL.md §1): magnitudes that once
+/// passed validation and failed deep inside an optimisation block are refused here, naming the
+/// field.
+#[test]
+fn every_number_outside_its_range_is_refused() {
+    type Edit = fn(&mut Scenario, f64);
+    let fields: [(&str, Edit); 16] = [
+        ("uav.altitude_m", |s, v| s.uav.altitude_m = v),
+        ("uav.start_m.0", |s, v| s.uav.start_m[0] = v),
+        ("uav.start_m.1", |s, v| s.uav.start_m[1] = v),
+        ("uav.end_m.0", |s, v| s.uav.end_m[0] = v),
+        ("uav.end_m.1", |s, v| s.uav.end_m[1] = v),
+        ("uav.max_step_m", |s, v| s.uav.max_step_m = v),
+        ("uav.max_power_dbm", |s, v| s.uav.max_power_dbm = v),
+        ("surface.position_m.1", |s, v| s.surface.position_m[1] = v),
+        ("surface.spacing_wavelengths", |s, v| s.surface.spacing_wavelengths = v),
+        ("propagation.reference_gain_db", |s, v| s.propagation.reference_gain_db = v),
+        ("propagation.noise_dbm", |s, v| s.propagation.noise_dbm = v),
+        ("propagation.exponent_uav_user", |s, v| s.propagation.exponent_uav_user = v),
+        ("propagation.exponent_uav_surface", |s, v| s.propagation.exponent_uav_surface = v),
+        ("propagation.exponent_surface_user", |s, v| s.propagation.exponent_surface_user = v),
+        ("users[0].position_m.0", |s, v| s.users[0].position_m[0] = v),
+        ("users[3].position_m.1", |s, v| s.users[3].position_m[1] = v),
+    ];
+    for (field, edit) in fields {
+        for value in [1e6, 1e30, 1e308] {
+            let error = edited(|s| edit(s, value));
+            let ChannelError::Invalid { field: got, .. } = &error else {
+                panic!("{field} = {value}: {error}");
+            };
+            // A huge altitude or step may first break another rule that names it; what counts
+            // is that the scenario is refused naming the field.
+            assert_eq!(got, field, "{field} = {value}: {error}");
+        }
+    }
+    assert_invalid(
+        edited(|s| s.uav.max_power_dbm = 61.0),
+        "uav.max_power_dbm",
+        |r| matches!(r, Reason::OutsideRange { min, max, .. } if *min == -30.0 && *max == 60.0),
+    );
+    assert_invalid(
+        edited(|s| s.propagation.exponent_uav_user = 0.5),
+        "propagation.exponent_uav_user",
+        |r| matches!(r, Reason::OutsideRange { value, .. } if *value == 0.5),
+    );
+    // The ends of each range are accepted (the cascade-dominated scenario uses o₁ = 10).
+    let mut s = Scenario::paper();
+    s.propagation.exponent_uav_user = 10.0;
+    s.uav.max_power_dbm = 60.0;
+    s.propagation.noise_dbm = -200.0;
+    assert!(s.validate().is_ok());
+}
+
+/// A point with three coordinates is refused, not truncated to two.
+#[test]
+fn points_of_the_wrong_length_are_refused() {
+    for (find, replace) in [
+        ("start_m = [10.0, -250.0]", "start_m = [10.0, -40.0, 30.0]"),
+        ("end_m = [10.0, 250.0]", "end_m = [10.0]"),
+        ("position_m = [0.0, 0.0]", "position_m = [0.0, 0.0, 20.0]"),
+        ("position_m = [30.0, -20.0]", "position_m = []"),
+    ] {
+        let error = text_with(find, replace);
+        assert_parse_error_mentions(error, &["invalid length", "a point [x, y]"]);
+    }
+    let json = serde_json::to_string(&Scenario::paper()).unwrap();
+    let json = json.replacen("\"start_m\":[10.0,-250.0]", "\"start_m\":[10.0,-250.0,1.0]", 1);
+    assert!(json.contains("-250.0,1.0"));
+    assert_parse_error_mentions(Scenario::from_json(&json).unwrap_err(), &["invalid length"]);
 }

@@ -46,7 +46,10 @@ enum Command {
     },
     /// Solve an SDP with the native interior-point solver and print status, objectives, gap,
     /// iterations and time. SDPA sparse files (`.dat-s`) report SDPA's objectives and
-    /// statuses; `starris-sdp-problem/1` JSON files (`.json`) this crate's.
+    /// statuses; `starris-sdp-problem/1` JSON files (`.json`) this crate's. Exit codes: 0
+    /// optimal or near optimal, 1 an error (unreadable or invalid file), 3 primal infeasible,
+    /// 4 dual infeasible (both in the file's convention), 5 iteration limit, 6 numerical
+    /// failure; the report (`--json` too) goes to standard output either way.
     Sdp {
         /// The problem file (`.dat-s` or `.json`).
         file: PathBuf,
@@ -66,6 +69,9 @@ enum Command {
         /// facial reduction first.
         #[arg(long)]
         no_facial_reduction: bool,
+        /// Refuse problems whose estimated solver memory exceeds this many GiB.
+        #[arg(long, default_value_t = 8.0)]
+        memory_limit_gib: f64,
     },
     /// Run one joint optimisation (Algorithm 4), print a short summary and write the result
     /// (`starris-result/1` JSON) atomically: an interrupted run leaves no partial file.
@@ -113,8 +119,9 @@ enum Command {
 
 fn main() -> ExitCode {
     match run(Cli::parse()) {
-        Ok(true) => ExitCode::SUCCESS,
-        Ok(false) => ExitCode::FAILURE,
+        Ok(Outcome::Passed) => ExitCode::SUCCESS,
+        Ok(Outcome::Failed) => ExitCode::FAILURE,
+        Ok(Outcome::Code(code)) => ExitCode::from(code),
         Err(error) => {
             output::error(&format!("{error:#}"));
             ExitCode::FAILURE
@@ -122,14 +129,30 @@ fn main() -> ExitCode {
     }
 }
 
-/// Runs a command; `Ok(false)` when it ran but found a failure (an evaluation check).
-fn run(cli: Cli) -> anyhow::Result<bool> {
+/// How a command that ran ends (an error ends it with exit code 1).
+enum Outcome {
+    /// Exit code 0.
+    Passed,
+    /// Exit code 1: it ran and found a failure (an evaluation check).
+    Failed,
+    /// A documented code of its own (`starris sdp`: one per status).
+    Code(u8),
+}
+
+impl From<bool> for Outcome {
+    fn from(passed: bool) -> Outcome {
+        if passed { Outcome::Passed } else { Outcome::Failed }
+    }
+}
+
+/// Runs a command.
+fn run(cli: Cli) -> anyhow::Result<Outcome> {
     match cli.command {
         Command::Run(args) => {
             let scheme: starris::Scheme = args.scheme.parse()?;
             let scenario = read_scenario(&args.scenario)?;
             output::stdout(&run::run(&args, &scenario, scheme)?)?;
-            Ok(true)
+            Ok(Outcome::Passed)
         }
         Command::Sweep { sweep, out, shard, threads, quiet } => {
             let summary = sweep::sweep(sweep::SweepRequest {
@@ -140,11 +163,11 @@ fn run(cli: Cli) -> anyhow::Result<bool> {
                 quiet,
             })?;
             output::stdout(&summary)?;
-            Ok(true)
+            Ok(Outcome::Passed)
         }
         Command::Merge { dir, allow_missing } => {
             output::stdout(&sweep::merge(&dir, allow_missing)?)?;
-            Ok(true)
+            Ok(Outcome::Passed)
         }
         Command::Evaluate { scenario, result, json } => {
             let scenario = read_scenario(&scenario)?;
@@ -154,11 +177,14 @@ fn run(cli: Cli) -> anyhow::Result<bool> {
             } else {
                 output::stdout(&run::evaluation_text(&evaluation))?;
             }
-            Ok(evaluation.passed)
+            Ok(evaluation.passed.into())
         }
-        Command::Init { out: None } => output::stdout(PAPER_SCENARIO_TOML).map(|()| true),
+        Command::Init { out: None } => {
+            output::stdout(PAPER_SCENARIO_TOML).map(|()| Outcome::Passed)
+        }
         Command::Init { out: Some(path) } => {
-            output::write_atomically(&path, PAPER_SCENARIO_TOML.as_bytes()).map(|()| true)
+            output::write_atomically(&path, PAPER_SCENARIO_TOML.as_bytes())
+                .map(|()| Outcome::Passed)
         }
         Command::Check { scenario, json } => {
             let scenario = read_scenario(&scenario)?;
@@ -168,9 +194,17 @@ fn run(cli: Cli) -> anyhow::Result<bool> {
             } else {
                 output::stdout(&summary.to_text())?;
             }
-            Ok(true)
+            Ok(Outcome::Passed)
         }
-        Command::Sdp { file, json, tolerance, max_iterations, trace, no_facial_reduction } => {
+        Command::Sdp {
+            file,
+            json,
+            tolerance,
+            max_iterations,
+            trace,
+            no_facial_reduction,
+            memory_limit_gib,
+        } => {
             let settings = starris_sdp::Settings {
                 tolerance_gap: tolerance,
                 tolerance_feasibility: tolerance,
@@ -178,13 +212,13 @@ fn run(cli: Cli) -> anyhow::Result<bool> {
                 facial_reduction: !no_facial_reduction,
                 ..Default::default()
             };
-            let report = sdp::solve(&file, settings, trace)?;
+            let report = sdp::solve(&file, settings, trace, memory_limit_gib)?;
             if json {
                 output::stdout(&(serde_json::to_string_pretty(&report)? + "\n"))?;
             } else {
                 output::stdout(&report.to_text())?;
             }
-            Ok(true)
+            Ok(Outcome::Code(report.exit_code))
         }
     }
 }

@@ -75,6 +75,8 @@ pub(crate) fn run(
     settings.relative_tolerance = request.tolerance.unwrap_or(settings.relative_tolerance);
     let optimiser = settings.validate()?;
     let out = request.out.clone().unwrap_or_else(|| default_out(&request.scenario, scheme));
+    // Before the optimisation, not after it: a target that cannot be written fails at once.
+    starris::check_writable(&out).with_context(|| format!("cannot write {}", out.display()))?;
     let bar = if request.quiet {
         ProgressBar::hidden()
     } else {

@@ -25,18 +25,35 @@ pub(crate) struct Report {
     /// Constraints removed by facial reduction before the solve, in the file's numbering (from
     /// 1 in SDPA files, from 0 in JSON ones).
     removed_constraints: Vec<usize>,
+    /// The process's exit code for this status: 0 optimal or near optimal, 3 primal
+    /// infeasible, 4 dual infeasible (in the file's convention), 5 iteration limit, 6
+    /// numerical failure.
+    pub(crate) exit_code: u8,
     /// The per-iteration trace, when asked for (in the solver's own convention).
     #[serde(skip_serializing_if = "Option::is_none")]
     trace: Option<Vec<Iteration>>,
 }
 
 /// Reads, solves and summarises `file`.
-pub(crate) fn solve(file: &Path, settings: Settings, trace: bool) -> anyhow::Result<Report> {
+pub(crate) fn solve(
+    file: &Path,
+    settings: Settings,
+    trace: bool,
+    memory_limit_gib: f64,
+) -> anyhow::Result<Report> {
+    if !(memory_limit_gib.is_finite() && memory_limit_gib > 0.0) {
+        anyhow::bail!("--memory-limit-gib must be a positive number, got {memory_limit_gib}");
+    }
+    let limit_bytes = (memory_limit_gib * (1u64 << 30) as f64).min(u64::MAX as f64) as u64;
     let text =
         std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))?;
     let is_json = file.extension().is_some_and(|e| e == "json");
-    let problem = if is_json { json::read(&text) } else { sdpa::read(&text) }
-        .with_context(|| format!("{} is not a valid problem", file.display()))?;
+    let problem = if is_json {
+        json::read_limited(&text, limit_bytes)
+    } else {
+        sdpa::read_limited(&text, limit_bytes)
+    }
+    .with_context(|| format!("{} is not a valid problem", file.display()))?;
     let solution = settings.validate().context("invalid solver settings")?.solve(&problem);
     let (primal_objective, dual_objective, status) = if is_json {
         (solution.primal_objective, solution.dual_objective, status_name(&solution.status, false))
@@ -44,6 +61,7 @@ pub(crate) fn solve(file: &Path, settings: Settings, trace: bool) -> anyhow::Res
         let (primal, dual) = sdpa::sdpa_objectives(&solution);
         (primal, dual, status_name(&solution.status, true))
     };
+    let exit_code = exit_code(&solution.status, !is_json);
     Ok(Report {
         file: file.display().to_string(),
         convention: if is_json { "starris" } else { "sdpa" },
@@ -62,8 +80,21 @@ pub(crate) fn solve(file: &Path, settings: Settings, trace: bool) -> anyhow::Res
             .iter()
             .map(|i| if is_json { *i } else { i + 1 })
             .collect(),
+        exit_code,
         trace: trace.then(|| solution.trace.clone()),
     })
+}
+
+/// The documented exit code of a status; infeasibility is named in the file's convention (an
+/// SDPA file's primal is this crate's dual).
+fn exit_code(status: &Status, sdpa_convention: bool) -> u8 {
+    match (status, sdpa_convention) {
+        (Status::Optimal | Status::NearOptimal { .. }, _) => 0,
+        (Status::PrimalInfeasible { .. }, false) | (Status::DualInfeasible { .. }, true) => 3,
+        (Status::DualInfeasible { .. }, false) | (Status::PrimalInfeasible { .. }, true) => 4,
+        (Status::IterationLimit { .. }, _) => 5,
+        (Status::NumericalFailure { .. }, _) => 6,
+    }
 }
 
 /// The status in words; for SDPA files in SDPA's naming (its (P) is our dual).

@@ -15,12 +15,51 @@ fn case_path(out: &Path, id: &str) -> PathBuf {
     out.join("cases").join(format!("{id}.json"))
 }
 
-/// Whether `path` holds the finished run of case `id`.
-fn finished(path: &Path, id: &str) -> bool {
-    std::fs::read_to_string(path)
-        .ok()
-        .and_then(|text| RunResult::from_json(&text).ok())
-        .is_some_and(|result| result_is_case(&result, id))
+/// What a case file holds.
+enum CaseFile {
+    /// No file yet.
+    Absent,
+    /// The finished run of the case, passing its evaluation.
+    Finished,
+    /// A file that is not the case's finished run (unreadable, not a result, another case's
+    /// inputs, or failing evaluation): the reason.
+    Damaged(String),
+}
+
+/// Reads and checks the case file `path` of case `id`, evaluation included.
+fn case_file(path: &Path, id: &str) -> CaseFile {
+    let bytes = match std::fs::read(path) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return CaseFile::Absent,
+        Err(e) => return CaseFile::Damaged(format!("unreadable: {e}")),
+        Ok(bytes) => bytes,
+    };
+    let damaged = |why: String| CaseFile::Damaged(why);
+    let Ok(text) = String::from_utf8(bytes) else {
+        return damaged("not UTF-8 text".into());
+    };
+    let result = match RunResult::from_json(&text) {
+        Ok(result) => result,
+        Err(e) => return damaged(format!("not a result: {e}")),
+    };
+    if !result_is_case(&result, id) {
+        return damaged("its inputs hash differently (another case's result)".into());
+    }
+    let scenario = match Scenario::validate(result.scenario.clone()) {
+        Ok(scenario) => scenario,
+        Err(e) => return damaged(format!("its scenario is not valid: {e}")),
+    };
+    match starris::evaluate(&scenario, &result) {
+        Ok(evaluation) if evaluation.passed => CaseFile::Finished,
+        Ok(evaluation) => damaged(format!("failed checks: {}", failed_checks(&evaluation))),
+        Err(e) => damaged(format!("cannot be evaluated: {e}")),
+    }
+}
+
+/// The names of an evaluation's failed checks, comma-separated.
+fn failed_checks(evaluation: &starris::Evaluation) -> String {
+    let names: Vec<&str> =
+        evaluation.checks.iter().filter(|c| !c.passed).map(|c| c.name.as_str()).collect();
+    names.join(", ")
 }
 
 /// What `starris sweep` was asked to do.
@@ -71,12 +110,17 @@ pub(crate) fn sweep(request: SweepRequest) -> anyhow::Result<String> {
         bar
     };
     let (mut skipped, mut ran) = (0, 0);
+    let mut recomputed = Vec::new();
     for case in &mine {
         let path = case_path(&request.out, &case.id);
-        if finished(&path, &case.id) {
-            skipped += 1;
-            bar.inc(1);
-            continue;
+        match case_file(&path, &case.id) {
+            CaseFile::Finished => {
+                skipped += 1;
+                bar.inc(1);
+                continue;
+            }
+            CaseFile::Damaged(why) => recomputed.push(format!("{} ({why})", path.display())),
+            CaseFile::Absent => {}
         }
         let label = format!("{} seed {} {:?}", case.scheme, case.seed, case.overrides);
         bar.set_message(label.clone());
@@ -90,14 +134,18 @@ pub(crate) fn sweep(request: SweepRequest) -> anyhow::Result<String> {
         bar.inc(1);
     }
     bar.finish_and_clear();
-    Ok(format!(
+    let mut summary = format!(
         "sweep: {total} cases, shard {}/{} has {}: {ran} run, {skipped} already finished\n\
          results in {}\n",
         request.shard.0,
         request.shard.1,
         mine.len(),
         request.out.join("cases").display()
-    ))
+    );
+    for file in recomputed {
+        summary += &format!("recomputed a damaged case file: {file}\n");
+    }
+    Ok(summary)
 }
 
 /// One row of the merged table.
@@ -149,11 +197,18 @@ pub(crate) fn merge(dir: &Path, allow_missing: bool) -> anyhow::Result<String> {
     }
     let mut rows = Vec::new();
     let mut missing = Vec::new();
+    let mut failures = Vec::new();
     for label in &manifest.cases {
         let path = case_path(dir, &label.id);
-        let Ok(text) = std::fs::read_to_string(&path) else {
-            missing.push(label.id.clone());
-            continue;
+        let text = match std::fs::read(&path) {
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                missing.push(label.id.clone());
+                continue;
+            }
+            Err(e) => bail!("case file {}: {e}", path.display()),
+            Ok(bytes) => String::from_utf8(bytes).map_err(|e| {
+                anyhow::anyhow!("case file {} is not UTF-8 text: {e}", path.display())
+            })?,
         };
         let result =
             RunResult::from_json(&text).with_context(|| format!("case file {}", path.display()))?;
@@ -167,6 +222,13 @@ pub(crate) fn merge(dir: &Path, allow_missing: bool) -> anyhow::Result<String> {
         let scenario = Scenario::validate(result.scenario.clone())
             .with_context(|| format!("the scenario stored in {}", path.display()))?;
         let evaluation = starris::evaluate(&scenario, &result)?;
+        if !evaluation.passed {
+            failures.push(format!(
+                "case file {} fails evaluation: {}",
+                path.display(),
+                failed_checks(&evaluation)
+            ));
+        }
         rows.push(Row {
             id: label.id.clone(),
             scheme: label.scheme.to_string(),
@@ -223,7 +285,7 @@ pub(crate) fn merge(dir: &Path, allow_missing: bool) -> anyhow::Result<String> {
         merged.missing.len()
     );
     if failed > 0 {
-        bail!("{summary}");
+        bail!("{summary}{}\n(rerun the sweep to recompute them)", failures.join("\n"));
     }
     if !merged.missing.is_empty() && !allow_missing {
         bail!("{summary}(pass --allow-missing to merge a partial sweep)");

@@ -158,3 +158,27 @@ fn a_settings_file_sets_the_run_and_flags_override_it() {
     let message = text(&run.stderr);
     assert!(message.contains("settings") && message.contains("max_outer_iteration"), "{message}");
 }
+
+/// An `--out` that cannot be written is refused before the optimisation starts, and a device
+/// node is never replaced by a regular file (as root it once was).
+#[test]
+fn unwritable_targets_are_refused_before_the_run() {
+    let dir = folder("unwritable_out");
+    let scenario = write_scenario(&dir, &Scenario::paper());
+    let missing = dir.join("no-such-folder").join("r.json");
+    let targets = [("/dev/null", "not a regular file"), (dir.to_str().unwrap(), "is a folder")];
+    let missing_str = missing.to_string_lossy().into_owned();
+    for (target, why) in targets.into_iter().chain([(missing_str.as_str(), "No such file")]) {
+        if target == "/dev/null" && !Path::new(target).exists() {
+            continue;
+        }
+        let run = starris(&["run", &scenario, "--quiet", "--out", target]);
+        assert_eq!(run.status.code(), Some(1), "{target}");
+        let stderr = text(&run.stderr);
+        assert!(stderr.contains("cannot write") && stderr.contains(why), "{target}: {stderr}");
+        assert!(run.stdout.is_empty(), "{target}: the run went ahead");
+    }
+    if Path::new("/dev/null").exists() {
+        assert!(!std::fs::metadata("/dev/null").unwrap().is_file(), "/dev/null was replaced");
+    }
+}

@@ -55,5 +55,39 @@ fn refuses_a_corrupt_file() {
         .unwrap();
     assert!(!out.status.success());
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("SDPA line 5") && stderr.contains("EntryFields(4)"), "{stderr}");
+    assert!(stderr.contains("SDPA line 5") && stderr.contains("needs 5 fields"), "{stderr}");
+    assert_eq!(out.status.code(), Some(1));
+}
+
+/// Each status has its documented exit code, and the report is on standard output either way
+/// (`starris sdp` once exited 0 on infeasible and failed solves).
+#[test]
+fn exit_codes_follow_the_status() {
+    // SDPA's (P): minimise x s.t. diag(x − 1, −x − 1) ⪰ 0, infeasible; its (D) is unbounded.
+    let primal_infeasible = "1\n1\n-2\n1.0\n0 1 1 1 1.0\n0 1 2 2 1.0\n1 1 1 1 1.0\n1 1 2 2 -1.0\n";
+    // SDPA's (P): minimise −x s.t. diag(x, x) ⪰ 0, unbounded; its (D) is infeasible.
+    let dual_infeasible = "1\n1\n-2\n-1.0\n1 1 1 1 1.0\n1 1 2 2 1.0\n";
+    let cases = [
+        ("tiny.dat-s", TINY, &[][..], 0, "optimal"),
+        ("pinf.dat-s", primal_infeasible, &[][..], 3, "primal infeasible"),
+        ("dinf.dat-s", dual_infeasible, &[][..], 4, "dual infeasible"),
+        ("limit.dat-s", TINY, &["--max-iterations", "1"][..], 5, "iteration limit"),
+    ];
+    for (name, text, extra, code, status) in cases {
+        let path = temp_file(name, text);
+        let out = Command::new(env!("CARGO_BIN_EXE_starris"))
+            .args(["sdp", path.to_str().unwrap(), "--json"])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(code),
+            "{name}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert!(report["status"].as_str().unwrap().starts_with(status), "{name}: {report}");
+        assert_eq!(report["exit_code"], code, "{name}");
+    }
 }

@@ -123,7 +123,8 @@ fn a_killed_sweep_resumes_without_recomputing_finished_cases() {
     let summary = text(&resumed.stdout);
     assert!(summary.contains(&format!("{} already finished", before.len())), "{summary}");
     let after = case_files(&out);
-    let after: Vec<_> = after.into_iter().filter(|(name, _)| !name.starts_with('.')).collect();
+    // The killed writer's temporary file was removed when its case was written again.
+    assert!(after.iter().all(|(name, _)| !name.starts_with('.')), "left over: {after:?}");
     assert_eq!(after.len(), 8);
     for (name, modified) in &before {
         let now = after.iter().find(|(n, _)| n == name).unwrap();
@@ -132,4 +133,48 @@ fn a_killed_sweep_resumes_without_recomputing_finished_cases() {
     // A third run has nothing to do.
     let again = starris(&["sweep", &sweep, "--out", &out_str, "--quiet"]);
     assert!(text(&again.stdout).contains("0 run, 8 already finished"), "{}", text(&again.stdout));
+}
+
+/// A damaged case file is named by `merge` with the failed check, and the next sweep recomputes
+/// it (a parsable but tampered file was once never recomputed, and random bytes counted as
+/// "missing").
+#[test]
+fn damaged_case_files_are_named_and_recomputed() {
+    let dir = folder("sweep_damaged");
+    let sweep = write_sweep(&dir);
+    let out = dir.join("out");
+    let out_str = out.to_string_lossy().into_owned();
+    let run = starris(&["sweep", &sweep, "--out", &out_str, "--quiet"]);
+    assert!(run.status.success(), "{}", text(&run.stderr));
+    let files = case_files(&out);
+    assert_eq!(files.len(), 8);
+
+    // A parsable file with a forged rate: merge names the file and the check.
+    let tampered = out.join("cases").join(&files[0].0);
+    let mut result: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&tampered).unwrap()).unwrap();
+    let rate = &mut result["slots"][3]["rate_bps_hz"][0];
+    *rate = serde_json::json!(rate.as_f64().unwrap() + 0.5);
+    std::fs::write(&tampered, serde_json::to_string(&result).unwrap()).unwrap();
+    let merge = starris(&["merge", &out_str]);
+    assert!(!merge.status.success());
+    let stderr = text(&merge.stderr);
+    assert!(stderr.contains(&files[0].0) && stderr.contains("rates, bit/s/Hz"), "{stderr}");
+
+    // Random bytes: named as unreadable, not counted as missing.
+    let garbage = out.join("cases").join(&files[1].0);
+    std::fs::write(&garbage, [0xff, 0xfe, 0x00, 0x80, 0x41]).unwrap();
+    let merge = starris(&["merge", &out_str, "--allow-missing"]);
+    assert!(!merge.status.success());
+    let stderr = text(&merge.stderr);
+    assert!(stderr.contains(&files[1].0) && stderr.contains("not UTF-8"), "{stderr}");
+
+    // The sweep recomputes both, says so, and the merge passes again.
+    let rerun = starris(&["sweep", &sweep, "--out", &out_str, "--quiet"]);
+    assert!(rerun.status.success(), "{}", text(&rerun.stderr));
+    let summary = text(&rerun.stdout);
+    assert!(summary.contains("2 run, 6 already finished"), "{summary}");
+    assert!(summary.contains("recomputed a damaged case file") && summary.contains(&files[0].0));
+    let merge = starris(&["merge", &out_str]);
+    assert!(merge.status.success(), "{}", text(&merge.stderr));
 }

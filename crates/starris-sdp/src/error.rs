@@ -1,5 +1,7 @@
 //! The crate's one error type: malformed problems, settings and SDPA files, refused before solving.
 
+const GIB: f64 = (1u64 << 30) as f64;
+
 /// Which matrix of the problem an error is about.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Location {
@@ -46,6 +48,47 @@ pub enum SdpaReason {
     NotFinite,
     /// The same position given twice with different values.
     Duplicate,
+    /// The line of a section (the block structure, the vector c) does not hold the number of
+    /// values the header declares (nblocks, m): the count and the data disagree.
+    SectionLength {
+        /// Which section.
+        section: &'static str,
+        /// The values the header declares.
+        expected: usize,
+        /// The values on the section's line.
+        found: usize,
+    },
+}
+
+impl std::fmt::Display for SdpaReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SdpaReason::Truncated(section) => {
+                write!(f, "the file ends before {section} is complete")
+            }
+            SdpaReason::NotANumber => f.write_str("a token that should be a number is not one"),
+            SdpaReason::BadCount => f.write_str("a count (m or nblocks) is out of range"),
+            SdpaReason::ZeroBlockSize => f.write_str("a block has size zero"),
+            SdpaReason::EntryFields(n) => {
+                write!(f, "an entry line needs 5 fields (matrix block row column value), got {n}")
+            }
+            SdpaReason::MatrixOutOfRange => f.write_str("the matrix number is outside 0…m"),
+            SdpaReason::BlockOutOfRange => f.write_str("the block number is outside 1…nblocks"),
+            SdpaReason::IndexOutOfRange => {
+                f.write_str("the row or column is outside 1…the block's size")
+            }
+            SdpaReason::OffDiagonalInDiagonalBlock => {
+                f.write_str("an off-diagonal entry in a diagonal (negative-size) block")
+            }
+            SdpaReason::NotFinite => f.write_str("a value is NaN or infinite"),
+            SdpaReason::Duplicate => f.write_str("a position is given twice with different values"),
+            SdpaReason::SectionLength { section, expected, found } => write!(
+                f,
+                "the header declares {expected} values for {section}, but its line holds \
+                 {found}: the count (m or nblocks) and the data disagree"
+            ),
+        }
+    }
 }
 
 /// Every failure of this crate. Small and `Copy`.
@@ -164,7 +207,7 @@ pub enum SdpError {
         expected: &'static str,
     },
     /// A malformed SDPA file.
-    #[error("SDPA line {line}: {reason:?}")]
+    #[error("SDPA line {line}: {reason}")]
     Sdpa {
         /// Line number (from 1).
         line: usize,
@@ -182,6 +225,19 @@ pub enum SdpError {
     /// A JSON problem file whose `format` is not `starris-sdp-problem/1`.
     #[error("JSON problem: the format tag is not starris-sdp-problem/1")]
     UnknownFormat,
+    /// The solver would need more memory than the limit allows (an estimate made before
+    /// anything that size is allocated).
+    #[error(
+        "the solver would need about {:.2} GiB for this problem, above the limit of {:.2} GiB \
+         (raise it with ProblemBuilder::memory_limit_bytes, or `starris sdp --memory-limit-gib`)",
+        *needed_bytes as f64 / GIB, *limit_bytes as f64 / GIB
+    )]
+    TooLarge {
+        /// The estimate ([`crate::Problem::estimated_solver_bytes`]).
+        needed_bytes: u64,
+        /// The limit in force.
+        limit_bytes: u64,
+    },
     /// A problem with complex data cannot be written in the real SDPA format.
     #[error("{location}: complex data cannot be written in SDPA format")]
     NotRealForSdpa {

@@ -349,6 +349,8 @@ fn restrict(
         })
         .collect();
     let mut builder = ProblemBuilder::new(blocks.clone());
+    // The original problem passed its memory check; its restriction to a face is smaller.
+    builder.memory_limit_bytes(u64::MAX);
     for (block, data) in &problem.objective {
         let part = restrict_part(data, faces[*block].as_ref(), blocks[*block].size);
         for term in part.terms {

@@ -65,14 +65,21 @@ pub fn write(problem: &Problem) -> String {
 }
 
 /// Reads `starris-sdp-problem/1` JSON; the data is checked as by [`ProblemBuilder::build`].
-/// Syntax errors are [`SdpError::Json`], another format tag [`SdpError::UnknownFormat`].
+/// Syntax errors are [`SdpError::Json`], another format tag [`SdpError::UnknownFormat`]; the
+/// default memory limit applies ([`crate::DEFAULT_MEMORY_LIMIT_BYTES`]).
 pub fn read(text: &str) -> Result<Problem, SdpError> {
+    read_limited(text, crate::DEFAULT_MEMORY_LIMIT_BYTES)
+}
+
+/// [`read`] with another limit on the solver's estimated memory, in bytes.
+pub fn read_limited(text: &str, memory_limit_bytes: u64) -> Result<Problem, SdpError> {
     let file: File = serde_json::from_str(text)
         .map_err(|e| SdpError::Json { line: e.line(), column: e.column() })?;
     if file.format != FORMAT {
         return Err(SdpError::UnknownFormat);
     }
     let mut builder = ProblemBuilder::new(file.blocks);
+    builder.memory_limit_bytes(memory_limit_bytes);
     let add =
         |builder: &mut ProblemBuilder, m: Matrix, id: Option<crate::problem::ConstraintId>| {
             for (block, r, c, re, im) in m.entries {

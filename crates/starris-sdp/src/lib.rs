@@ -78,6 +78,7 @@ pub use dense::hermitian_eigen;
 pub use error::{Location, SdpError, SdpaReason};
 pub use faer::{Mat, Par, c64};
 pub use problem::{
-    Block, BlockData, BlockKind, BlockMatrix, ConstraintId, Problem, ProblemBuilder,
+    Block, BlockData, BlockKind, BlockMatrix, ConstraintId, DEFAULT_MEMORY_LIMIT_BYTES, Problem,
+    ProblemBuilder,
 };
 pub use solver::{Accuracy, BlockValue, Iteration, Settings, Solution, Solver, Status, Trouble};

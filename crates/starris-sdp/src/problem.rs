@@ -88,7 +88,36 @@ impl Problem {
     pub fn barrier_degree(&self) -> usize {
         self.blocks.iter().map(|b| b.size).sum()
     }
+
+    /// An estimate of the solver's peak memory on this problem, in bytes: dense complex
+    /// n × n matrices per full block (iterates, factors, directions, workspace), vectors per
+    /// diagonal block, and the dense m × m Schur complement with its factor. Measured peaks are
+    /// below it (docs/performance.md, "Memory").
+    pub fn estimated_solver_bytes(&self) -> u64 {
+        let mut bytes = 0f64;
+        for block in &self.blocks {
+            let n = block.size as f64;
+            bytes += match block.kind {
+                BlockKind::Diagonal => DIAGONAL_BLOCK_VECTORS * 8.0 * n,
+                _ => FULL_BLOCK_MATRICES * 16.0 * n * n,
+            };
+        }
+        let m = self.constraints() as f64;
+        bytes += SCHUR_MATRICES * 8.0 * m * m;
+        if bytes >= u64::MAX as f64 { u64::MAX } else { bytes as u64 }
+    }
 }
+
+/// The memory limit a built problem's estimated solver memory must stay within unless the
+/// builder is given another ([`ProblemBuilder::memory_limit_bytes`]): 8 GiB.
+pub const DEFAULT_MEMORY_LIMIT_BYTES: u64 = 8 << 30;
+/// Dense n × n matrices the solver holds per full block at its peak, with a margin
+/// (docs/performance.md, "Memory", has the measurement).
+const FULL_BLOCK_MATRICES: f64 = 32.0;
+/// Length-n vectors the solver holds per diagonal block at its peak, with a margin.
+const DIAGONAL_BLOCK_VECTORS: f64 = 64.0;
+/// Dense m × m matrices of the Schur complement step (the matrix, its factor, a copy).
+const SCHUR_MATRICES: f64 = 4.0;
 
 /// Builds a [`Problem`]; every check happens in [`ProblemBuilder::build`].
 ///
@@ -103,6 +132,8 @@ pub struct ProblemBuilder {
     rhs: Vec<f64>,
     /// The first handle given that no constraint of this builder has, reported by `build`.
     unknown_handle: Option<usize>,
+    /// The limit on the estimated solver memory (None: [`DEFAULT_MEMORY_LIMIT_BYTES`]).
+    memory_limit_bytes: Option<u64>,
 }
 
 /// One term of a data matrix as given to the builder: an entry (row, col, value) or a weighted
@@ -197,7 +228,16 @@ impl ProblemBuilder {
         self
     }
 
-    /// Checks everything and returns the problem.
+    /// Sets the limit on the solver memory a built problem may need
+    /// ([`Problem::estimated_solver_bytes`]); [`DEFAULT_MEMORY_LIMIT_BYTES`] otherwise.
+    pub fn memory_limit_bytes(&mut self, limit_bytes: u64) -> &mut Self {
+        self.memory_limit_bytes = Some(limit_bytes);
+        self
+    }
+
+    /// Checks everything and returns the problem; a problem whose estimated solver memory
+    /// exceeds the limit is refused ([`SdpError::TooLarge`]) before anything that size is
+    /// allocated.
     pub fn build(self) -> Result<Problem, SdpError> {
         for (block, b) in self.blocks.iter().enumerate() {
             if b.size == 0 {
@@ -222,7 +262,13 @@ impl ProblemBuilder {
             .enumerate()
             .map(|(i, terms)| assemble(&self.blocks, Location::Constraint(i), terms))
             .collect::<Result<_, _>>()?;
-        Ok(Problem { blocks: self.blocks, objective, constraints, rhs: self.rhs })
+        let problem = Problem { blocks: self.blocks, objective, constraints, rhs: self.rhs };
+        let limit_bytes = self.memory_limit_bytes.unwrap_or(DEFAULT_MEMORY_LIMIT_BYTES);
+        let needed_bytes = problem.estimated_solver_bytes();
+        if needed_bytes > limit_bytes {
+            return Err(SdpError::TooLarge { needed_bytes, limit_bytes });
+        }
+        Ok(problem)
     }
 }
 

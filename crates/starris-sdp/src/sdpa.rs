@@ -49,8 +49,18 @@ fn integer(token: &str, line: usize) -> Result<i64, SdpError> {
     }
 }
 
-/// Reads an SDPA sparse file into this crate's form (see the module docs for the signs).
+/// Reads an SDPA sparse file into this crate's form (see the module docs for the signs), with
+/// the default memory limit ([`crate::DEFAULT_MEMORY_LIMIT_BYTES`]).
+///
+/// Counts and sizes are checked against the data actually present: each section must end
+/// with its line, nothing is allocated for a declared count before its data is read, and a
+/// problem the solver could not hold is refused ([`SdpError::TooLarge`]).
 pub fn read(text: &str) -> Result<Problem, SdpError> {
+    read_limited(text, crate::DEFAULT_MEMORY_LIMIT_BYTES)
+}
+
+/// [`read`] with another limit on the solver's estimated memory, in bytes.
+pub fn read_limited(text: &str, memory_limit_bytes: u64) -> Result<Problem, SdpError> {
     let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l)).peekable();
     // Leading comment lines start with `"` or `*`.
     while let Some((_, l)) = lines.peek() {
@@ -80,37 +90,38 @@ pub fn read(text: &str) -> Result<Problem, SdpError> {
     }
     let (m, nblocks) = (m as usize, nblocks as usize);
 
-    // Block sizes, then the m entries of c, possibly over several lines.
-    let mut pending: Vec<(usize, &str)> = Vec::new();
-    let mut take =
-        |count: usize, section: &'static str| -> Result<Vec<(usize, String)>, SdpError> {
-            while pending.len() < count {
-                match lines.next() {
-                    Some((n, l)) => pending.extend(tokens(l).map(|t| (n, t))),
-                    None => return Err(fail(text.lines().count(), SdpaReason::Truncated(section))),
-                }
-            }
-            let rest = pending.split_off(count);
-            let taken = std::mem::replace(&mut pending, rest);
-            Ok(taken.into_iter().map(|(n, t)| (n, t.to_string())).collect())
+    // Block sizes, then the m entries of c, each section on its own line (as SDPA writes
+    // them and every SDPLIB file has them). A line holding another number of values means the
+    // header's count disagrees with the data; read on, it would silently turn the next lines
+    // into data of the wrong section.
+    let mut section = |count: usize, name: &'static str| -> Result<Vec<(usize, &str)>, SdpError> {
+        let Some((n, l)) = lines.next() else {
+            return Err(fail(text.lines().count(), SdpaReason::Truncated(name)));
         };
-    let mut blocks = Vec::with_capacity(nblocks);
-    for (n, token) in take(nblocks, "block structure")? {
-        let size = integer(&token, n)?;
+        let taken: Vec<(usize, &str)> = tokens(l).map(|t| (n, t)).collect();
+        if taken.len() != count {
+            let found = taken.len();
+            return Err(fail(
+                n,
+                SdpaReason::SectionLength { section: name, expected: count, found },
+            ));
+        }
+        Ok(taken)
+    };
+    let mut blocks = Vec::new();
+    for (n, token) in section(nblocks, "block structure")? {
+        let size = integer(token, n)?;
         blocks.push(match size {
             0 => return Err(fail(n, SdpaReason::ZeroBlockSize)),
             s if s > 0 => Block::symmetric(s as usize),
             s => Block::diagonal(s.unsigned_abs() as usize),
         });
     }
-    let c = take(m, "c")?.into_iter().map(|(n, t)| number(&t, n)).collect::<Result<Vec<_>, _>>()?;
-    let leftover = take(0, "")?;
-    if let Some((n, _)) = leftover.first() {
-        // Tokens after c on its last line: part of the entries section, which is line-based.
-        return Err(fail(*n, SdpaReason::EntryFields(leftover.len())));
-    }
+    let c =
+        section(m, "c")?.into_iter().map(|(n, t)| number(t, n)).collect::<Result<Vec<_>, _>>()?;
 
     let mut builder = ProblemBuilder::new(blocks.clone());
+    builder.memory_limit_bytes(memory_limit_bytes);
     let ids: Vec<_> = c.iter().map(|&ci| builder.add_constraint(ci)).collect();
     let mut seen: HashMap<(usize, usize, usize, usize), f64> = HashMap::new();
     for (n, l) in lines {

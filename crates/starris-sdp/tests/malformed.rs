@@ -169,8 +169,8 @@ fn the_small_file_reads_and_round_trips() {
 fn truncated_sdpa_files() {
     assert_eq!(sdpa_error(""), SdpaReason::Truncated("m"));
     assert_eq!(sdpa_error("2\n"), SdpaReason::Truncated("nblocks"));
-    assert_eq!(sdpa_error("2\n2\n2\n"), SdpaReason::Truncated("block structure"));
-    assert_eq!(sdpa_error("2\n1\n2\n1.0\n"), SdpaReason::Truncated("c"));
+    assert_eq!(sdpa_error("2\n2\n"), SdpaReason::Truncated("block structure"));
+    assert_eq!(sdpa_error("2\n1\n2\n"), SdpaReason::Truncated("c"));
 }
 
 #[test]
@@ -229,4 +229,115 @@ proptest! {
             let _ = settings.validate().unwrap().solve(&problem);
         }
     }
+}
+
+/// `text` with the first token of header line `index` (0 = m, 1 = nblocks) replaced by `value`.
+fn with_header(text: &str, index: usize, value: i64) -> String {
+    let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+    let mut seen = 0;
+    for line in &mut lines {
+        let trimmed = line.trim_start();
+        if trimmed.is_empty() || trimmed.starts_with('"') || trimmed.starts_with('*') {
+            continue;
+        }
+        if seen == index {
+            let rest = trimmed.split_once(char::is_whitespace).map_or("", |(_, r)| r);
+            *line = format!("{value} {rest}");
+            break;
+        }
+        seen += 1;
+    }
+    lines.join("\n") + "\n"
+}
+
+/// A header whose m or nblocks disagrees with the data is refused, naming the line: it was
+/// once read on, truss1 with m = 7 taking its first entry line as the seventh value of c and
+/// solving to "optimal" 6e-9 instead of −9 (and m = 16 took three lines as c, exactly).
+#[test]
+fn miscounted_headers_are_refused() {
+    let truss1 = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/sdplib/truss1.dat-s"),
+    )
+    .unwrap();
+    assert!(sdpa::read(&truss1).is_ok());
+    match sdpa::read(&with_header(&truss1, 0, 7)) {
+        Err(SdpError::Sdpa {
+            line: 4,
+            reason: SdpaReason::SectionLength { section: "c", expected: 7, found: 6 },
+        }) => {}
+        other => panic!("m = 7: {other:?}"),
+    }
+    let names = ["truss1", "truss4", "control1", "hinf1", "theta1", "mcp100", "qap5"];
+    let mut tried = 0;
+    for name in names {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join(format!("tests/data/sdplib/{name}.dat-s"));
+        let text = std::fs::read_to_string(path).unwrap();
+        let problem = sdpa::read(&text).unwrap();
+        let counts = [problem.constraints() as i64, problem.blocks().len() as i64];
+        for (index, &count) in counts.iter().enumerate() {
+            for delta in [-3, -2, -1, 1, 2, 3, 10] {
+                let value = count + delta;
+                if value <= 0 {
+                    continue;
+                }
+                let changed = with_header(&text, index, value);
+                let header = if index == 0 { "m" } else { "nblocks" };
+                match sdpa::read(&changed) {
+                    Err(SdpError::Sdpa { .. }) => tried += 1,
+                    other => panic!("{name} with {header} = {value} (was {count}): {other:?}"),
+                }
+            }
+        }
+    }
+    assert!(tried > 80, "{tried}");
+}
+
+/// Declared counts far beyond the data are refused by what the file holds, without allocating
+/// for them first.
+#[test]
+fn huge_declared_counts_are_refused_without_allocating() {
+    for text in [
+        "1\n1000000000000\n2\n1.0\n",
+        "1000000000000\n1\n2\n1.0\n",
+        "1\n1\n2\n1.0\n1 1000000000000 1 1 1.0\n",
+        "1\n1000000\n2\n1.0\n",
+    ] {
+        assert!(matches!(sdpa::read(text), Err(SdpError::Sdpa { .. })), "{text:?}");
+    }
+}
+
+/// A problem the solver could not hold is refused before anything its size is allocated, with
+/// the memory it would need (a few bytes declaring a block of 10^6 once aborted in allocation).
+#[test]
+fn problems_beyond_the_memory_limit_are_refused_with_the_estimate() {
+    for (text, at_least_gib) in [
+        ("1\n1\n1000000\n1.0\n1 1 1 1 1.0\n", 10_000.0),
+        ("1\n1\n100000000000000\n1.0\n1 1 1 1 1.0\n", 1e9), // saturates at u64::MAX
+        ("1\n1\n-1000000000\n1.0\n1 1 1 1 1.0\n", 100.0),
+    ] {
+        match sdpa::read(text) {
+            Err(SdpError::TooLarge { needed_bytes, limit_bytes }) => {
+                assert_eq!(limit_bytes, starris_sdp::DEFAULT_MEMORY_LIMIT_BYTES);
+                assert!(needed_bytes as f64 / (1u64 << 30) as f64 >= at_least_gib, "{text:?}");
+                let message = sdpa::read(text).unwrap_err().to_string();
+                assert!(message.contains("GiB") && message.contains("limit"), "{message}");
+            }
+            other => panic!("{text:?}: {other:?}"),
+        }
+    }
+    // The limit is the caller's: a small problem under a tiny limit is refused, and the SDPLIB
+    // problems fit the default.
+    let small = "1\n1\n2\n1.0\n1 1 1 1 1.0\n1 1 2 2 1.0\n";
+    assert!(sdpa::read(small).is_ok());
+    assert!(matches!(sdpa::read_limited(small, 100), Err(SdpError::TooLarge { .. })));
+    let mut b = ProblemBuilder::new(vec![Block::hermitian(3000)]);
+    b.memory_limit_bytes(1 << 20);
+    assert!(matches!(b.build(), Err(SdpError::TooLarge { limit_bytes: 1_048_576, .. })));
+    let arch0 = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/sdplib/arch0.dat-s"),
+    )
+    .unwrap();
+    let problem = sdpa::read(&arch0).unwrap();
+    assert!(problem.estimated_solver_bytes() < 1 << 30);
 }

@@ -43,7 +43,7 @@ pub use evaluate::{
     COEFFICIENT_TOLERANCE, Check, Evaluation, GAIN_ORDER_TOLERANCE, POWER_TOLERANCE,
     RATE_TOLERANCE_BPS_HZ, TRAJECTORY_TOLERANCE_M, evaluate,
 };
-pub use files::write_atomically;
+pub use files::{check_writable, resolve_target, write_atomically};
 pub use initial::RANDOM_PHASE_STREAM;
 pub use joint::{Block, BlockRecord, JointOptimiser, JointSettings, Progress, RunStatus};
 pub use result::{RESULT_FORMAT, RunResult, SideCoefficients, SlotRecord, Timings};

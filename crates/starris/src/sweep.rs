@@ -128,6 +128,34 @@ fn set_path(
     Ok(())
 }
 
+/// The value at a dotted `path` of `root`, if there is one.
+fn get_path<'a>(root: &'a serde_json::Value, path: &str) -> Option<&'a serde_json::Value> {
+    path.split('.').try_fold(root, |target, key| match target {
+        serde_json::Value::Object(map) => map.get(key),
+        serde_json::Value::Array(items) => items.get(key.parse::<usize>().ok()?),
+        _ => None,
+    })
+}
+
+/// Whether two JSON values are the same input: numbers compare by value (a grid's `30` is the
+/// scenario's `30.0`), everything else structurally.
+fn same_input(a: &serde_json::Value, b: &serde_json::Value) -> bool {
+    use serde_json::Value;
+    match (a, b) {
+        (Value::Number(x), Value::Number(y)) => match (x.as_u64(), y.as_u64()) {
+            (Some(x), Some(y)) => x == y,
+            _ => x.as_f64() == y.as_f64(),
+        },
+        (Value::Array(x), Value::Array(y)) => {
+            x.len() == y.len() && x.iter().zip(y).all(|(x, y)| same_input(x, y))
+        }
+        (Value::Object(x), Value::Object(y)) => {
+            x.len() == y.len() && x.iter().all(|(k, v)| y.get(k).is_some_and(|w| same_input(v, w)))
+        }
+        _ => a == b,
+    }
+}
+
 impl SweepSpec {
     /// Reads a sweep file; `scenario_file` is read relative to `folder` (the sweep file's).
     pub fn from_toml(text: &str, folder: &Path) -> Result<SweepSpec, StarrisError> {
@@ -163,7 +191,18 @@ impl SweepSpec {
             return Err(StarrisError::sweep("schemes", "at least one scheme is needed"));
         }
         let base = self.scenario.clone().unwrap_or_else(Scenario::paper);
-        let seeds = self.seeds.clone().unwrap_or_else(|| vec![base.seed]);
+        // Seeds come from `seeds` or from a grid over `seed`, never both; `None` keeps the
+        // grid's (or the base scenario's) seed.
+        let seeds: Vec<Option<u64>> = match (&self.seeds, self.grid.contains_key("seed")) {
+            (Some(_), true) => {
+                return Err(StarrisError::sweep(
+                    "grid.seed",
+                    "give the seeds either as `seeds` or as a grid over `seed`, not both",
+                ));
+            }
+            (Some(seeds), false) => seeds.iter().copied().map(Some).collect(),
+            (None, _) => vec![None],
+        };
         if seeds.is_empty() {
             return Err(StarrisError::sweep("seeds", "at least one seed is needed"));
         }
@@ -194,14 +233,29 @@ impl SweepSpec {
                         .map_err(|reason| StarrisError::sweep(format!("grid.{path}"), reason))?;
                 }
                 for &seed in &seeds {
-                    json["seed"] = serde_json::json!(seed);
-                    let where_ = || format!("case {scheme}, seed {seed}, {point:?}");
+                    if let Some(seed) = seed {
+                        json["seed"] = serde_json::json!(seed);
+                    }
+                    let where_ = || format!("case {scheme}, seed {seed:?}, {point:?}");
                     let scenario: Scenario = serde_json::from_value(json.clone())
                         .map_err(|e| StarrisError::sweep(where_(), e.to_string()))?;
+                    // A case is labelled with what it is computed from: every grid value must
+                    // read back from the scenario as given.
+                    let computed = serde_json::to_value(&scenario)
+                        .map_err(|e| StarrisError::sweep(where_(), e.to_string()))?;
+                    for (path, value) in point {
+                        if !get_path(&computed, path).is_some_and(|v| same_input(v, value)) {
+                            return Err(StarrisError::sweep(
+                                format!("grid.{path}"),
+                                format!("{value} does not reach the scenario it labels"),
+                            ));
+                        }
+                    }
                     let id = case_id(&scenario, scheme, &self.settings);
                     let scenario = scenario
                         .validate()
                         .map_err(|e| StarrisError::sweep(where_(), e.to_string()))?;
+                    let seed = scenario.seed();
                     cases.push(Case { id, scheme, seed, overrides: point.clone(), scenario });
                 }
             }

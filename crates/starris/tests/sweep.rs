@@ -88,3 +88,81 @@ fn bad_sweeps_name_what_is_wrong() {
         "scenario_file"
     );
 }
+
+/// Every leaf of a scenario as (dotted path, JSON value).
+fn leaves(value: &serde_json::Value, path: String, out: &mut Vec<(String, serde_json::Value)>) {
+    let join = |key: String| if path.is_empty() { key } else { format!("{path}.{key}") };
+    match value {
+        serde_json::Value::Object(map) => {
+            for (k, v) in map {
+                leaves(v, join(k.clone()), out);
+            }
+        }
+        serde_json::Value::Array(items) => {
+            for (i, v) in items.iter().enumerate() {
+                leaves(v, join(i.to_string()), out);
+            }
+        }
+        _ => out.push((path, value.clone())),
+    }
+}
+
+/// A grid over any single scenario field, `seed` included, gives cases computed from the value
+/// they are labelled with (a grid over `seed` was once overwritten by the seeds loop).
+#[test]
+fn every_grid_path_reaches_the_scenario_it_labels() {
+    let base = serde_json::to_value(starris::Scenario::paper()).unwrap();
+    let mut paths = Vec::new();
+    leaves(&base, String::new(), &mut paths);
+    assert!(paths.len() > 25, "{paths:?}");
+    let mut tried = 0;
+    for (path, value) in paths {
+        // Another valid value for the field (sides must agree with positions, so they stay).
+        let other = match (path.as_str(), &value) {
+            ("seed", _) => serde_json::json!(7),
+            ("uav.slots", _) => serde_json::json!(25),
+            ("surface.elements", _) => serde_json::json!(42),
+            (_, serde_json::Value::Bool(b)) => serde_json::json!(!b),
+            (p, serde_json::Value::String(_)) if p.ends_with(".name") => serde_json::json!("X"),
+            (_, serde_json::Value::String(_)) => continue,
+            (_, v) => serde_json::json!(v.as_f64().unwrap() * 1.01 + 0.01),
+        };
+        let toml_value = toml::Value::try_from(&other).unwrap();
+        let sweep = format!("schemes = [\"no-surface\"]\n\n[grid]\n\"{path}\" = [{toml_value}]\n");
+        let spec = SweepSpec::from_toml(&sweep, Path::new(".")).unwrap();
+        let cases = spec.cases().unwrap_or_else(|e| panic!("{path} = {other}: {e}"));
+        assert_eq!(cases.len(), 1, "{path}");
+        let case = &cases[0];
+        let computed = serde_json::to_value(case.scenario.scenario()).unwrap();
+        let mut at = &computed;
+        for key in path.split('.') {
+            at = match at {
+                serde_json::Value::Array(items) => &items[key.parse::<usize>().unwrap()],
+                _ => &at[key],
+            };
+        }
+        assert_eq!(at.as_f64().or(at.as_u64().map(|v| v as f64)), other.as_f64(), "{path}");
+        if !other.is_number() {
+            assert_eq!(at, &other, "{path}");
+        }
+        assert_eq!(case.seed, case.scenario.seed(), "{path}: the seed label");
+        assert_eq!(case.overrides.get(&path), Some(&other), "{path}: the label");
+        tried += 1;
+    }
+    assert!(tried > 25);
+
+    // A grid over `seed` gives one case per seed, each drawn from its own seed.
+    let sweep = "schemes = [\"no-surface\"]\n\n[grid]\n\"seed\" = [5, 6, 7]\n";
+    let cases = SweepSpec::from_toml(sweep, Path::new(".")).unwrap().cases().unwrap();
+    let seeds: Vec<u64> = cases.iter().map(|c| c.scenario.seed()).collect();
+    assert_eq!(seeds, [5, 6, 7]);
+    assert_eq!(cases.iter().map(|c| c.seed).collect::<Vec<_>>(), [5, 6, 7]);
+    let ids: std::collections::BTreeSet<_> = cases.iter().map(|c| c.id.clone()).collect();
+    assert_eq!(ids.len(), 3);
+    // Both ways at once is ambiguous and refused, naming the grid path.
+    let both = "schemes = [\"no-surface\"]\nseeds = [1, 2]\n\n[grid]\n\"seed\" = [5]\n";
+    match SweepSpec::from_toml(both, Path::new(".")).unwrap().cases() {
+        Err(e) => assert!(e.to_string().contains("grid.seed"), "{e}"),
+        Ok(cases) => panic!("accepted both seeds and a seed grid: {} cases", cases.len()),
+    }
+}
