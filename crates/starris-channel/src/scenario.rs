@@ -150,7 +150,16 @@ impl Scenario {
 
     /// Reads a scenario from JSON, with the same rules as [`Scenario::from_toml`].
     pub fn from_json(text: &str) -> Result<Scenario, ChannelError> {
-        serde_json::from_str(text).map_err(|e| ChannelError::Parse { message: e.to_string() })
+        let mut reader = serde_json::Deserializer::from_str(text);
+        let scenario: Scenario = serde_path_to_error::deserialize(&mut reader).map_err(|e| {
+            let path = e.path().to_string();
+            let message = e.into_inner().to_string();
+            ChannelError::Parse {
+                message: if path == "." { message } else { format!("{path}: {message}") },
+            }
+        })?;
+        reader.end().map_err(|e| ChannelError::Parse { message: e.to_string() })?;
+        Ok(scenario)
     }
 
     /// Writes the scenario as TOML (without the comments of the paper file).

@@ -226,15 +226,15 @@ fn run(cli: Cli) -> anyhow::Result<Outcome> {
 /// Reads and validates a scenario from a file or standard input (`-`).
 fn read_scenario(path: &Path) -> anyhow::Result<ValidScenario> {
     let (text, is_json) = if path == Path::new("-") {
-        let mut text = String::new();
+        let mut bytes = Vec::new();
         std::io::stdin()
-            .read_to_string(&mut text)
+            .read_to_end(&mut bytes)
             .context("reading the scenario from standard input")?;
+        let text = output::utf8_text(bytes).context("reading the scenario from standard input")?;
         let is_json = text.trim_start().starts_with('{');
         (text, is_json)
     } else {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("reading scenario {}", path.display()))?;
+        let text = output::read_text(path, "scenario")?;
         (text, path.extension().is_some_and(|e| e == "json"))
     };
     let scenario = if is_json { Scenario::from_json(&text) } else { Scenario::from_toml(&text) };

@@ -19,6 +19,21 @@ pub(crate) fn error(message: &str) {
     let _ = writeln!(std::io::stderr().lock(), "error: {message}");
 }
 
+/// Reads `bytes` as UTF-8 text; the error gives the byte offset of the first invalid byte.
+pub(crate) fn utf8_text(bytes: Vec<u8>) -> anyhow::Result<String> {
+    String::from_utf8(bytes).map_err(|e| {
+        let offset = e.utf8_error().valid_up_to();
+        anyhow::anyhow!("not UTF-8 text: the byte at offset {offset} is not valid UTF-8")
+    })
+}
+
+/// Reads the file `path` (a `what`, for the message) as UTF-8 text.
+pub(crate) fn read_text(path: &Path, what: &str) -> anyhow::Result<String> {
+    let bytes =
+        std::fs::read(path).with_context(|| format!("reading {what} {}", path.display()))?;
+    utf8_text(bytes).with_context(|| format!("reading {what} {}", path.display()))
+}
+
 /// Writes `bytes` to `path` atomically ([`starris::write_atomically`]).
 pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     starris::write_atomically(path, bytes).with_context(|| format!("writing {}", path.display()))

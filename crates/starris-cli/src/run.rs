@@ -60,8 +60,7 @@ pub(crate) fn run(
 ) -> anyhow::Result<String> {
     let mut settings = match &request.settings {
         Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("reading settings {}", path.display()))?;
+            let text = output::read_text(path, "settings")?;
             toml::from_str::<JointSettings>(&text)
                 .with_context(|| format!("settings {} are not valid", path.display()))?
         }
@@ -126,8 +125,7 @@ fn summary(r: &RunResult, out: &Path) -> String {
 
 /// Reads a result file and evaluates it against the scenario.
 pub(crate) fn evaluate(scenario: &ValidScenario, result_path: &Path) -> anyhow::Result<Evaluation> {
-    let text = std::fs::read_to_string(result_path)
-        .with_context(|| format!("reading result {}", result_path.display()))?;
+    let text = output::read_text(result_path, "result")?;
     let result = RunResult::from_json(&text)
         .with_context(|| format!("result {} cannot be read", result_path.display()))?;
     starris::evaluate(scenario, &result)

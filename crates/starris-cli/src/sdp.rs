@@ -6,6 +6,8 @@ use anyhow::Context;
 use serde::Serialize;
 use starris_sdp::{Iteration, Settings, Status, json, sdpa};
 
+use crate::output;
+
 /// What `starris sdp` prints.
 #[derive(Debug, Serialize)]
 pub(crate) struct Report {
@@ -45,8 +47,7 @@ pub(crate) fn solve(
         anyhow::bail!("--memory-limit-gib must be a positive number, got {memory_limit_gib}");
     }
     let limit_bytes = (memory_limit_gib * (1u64 << 30) as f64).min(u64::MAX as f64) as u64;
-    let text =
-        std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))?;
+    let text = output::read_text(file, "problem")?;
     let is_json = file.extension().is_some_and(|e| e == "json");
     let problem = if is_json {
         json::read_limited(&text, limit_bytes)

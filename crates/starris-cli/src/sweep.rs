@@ -79,8 +79,7 @@ pub(crate) fn parse_shard(text: &str) -> anyhow::Result<(usize, usize)> {
 
 /// Runs this shard's unfinished cases; returns the summary.
 pub(crate) fn sweep(request: SweepRequest) -> anyhow::Result<String> {
-    let text = std::fs::read_to_string(&request.spec_path)
-        .with_context(|| format!("reading sweep {}", request.spec_path.display()))?;
+    let text = output::read_text(&request.spec_path, "sweep")?;
     let folder = request.spec_path.parent().unwrap_or(Path::new("."));
     let mut spec = SweepSpec::from_toml(&text, folder)
         .with_context(|| format!("sweep {}", request.spec_path.display()))?;
@@ -188,8 +187,7 @@ fn csv_field(text: &str) -> String {
 /// failed evaluation.
 pub(crate) fn merge(dir: &Path, allow_missing: bool) -> anyhow::Result<String> {
     let manifest_path = dir.join("sweep.json");
-    let text = std::fs::read_to_string(&manifest_path)
-        .with_context(|| format!("reading {}", manifest_path.display()))?;
+    let text = output::read_text(&manifest_path, "sweep manifest")?;
     let manifest: SweepManifest = serde_json::from_str(&text)
         .with_context(|| format!("{} is not a sweep manifest", manifest_path.display()))?;
     if manifest.format != SWEEP_FORMAT {

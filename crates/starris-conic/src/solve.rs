@@ -53,7 +53,9 @@ impl Settings {
         }
     }
 
-    pub(crate) fn check(&self) -> Result<(), ConicError> {
+    /// Checks every field: tolerances in (0, 1), at least one iteration. Every solve checks
+    /// its settings; callers that take a tolerance from a user can check it first.
+    pub fn validate(&self) -> Result<(), ConicError> {
         for (field, value) in [
             ("tolerance_gap", self.tolerance_gap),
             ("tolerance_feasibility", self.tolerance_feasibility),
@@ -189,7 +191,7 @@ impl Solution {
 impl Model {
     /// Solves the model with the chosen backend.
     pub fn solve(&self, settings: &Settings) -> Result<Solution, ConicError> {
-        settings.check()?;
+        settings.validate()?;
         let needs_psd = !self.matrices.is_empty()
             || self.constraints.iter().any(|(_, c)| matches!(c, Constraint::Psd(_)));
         match (settings.backend, needs_psd) {

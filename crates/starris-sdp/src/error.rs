@@ -91,6 +91,59 @@ impl std::fmt::Display for SdpaReason {
     }
 }
 
+/// Why a JSON problem file does not parse.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum JsonReason {
+    /// Not JSON at that point.
+    #[error("syntax error")]
+    Syntax,
+    /// The text ends early.
+    #[error("unexpected end of the file")]
+    Truncated,
+    /// A required field is absent from the object ending there.
+    #[error("a required field is missing")]
+    MissingField,
+    /// A field the format does not have.
+    #[error("a field the format does not have")]
+    UnknownField,
+    /// A field given twice.
+    #[error("a field given twice")]
+    DuplicateField,
+    /// A value of the wrong type (a string for a number, …).
+    #[error("a value of the wrong type")]
+    WrongType,
+    /// A value of the right type outside its range (a negative size, an unknown kind).
+    #[error("a value outside its range")]
+    WrongValue,
+    /// An array of the wrong length.
+    #[error("an array of the wrong length")]
+    WrongLength,
+    /// Anything else serde reports.
+    #[error("the data does not fit the format")]
+    Other,
+}
+
+impl JsonReason {
+    /// Classifies a serde_json error (its category, then its message's first words).
+    pub(crate) fn of(error: &serde_json::Error) -> JsonReason {
+        use serde_json::error::Category;
+        let message = error.to_string();
+        match error.classify() {
+            Category::Syntax => JsonReason::Syntax,
+            Category::Eof => JsonReason::Truncated,
+            _ if message.starts_with("missing field") => JsonReason::MissingField,
+            _ if message.starts_with("unknown field") => JsonReason::UnknownField,
+            _ if message.starts_with("duplicate field") => JsonReason::DuplicateField,
+            _ if message.starts_with("invalid type") => JsonReason::WrongType,
+            _ if message.starts_with("invalid value") || message.starts_with("unknown variant") => {
+                JsonReason::WrongValue
+            }
+            _ if message.starts_with("invalid length") => JsonReason::WrongLength,
+            _ => JsonReason::Other,
+        }
+    }
+}
+
 /// Every failure of this crate. Small and `Copy`.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum SdpError {
@@ -215,12 +268,14 @@ pub enum SdpError {
         reason: SdpaReason,
     },
     /// A JSON problem file that does not parse (syntax, missing or unknown fields, types).
-    #[error("JSON problem: cannot parse at line {line}, column {column}")]
+    #[error("JSON problem, line {line}, column {column}: {reason}")]
     Json {
         /// Line (from 1).
         line: usize,
         /// Column (from 1).
         column: usize,
+        /// What is wrong there.
+        reason: JsonReason,
     },
     /// A JSON problem file whose `format` is not `starris-sdp-problem/1`.
     #[error("JSON problem: the format tag is not starris-sdp-problem/1")]

@@ -15,7 +15,7 @@
 use faer::c64;
 use serde::{Deserialize, Serialize};
 
-use crate::error::SdpError;
+use crate::error::{JsonReason, SdpError};
 use crate::problem::{Block, BlockMatrix, Problem, ProblemBuilder};
 
 /// The format tag.
@@ -73,8 +73,11 @@ pub fn read(text: &str) -> Result<Problem, SdpError> {
 
 /// [`read`] with another limit on the solver's estimated memory, in bytes.
 pub fn read_limited(text: &str, memory_limit_bytes: u64) -> Result<Problem, SdpError> {
-    let file: File = serde_json::from_str(text)
-        .map_err(|e| SdpError::Json { line: e.line(), column: e.column() })?;
+    let file: File = serde_json::from_str(text).map_err(|e| SdpError::Json {
+        line: e.line(),
+        column: e.column(),
+        reason: JsonReason::of(&e),
+    })?;
     if file.format != FORMAT {
         return Err(SdpError::UnknownFormat);
     }

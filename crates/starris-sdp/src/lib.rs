@@ -75,7 +75,7 @@ mod solver;
 mod spectral;
 
 pub use dense::hermitian_eigen;
-pub use error::{Location, SdpError, SdpaReason};
+pub use error::{JsonReason, Location, SdpError, SdpaReason};
 pub use faer::{Mat, Par, c64};
 pub use problem::{
     Block, BlockData, BlockKind, BlockMatrix, ConstraintId, DEFAULT_MEMORY_LIMIT_BYTES, Problem,

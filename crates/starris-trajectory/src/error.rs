@@ -40,12 +40,14 @@ pub enum TrajectoryError {
         violation: f64,
     },
     /// Invalid settings.
-    #[error("setting {field} = {value} is out of range")]
+    #[error("setting {field} = {value} is out of range: {reason}")]
     InvalidSetting {
         /// The setting.
         field: &'static str,
         /// The value.
         value: f64,
+        /// What is accepted.
+        reason: &'static str,
     },
     /// The channel model refused a query (a bad coefficient length, order or power).
     #[error(transparent)]

@@ -47,30 +47,38 @@ impl Default for TrajectorySettings {
 impl TrajectorySettings {
     /// Checks every field; the error names the first one out of range.
     pub fn validate(&self) -> Result<(), TrajectoryError> {
-        let check = |field, value: f64, ok: bool| {
+        let check = |field, value: f64, ok: bool, reason| {
             if value.is_finite() && ok {
                 Ok(())
             } else {
-                Err(TrajectoryError::InvalidSetting { field, value })
+                Err(TrajectoryError::InvalidSetting { field, value, reason })
             }
         };
         let r = self;
-        check("relative_tolerance", r.relative_tolerance, r.relative_tolerance > 0.0)?;
-        check("solver_tolerance", r.solver_tolerance, r.solver_tolerance > 0.0)?;
-        check("margin_m", r.margin_m, r.margin_m >= 0.0)?;
-        check("min_trust_radius_m", r.min_trust_radius_m, r.min_trust_radius_m > 0.0)?;
+        let tolerance = "must lie in (0, 1)";
+        let (rel, solver) = (r.relative_tolerance, r.solver_tolerance);
+        check("relative_tolerance", rel, rel > 0.0 && rel < 1.0, tolerance)?;
+        // The same range the conic layer checks when it solves, so that a bad value is refused
+        // here, under its own name, before a run starts.
+        let solver_ok = Settings::with_tolerance(solver).validate().is_ok();
+        check("solver_tolerance", solver, solver_ok, tolerance)?;
+        check("margin_m", r.margin_m, r.margin_m >= 0.0, "must not be negative")?;
+        let (min, initial, max) =
+            (r.min_trust_radius_m, r.initial_trust_radius_m, r.max_trust_radius_m);
+        check("min_trust_radius_m", min, min > 0.0, "must be positive")?;
+        check("max_trust_radius_m", max, max >= min, "must not be below min_trust_radius_m")?;
         check(
             "initial_trust_radius_m",
-            r.initial_trust_radius_m,
-            r.initial_trust_radius_m >= r.min_trust_radius_m,
-        )?;
-        check(
-            "max_trust_radius_m",
-            r.max_trust_radius_m,
-            r.max_trust_radius_m >= r.initial_trust_radius_m,
+            initial,
+            (min..=max).contains(&initial),
+            "must lie between min_trust_radius_m and max_trust_radius_m",
         )?;
         if r.max_iterations == 0 {
-            return Err(TrajectoryError::InvalidSetting { field: "max_iterations", value: 0.0 });
+            return Err(TrajectoryError::InvalidSetting {
+                field: "max_iterations",
+                value: 0.0,
+                reason: "must be at least 1",
+            });
         }
         Ok(())
     }

@@ -145,6 +145,17 @@ fn invalid_settings() {
             TrajectorySettings { min_trust_radius_m: 20.0, ..Default::default() },
             "initial_trust_radius_m",
         ),
+        // The field the user set is the one named (it was once blamed on the maximum).
+        (
+            TrajectorySettings { initial_trust_radius_m: 1000.0, ..Default::default() },
+            "initial_trust_radius_m",
+        ),
+        // A tolerance the conic layer would refuse mid-run is refused here, under its own name.
+        (TrajectorySettings { solver_tolerance: 2.0, ..Default::default() }, "solver_tolerance"),
+        (
+            TrajectorySettings { max_trust_radius_m: 1e-9, ..Default::default() },
+            "max_trust_radius_m",
+        ),
     ] {
         let error = optimise_trajectory(&model, &decisions, &line, &settings).unwrap_err();
         assert!(

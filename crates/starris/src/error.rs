@@ -42,23 +42,37 @@ pub enum StarrisError {
     /// The channel model refused its input.
     #[error(transparent)]
     Channel(#[from] ChannelError),
+    // The block errors below print their inner error in their own message and so do not also
+    // report it as a `source()`: chained printing (`{:#}` in anyhow) would show it twice.
     /// The beamforming block refused its input.
     #[error("beamforming block: {0}")]
-    Beamforming(#[from] SrocrError),
+    Beamforming(SrocrError),
     /// The trajectory block refused its input.
     #[error("trajectory block: {0}")]
-    Trajectory(#[from] TrajectoryError),
+    Trajectory(TrajectoryError),
     /// The power block refused its settings.
     #[error("power settings: {0}")]
-    PowerSettings(#[source] PowerError),
+    PowerSettings(PowerError),
     /// The power block refused the input of one slot.
-    #[error("power block, slot {slot}: {source}")]
+    #[error("power block, slot {slot}: {error}")]
     Power {
         /// The slot (from 0).
         slot: usize,
         /// The refusal.
-        source: PowerError,
+        error: PowerError,
     },
+}
+
+impl From<SrocrError> for StarrisError {
+    fn from(error: SrocrError) -> StarrisError {
+        StarrisError::Beamforming(error)
+    }
+}
+
+impl From<TrajectoryError> for StarrisError {
+    fn from(error: TrajectoryError) -> StarrisError {
+        StarrisError::Trajectory(error)
+    }
 }
 
 impl StarrisError {

@@ -3,10 +3,13 @@
 
 use serde::{Deserialize, Serialize};
 use starris_channel::{
-    ChannelModel, Fading, Normalisation, ValidScenario, evaluate_rates, trajectory_violation,
+    ChannelModel, Fading, Normalisation, SlotDecision, ValidScenario, evaluate_rates,
+    trajectory_violation,
 };
 
 use crate::error::StarrisError;
+use crate::initial::initial_point;
+use crate::joint::{BlockRecord, RunStatus};
 use crate::result::{RunResult, SideCoefficients};
 
 /// Tolerance on trajectory constraints, metres.
@@ -165,10 +168,150 @@ pub fn evaluate(scenario: &ValidScenario, result: &RunResult) -> Result<Evaluati
         (result.average_sum_rate_bps_hz - report.average_sum_rate_bps_hz).abs() / scale,
         RATE_TOLERANCE_BPS_HZ,
     );
+    claims(&model, result, &decisions, report.objective_bps_hz, &mut check)?;
     Ok(Evaluation {
         passed: checks.iter().all(|c| c.passed),
         checks,
         objective_bps_hz: report.objective_bps_hz,
         average_sum_rate_bps_hz: report.average_sum_rate_bps_hz,
     })
+}
+
+/// 1 when `holds` is false, 0 when it is true (a check on a yes/no claim).
+fn unless(holds: bool) -> f64 {
+    f64::from(u8::from(!holds))
+}
+
+/// Relative difference of a claimed and a recomputed objective (NaN for non-finite claims).
+fn relative(claimed: f64, recomputed: f64) -> f64 {
+    if claimed.is_finite() {
+        (claimed - recomputed).abs() / recomputed.abs().max(1.0)
+    } else {
+        f64::NAN
+    }
+}
+
+/// The checks of what a result claims beyond its decisions: valid settings, the initial
+/// objective recomputed from the scheme's documented initial point, the decisions the scheme
+/// holds fixed, a trace that is a run of Algorithm 4 ending at the stored objective, the
+/// status and counts that follow from the trace, and timings that add up.
+fn claims(
+    model: &ChannelModel,
+    result: &RunResult,
+    decisions: &[SlotDecision],
+    objective_bps_hz: f64,
+    check: &mut impl FnMut(&str, f64, f64),
+) -> Result<(), StarrisError> {
+    let settings = result.settings;
+    check("settings valid", unless(settings.validate().is_ok()), 0.0);
+
+    let (line, initial) = initial_point(model, result.scheme)?;
+    let initial_objective = evaluate_rates(model, &line, &initial)?.objective_bps_hz;
+    let initial_error = relative(result.initial_objective_bps_hz, initial_objective);
+    check("initial objective, relative", initial_error, RATE_TOLERANCE_BPS_HZ);
+
+    // What the scheme never changes: the straight line's trajectory, the random phases (and
+    // amplitudes) of `random-phase`.
+    let mut held = 0.0f64;
+    if !result.scheme.optimises_trajectory() {
+        let moved =
+            result.trajectory_m.iter().zip(&line).map(|(a, b)| starris_channel::distance(*a, *b));
+        held = worst(moved.chain([held]));
+    }
+    if !result.scheme.optimises_coefficients() {
+        for (stored, start) in decisions.iter().zip(&initial) {
+            let sides = [
+                (&stored.coefficients.reflection, &start.coefficients.reflection),
+                (&stored.coefficients.transmission, &start.coefficients.transmission),
+            ];
+            for (a, b) in sides {
+                held = worst(a.iter().zip(b).map(|(a, b)| (a - b).norm()).chain([held]));
+            }
+        }
+    }
+    check("decisions the scheme holds", held, COEFFICIENT_TOLERANCE);
+
+    check(
+        "trace",
+        trace_violation(result, initial_objective, objective_bps_hz),
+        RATE_TOLERANCE_BPS_HZ,
+    );
+
+    // The status and counts follow from the trace: every iteration but a converged last one
+    // gained more than the tolerance, and only the cap ends a run otherwise.
+    let iterations = result.outer_iterations;
+    let mut counts_hold = iterations >= 1
+        && iterations <= settings.max_outer_iterations
+        && result.resorted_slots.len() == iterations
+        && result.resorted_slots.iter().all(|&n| n <= model.scenario().slots());
+    let mut start = result.initial_objective_bps_hz;
+    for iteration in 1..=iterations {
+        let end = result
+            .trace
+            .iter()
+            .filter(|r| r.iteration == iteration && r.accepted)
+            .map(|r| r.objective_after_bps_hz)
+            .last()
+            .unwrap_or(start);
+        let converged = end - start <= settings.relative_tolerance * start.abs();
+        let last = iteration == iterations;
+        counts_hold &= match (last, result.status) {
+            (false, _) => !converged,
+            (true, RunStatus::Converged) => converged,
+            (true, RunStatus::IterationLimit) => {
+                !converged && iterations == settings.max_outer_iterations
+            }
+        };
+        start = end;
+    }
+    check("status and iteration counts", unless(counts_hold), 0.0);
+
+    let t = &result.timings;
+    let per_block =
+        |block| -> f64 { result.trace.iter().filter(|r| r.block == block).map(|r| r.time_s).sum() };
+    let blocks = [
+        (crate::Block::Beamforming, t.beamforming_s),
+        (crate::Block::Trajectory, t.trajectory_s),
+        (crate::Block::Power, t.power_s),
+    ];
+    let finite = [t.total_s, t.beamforming_s, t.trajectory_s, t.power_s]
+        .iter()
+        .chain(result.trace.iter().map(|r| &r.time_s))
+        .all(|v| v.is_finite() && *v >= 0.0);
+    let sums = blocks
+        .iter()
+        .all(|&(block, total)| (per_block(block) - total).abs() <= 1e-9 * total.max(1.0));
+    let within = t.beamforming_s + t.trajectory_s + t.power_s <= t.total_s * (1.0 + 1e-9) + 1e-9;
+    check("timings add up", unless(finite && sums && within), 0.0);
+    Ok(())
+}
+
+/// The largest inconsistency of the trace with a run of Algorithm 4 (relative objective
+/// differences; 1 for a structural one): the records are the scheme's blocks in order, one
+/// round per outer iteration; each starts from the objective kept so far (the initial one
+/// first); a block is kept exactly when it does not decrease the objective; the last kept
+/// objective is the stored, recomputed one.
+fn trace_violation(result: &RunResult, initial_objective: f64, objective_bps_hz: f64) -> f64 {
+    let blocks = result.scheme.blocks();
+    let expected = result.outer_iterations * blocks.len();
+    if result.trace.len() != expected {
+        return 1.0;
+    }
+    let mut kept = initial_objective;
+    let mut violation = 0.0f64;
+    for (i, record) in result.trace.iter().enumerate() {
+        let &BlockRecord { iteration, block, objective_before_bps_hz: before, .. } = record;
+        if iteration != i / blocks.len() + 1 || block != blocks[i % blocks.len()] {
+            return 1.0;
+        }
+        let after = record.objective_after_bps_hz;
+        if !(before.is_finite() && after.is_finite()) || record.accepted != (after >= before) {
+            return 1.0;
+        }
+        violation = violation.max(relative(before, kept));
+        if record.accepted {
+            kept = after;
+        }
+    }
+    violation.max(relative(kept, objective_bps_hz))
 }

@@ -7,10 +7,11 @@ use rand_chacha::ChaCha20Rng;
 use rand_core::{Rng, SeedableRng};
 use starris_channel::{
     ChannelModel, Complex64, DecodingOrder, Side, SlotChannel, SlotCoefficients, SlotDecision,
-    SurfaceKind,
+    SurfaceKind, geometry::straight_line_m,
 };
 
 use crate::error::StarrisError;
+use crate::scheme::Scheme;
 
 /// The ChaCha20 stream (of the scenario's seed) that draws the `random-phase` scheme's phases;
 /// the fading uses stream 0.
@@ -72,6 +73,22 @@ fn slot_coefficients(
         reflection: with(&plain.reflection, &theta_r),
         transmission: with(&plain.transmission, &theta_t),
     }
+}
+
+/// The documented initial point of `scheme` (MODEL.md §6): the straight line at uniform speed,
+/// the equal power split, and per slot the coefficients above (random phases for
+/// `random-phase`, aligned ones otherwise). The joint optimiser starts here and `evaluate`
+/// recomputes it.
+pub(crate) fn initial_point(
+    model: &ChannelModel,
+    scheme: Scheme,
+) -> Result<(Vec<[f64; 2]>, Vec<SlotDecision>), StarrisError> {
+    let s = model.scenario();
+    let trajectory_m = straight_line_m(s);
+    let powers_w = vec![s.max_power_w() / s.users() as f64; s.users()];
+    let phases = if scheme == Scheme::RandomPhase { Phases::Random } else { Phases::Aligned };
+    let decisions = initial_decisions(model, &trajectory_m, &powers_w, phases)?;
+    Ok((trajectory_m, decisions))
 }
 
 /// One decision per slot along `trajectory_m`: coefficients as above, the equal power split

@@ -5,15 +5,13 @@ use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
-use starris_channel::{
-    ChannelModel, SlotDecision, ValidScenario, evaluate_rates, geometry::straight_line_m,
-};
-use starris_power::{PowerSettings, SlotProblem, SlotStatus, equal_split, optimise_slots};
+use starris_channel::{ChannelModel, SlotDecision, ValidScenario, evaluate_rates};
+use starris_power::{PowerSettings, SlotProblem, SlotStatus, optimise_slots};
 use starris_srocr::{Beamformer, BeamformingSettings, SrocrStatus};
 use starris_trajectory::{TrajectorySettings, TrajectoryStatus, optimise_trajectory};
 
 use crate::error::StarrisError;
-use crate::initial::{Phases, initial_decisions};
+use crate::initial::initial_point;
 use crate::result::RunResult;
 use crate::scheme::Scheme;
 
@@ -205,10 +203,7 @@ impl JointOptimiser {
         let started = Instant::now();
         let s = &self.settings;
         let model = ChannelModel::for_scenario(scenario, scheme.surface())?;
-        let trajectory_m = straight_line_m(scenario);
-        let powers_w = equal_split(scenario.users(), scenario.max_power_w());
-        let phases = if scheme == Scheme::RandomPhase { Phases::Random } else { Phases::Aligned };
-        let decisions = initial_decisions(&model, &trajectory_m, &powers_w, phases)?;
+        let (trajectory_m, decisions) = initial_point(&model, scheme)?;
         let initial_objective_bps_hz = objective(&model, &trajectory_m, &decisions)?;
         let mut point =
             Point { trajectory_m, decisions, objective_bps_hz: initial_objective_bps_hz };
@@ -373,7 +368,7 @@ impl JointOptimiser {
             model.noise_power(),
             &self.settings.power,
         )
-        .map_err(|(slot, source)| StarrisError::Power { slot, source })?;
+        .map_err(|(slot, error)| StarrisError::Power { slot, error })?;
         let mut status = BTreeMap::new();
         let mut decisions = point.decisions.clone();
         for (decision, slot) in decisions.iter_mut().zip(solved) {

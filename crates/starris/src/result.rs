@@ -221,7 +221,15 @@ impl RunResult {
             }
             None => return Err(StarrisError::result("format", "missing")),
         }
-        serde_json::from_value(value).map_err(|e| StarrisError::result("(file)", e.to_string()))
+        // Typed from the text itself, not from the value above: duplicate keys are refused at
+        // every level, and errors name the field's path.
+        let mut reader = serde_json::Deserializer::from_str(text);
+        let result: RunResult = serde_path_to_error::deserialize(&mut reader).map_err(|e| {
+            let path = e.path().to_string();
+            let field = if path == "." { "(file)".to_owned() } else { path };
+            StarrisError::result(field, e.into_inner().to_string())
+        })?;
+        Ok(result)
     }
 
     /// The stored fading realisation.

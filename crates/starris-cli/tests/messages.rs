@@ -1,0 +1,82 @@
+//! Error messages say where: byte offsets of invalid UTF-8, field paths of JSON errors, a
+//! settings error once and under the field the user set, JSON problem errors with the reason.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use starris_channel::Scenario;
+
+fn starris(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_starris")).args(args).output().expect("starris runs")
+}
+
+fn folder(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn stderr_of(args: &[&str]) -> String {
+    let out = starris(args);
+    assert_eq!(out.status.code(), Some(1), "{args:?}: {}", String::from_utf8_lossy(&out.stdout));
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+#[test]
+fn invalid_utf8_is_reported_with_its_byte_offset() {
+    let dir = folder("messages_utf8");
+    let mut bytes = Scenario::paper().to_toml().into_bytes();
+    bytes.splice(7..7, [0xff, 0xfe]);
+    let path = dir.join("bad.toml");
+    std::fs::write(&path, bytes).unwrap();
+    let stderr = stderr_of(&["check", path.to_str().unwrap()]);
+    assert!(stderr.contains("offset 7") && stderr.contains("not UTF-8"), "{stderr}");
+    let problem = dir.join("bad.dat-s");
+    std::fs::write(&problem, b"1\n1\n2\n\xc3\n").unwrap();
+    let stderr = stderr_of(&["sdp", problem.to_str().unwrap()]);
+    assert!(stderr.contains("offset 6"), "{stderr}");
+}
+
+#[test]
+fn json_errors_name_the_field_path() {
+    let dir = folder("messages_json");
+    let mut value = serde_json::to_value(Scenario::paper()).unwrap();
+    value["uav"]["slots"] = serde_json::json!(-1);
+    let path = dir.join("negative.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&value).unwrap()).unwrap();
+    let stderr = stderr_of(&["check", path.to_str().unwrap()]);
+    assert!(stderr.contains("uav.slots: invalid value: integer `-1`"), "{stderr}");
+    value["uav"].as_object_mut().unwrap().remove("slots");
+    std::fs::write(&path, serde_json::to_string_pretty(&value).unwrap()).unwrap();
+    let stderr = stderr_of(&["check", path.to_str().unwrap()]);
+    assert!(stderr.contains("uav: missing field `slots`"), "{stderr}");
+
+    // A JSON problem file says what is wrong, not only where.
+    let problem = dir.join("problem.json");
+    std::fs::write(&problem, r#"{"format": "starris-sdp-problem/1", "blocks": []}"#).unwrap();
+    let stderr = stderr_of(&["sdp", problem.to_str().unwrap()]);
+    assert!(stderr.contains("a required field is missing"), "{stderr}");
+}
+
+#[test]
+fn a_bad_setting_is_named_once_under_its_own_field_before_the_run() {
+    let dir = folder("messages_settings");
+    let scenario = dir.join("s.toml");
+    std::fs::write(&scenario, Scenario::small().to_toml()).unwrap();
+    let settings = dir.join("settings.toml");
+    std::fs::write(&settings, "[trajectory]\ninitial_trust_radius_m = 1000.0\n").unwrap();
+    let out = dir.join("r.json");
+    let stderr = stderr_of(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--settings",
+        settings.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(stderr.matches("initial_trust_radius_m").count(), 1, "{stderr}");
+    assert!(!stderr.contains("max_trust_radius_m = "), "{stderr}");
+    assert!(!out.exists());
+}
