@@ -182,3 +182,48 @@ fn unwritable_targets_are_refused_before_the_run() {
         assert!(!std::fs::metadata("/dev/null").unwrap().is_file(), "/dev/null was replaced");
     }
 }
+
+/// SIGKILL at several moments of a run, the last at or after its end: the result file is absent
+/// or complete (and evaluates), and the next run to the same file leaves no stray file behind
+/// (a killed writer's temporary once stayed forever).
+#[test]
+fn runs_killed_at_any_moment_leave_nothing_partial_or_stray() {
+    let dir = folder("killed_runs");
+    let scenario = write_scenario(&dir, &Scenario::small());
+    let out = dir.join("result.json");
+    let out_str = out.to_string_lossy().into_owned();
+    for delay_ms in [0u64, 5, 20, 60, 150, 400, 1000] {
+        let _ = std::fs::remove_file(&out);
+        let mut child = Command::new(env!("CARGO_BIN_EXE_starris"))
+            .args(["run", &scenario, "--quiet", "--threads", "1", "--out", &out_str])
+            .stdout(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(delay_ms));
+        let _ = child.kill();
+        child.wait().unwrap();
+        if out.exists() {
+            let evaluate = starris(&["evaluate", &scenario, &out_str]);
+            assert!(evaluate.status.success(), "after {delay_ms} ms: {}", text(&evaluate.stdout));
+        }
+        let names: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect();
+        for name in &names {
+            let expected = name == "scenario.toml" || name == "result.json";
+            let temporary = name.starts_with(".result.json.") && name.ends_with(".tmp");
+            assert!(expected || temporary, "after {delay_ms} ms: {name}");
+        }
+    }
+    let run = starris(&["run", &scenario, "--quiet", "--threads", "1", "--out", &out_str]);
+    assert!(run.status.success(), "{}", text(&run.stderr));
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["result.json", "scenario.toml"]);
+}

@@ -178,3 +178,41 @@ fn damaged_case_files_are_named_and_recomputed() {
     let merge = starris(&["merge", &out_str]);
     assert!(merge.status.success(), "{}", text(&merge.stderr));
 }
+
+/// SIGKILL after 1, 3 and 6 finished cases, each time resumed by the next start: every
+/// interrupted sweep resumes without rewriting a finished case, and the final folder holds the
+/// eight results only, all passing the merge.
+#[test]
+fn sweeps_killed_repeatedly_resume_and_merge() {
+    let dir = folder("sweep_killed_repeatedly");
+    let sweep = write_sweep(&dir);
+    let out = dir.join("out");
+    let out_str = out.to_string_lossy().into_owned();
+    let done =
+        |out: &Path| case_files(out).into_iter().filter(|(n, _)| !n.starts_with('.')).count();
+    for kill_after in [1, 3, 6] {
+        let before = case_files(&out);
+        let mut child = Command::new(env!("CARGO_BIN_EXE_starris"))
+            .args(["sweep", &sweep, "--out", &out_str, "--quiet", "--threads", "1"])
+            .stdout(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        let deadline = std::time::Instant::now() + Duration::from_secs(120);
+        while done(&out) < kill_after && std::time::Instant::now() < deadline {
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        let _ = child.kill();
+        child.wait().unwrap();
+        let after = case_files(&out);
+        for (name, modified) in before.iter().filter(|(n, _)| !n.starts_with('.')) {
+            let now = after.iter().find(|(n, _)| n == name).expect("a finished case vanished");
+            assert_eq!(&now.1, modified, "{name} was rewritten after a kill at {kill_after}");
+        }
+    }
+    let last = starris(&["sweep", &sweep, "--out", &out_str, "--quiet"]);
+    assert!(last.status.success(), "{}", text(&last.stderr));
+    let files = case_files(&out);
+    assert_eq!(files.len(), 8, "{files:?}");
+    assert!(files.iter().all(|(n, _)| !n.starts_with('.')), "{files:?}");
+    assert!(starris(&["merge", &out_str]).status.success());
+}

@@ -85,11 +85,11 @@ impl Settings {
                 expected: "at least 1",
             });
         }
-        if self.threads == 0 {
+        if self.threads == 0 || self.threads > 1024 {
             return Err(SdpError::InvalidSetting {
                 field: "threads",
-                value: 0.0,
-                expected: "at least 1",
+                value: self.threads as f64,
+                expected: "at least 1 and at most 1024",
             });
         }
         Ok(Solver { settings: self })

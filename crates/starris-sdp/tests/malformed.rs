@@ -341,3 +341,58 @@ fn problems_beyond_the_memory_limit_are_refused_with_the_estimate() {
     let problem = sdpa::read(&arch0).unwrap();
     assert!(problem.estimated_solver_bytes() < 1 << 30);
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 2000, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// Random headers, block structures (up to 10^15 per block) and entry lines never panic or
+    /// allocate for what is declared; an accepted problem fits the memory limit and matches its
+    /// header.
+    #[test]
+    fn hostile_headers_and_sizes(
+        m in prop::sample::select(vec![0i64, 1, 2, 3, 7, 1000, 1_000_000_000_000, -1]),
+        sizes in prop::collection::vec(prop::sample::select(vec![1i64, 2, -3, 0, 1_000_000, -1_000_000_000, 1_000_000_000_000_000]), 0..4),
+        declared_blocks in prop::sample::select(vec![None, Some(0i64), Some(1), Some(5), Some(1_000_000_000_000)]),
+        c_values in 0usize..4,
+        entries in prop::collection::vec((0i64..4, 1i64..4, 1i64..4, 1i64..4), 0..6),
+    ) {
+        let nblocks = declared_blocks.unwrap_or(sizes.len() as i64);
+        let mut text = format!("{m}\n{nblocks}\n");
+        text += &sizes.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(" ");
+        text += "\n";
+        text += &vec!["1.0"; c_values].join(" ");
+        text += "\n";
+        for (matrix, block, row, col) in entries {
+            text += &format!("{matrix} {block} {row} {col} 1.0\n");
+        }
+        if let Ok(problem) = sdpa::read(&text) {
+            prop_assert!(problem.estimated_solver_bytes() <= starris_sdp::DEFAULT_MEMORY_LIMIT_BYTES);
+            prop_assert_eq!(problem.constraints() as i64, m);
+            prop_assert_eq!(problem.blocks().len() as i64, nblocks);
+            let settings = Settings { max_iterations: 20, ..Settings::default() };
+            let _ = settings.validate().unwrap().solve(&problem);
+        }
+    }
+
+    /// Edits of a JSON problem (deleted, duplicated or retyped parts, truncation) never panic;
+    /// a refusal says what is wrong.
+    #[test]
+    fn edited_json_problems(cut in any::<prop::sample::Index>(), kind in 0u8..3, ch in prop::sample::select(vec!['{', '}', '[', ']', ',', '"', '1', '-', 'e', ' '])) {
+        let mut b = builder();
+        b.objective_entry(0, 0, 1, c64::new(0.5, 0.25));
+        let id = b.add_constraint(1.0);
+        b.constraint_entry(id, 0, 0, 0, one(1.0));
+        let text = starris_sdp::json::write(&b.build().unwrap());
+        let mut chars: Vec<char> = text.chars().collect();
+        let at = cut.index(chars.len());
+        match kind {
+            0 => { chars.remove(at); }
+            1 => chars[at] = ch,
+            _ => chars.truncate(at),
+        }
+        let edited: String = chars.into_iter().collect();
+        if let Err(error) = starris_sdp::json::read(&edited) {
+            prop_assert!(!error.to_string().is_empty());
+        }
+    }
+}

@@ -249,10 +249,8 @@ fn claims(
         let end = result
             .trace
             .iter()
-            .filter(|r| r.iteration == iteration && r.accepted)
-            .map(|r| r.objective_after_bps_hz)
-            .last()
-            .unwrap_or(start);
+            .rfind(|r| r.iteration == iteration && r.accepted)
+            .map_or(start, |r| r.objective_after_bps_hz);
         let converged = end - start <= settings.relative_tolerance * start.abs();
         let last = iteration == iterations;
         counts_hold &= match (last, result.status) {

@@ -68,10 +68,10 @@ impl JointSettings {
                 reason: "must be at least 1",
             });
         }
-        if self.threads == 0 {
+        if self.threads == 0 || self.threads > MAX_THREADS {
             return Err(StarrisError::InvalidSetting {
                 field: "threads",
-                reason: "must be at least 1",
+                reason: "must be at least 1 and at most 1024",
             });
         }
         let beamformer = self.beamforming.validate()?;
@@ -80,6 +80,9 @@ impl JointSettings {
         Ok(JointOptimiser { settings: self, beamformer })
     }
 }
+
+/// The most threads a run accepts (a guard against a typo that would start a million).
+pub const MAX_THREADS: usize = 1024;
 
 /// The three blocks of Algorithm 4, in the order they run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]

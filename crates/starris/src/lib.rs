@@ -45,7 +45,9 @@ pub use evaluate::{
 };
 pub use files::{check_writable, resolve_target, write_atomically};
 pub use initial::RANDOM_PHASE_STREAM;
-pub use joint::{Block, BlockRecord, JointOptimiser, JointSettings, Progress, RunStatus};
+pub use joint::{
+    Block, BlockRecord, JointOptimiser, JointSettings, MAX_THREADS, Progress, RunStatus,
+};
 pub use result::{RESULT_FORMAT, RunResult, SideCoefficients, SlotRecord, Timings};
 pub use scheme::Scheme;
 pub use starris_channel::{Scenario, ValidScenario};

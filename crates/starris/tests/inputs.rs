@@ -30,6 +30,7 @@ fn settings_out_of_range_name_their_field() {
         ),
         (JointSettings { max_outer_iterations: 0, ..Default::default() }, "max_outer_iterations"),
         (JointSettings { threads: 0, ..Default::default() }, "threads"),
+        (JointSettings { threads: 1_000_000, ..Default::default() }, "threads"),
         (
             JointSettings {
                 beamforming: BeamformingSettings { rank_tolerance: -1.0, ..Default::default() },
