@@ -398,7 +398,7 @@ fn the_reference_checks_catch_planted_mistakes() {
     let file = "crates/starris-sdp/benches/planted.rs";
     let planted = |text: &str| vec![(PathBuf::from(file), text.to_owned())];
     for outside in [
-        concat!("see ", "../", "shared/sdplib for the data"),
+        concat!("see ", "../", "sha", "red/sdplib for the data"),
         concat!("let p = \"", "/work", "/main/data\";"),
         "#[path = \"../../../../elsewhere/mod.rs\"]",
         "#[path = \"../src/missing.rs\"]",
