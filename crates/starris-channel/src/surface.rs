@@ -4,6 +4,8 @@ use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ChannelError, Reason, Side};
+use crate::geometry::cos_uav_surface;
+use crate::scenario::ValidScenario;
 
 /// What stands at ω_R, and so which coefficient vectors each side has.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -57,6 +59,33 @@ impl SlotCoefficients {
                 .collect()
         };
         SlotCoefficients { reflection: side(reflection), transmission: side(transmission) }
+    }
+
+    /// The coefficients that keep every cascade aligned when the UAV moves from `from_m` to
+    /// `to_m` (MODEL.md §4): u′_m = u_m e^{+j2π(d/λ) m (φ′ − φ)}, β unchanged, with m the
+    /// element's index in its own array (each conventional RIS counts from its first element).
+    /// Element m of g_n turns by e^{−j2π(d/λ) m (φ′ − φ)}, so every user's cascade
+    /// Σ_m c_km u_m keeps its phase and scales by exactly (l/l′)^{o₂/2}.
+    pub fn following_uav(
+        &self,
+        scenario: &ValidScenario,
+        from_m: [f64; 2],
+        to_m: [f64; 2],
+    ) -> SlotCoefficients {
+        let turn = 2.0
+            * std::f64::consts::PI
+            * scenario.spacing_wavelengths()
+            * (cos_uav_surface(scenario, to_m) - cos_uav_surface(scenario, from_m));
+        let side = |u: &[Complex64]| -> Vec<Complex64> {
+            u.iter()
+                .enumerate()
+                .map(|(m, u)| u * Complex64::from_polar(1.0, turn * m as f64))
+                .collect()
+        };
+        SlotCoefficients {
+            reflection: side(&self.reflection),
+            transmission: side(&self.transmission),
+        }
     }
 
     /// Plain starting coefficients for `kind` with `per_side` coefficients per side, all phases 0:

@@ -248,3 +248,47 @@ fn the_small_scenario_is_valid_and_as_documented() {
     assert_eq!(sides, [Side::Reflection, Side::Reflection, Side::Transmission]);
     assert!(s.straight_line_step_m() <= s.max_step_m());
 }
+
+proptest! {
+    /// Coefficients that follow the UAV keep every cascade aligned: at the new position each
+    /// user's cascade Σ_m c_km u′_m is the old one scaled by exactly (l/l′)^{o₂/2} (MODEL.md §4),
+    /// for every surface kind, array size, spacing and pair of positions.
+    #[test]
+    fn coefficients_following_the_uav_scale_every_cascade(
+        kind in kinds(),
+        half in 1usize..40,
+        spacing in 0.1f64..1.5,
+        from in (0.0f64..300.0, -300.0f64..300.0),
+        to in (0.0f64..300.0, -300.0f64..300.0),
+        unit in prop::collection::vec(0.0f64..1.0, 240),
+    ) {
+        let mut raw = Scenario::paper();
+        raw.surface.elements = 2 * half;
+        raw.surface.spacing_wavelengths = spacing;
+        let s = raw.validate().unwrap();
+        let model = ChannelModel::for_scenario(&s, kind).unwrap();
+        let per_side = model.elements_per_side();
+        let u = coefficients(kind, per_side, &unit);
+        let (from, to) = ([from.0, from.1], [to.0, to.1]);
+        let moved = u.following_uav(&s, from, to);
+        prop_assert_eq!(moved.beta(Side::Reflection).len(), per_side);
+        let (a, b) = (model.slot(0, from).unwrap(), model.slot(0, to).unwrap());
+        let l = |q| starris_channel::geometry::uav_surface_distance_m(&s, q);
+        let scale = (l(from) / l(to)).powf(s.exponents().1 / 2.0);
+        for k in 0..s.users() {
+            let side = s.side(k);
+            let cascade = |channel: &starris_channel::SlotChannel, u: &SlotCoefficients| {
+                channel.cascade[k].iter().zip(u.side(side)).map(|(c, u)| c * u).sum::<Complex64>()
+            };
+            let (before, after) = (cascade(&a, &u), cascade(&b, &moved));
+            let size: f64 = a.cascade[k].iter().zip(u.side(side)).map(|(c, u)| (c * u).norm()).sum();
+            prop_assert!((after - before * scale).norm() <= 1e-12 * size.max(f64::MIN_POSITIVE),
+                "user {k}: {after} vs {}", before * scale);
+        }
+        for side in [Side::Reflection, Side::Transmission] {
+            for (x, y) in u.beta(side).iter().zip(moved.beta(side)) {
+                prop_assert!((x - y).abs() <= 1e-15);
+            }
+        }
+    }
+}

@@ -28,6 +28,13 @@ pub struct TrajectorySettings {
     pub margin_m: f64,
     /// Gap and feasibility tolerance handed to the conic solver.
     pub solver_tolerance: f64,
+    /// Whether each candidate's surface phases follow the UAV
+    /// ([`SlotCoefficients::following_uav`]), which keeps every cascade aligned and makes the
+    /// letter's eq. 15 with constant C, F, G exact (MODEL.md §4); `false` holds the coefficients
+    /// as the letter's Algorithm 2 is written.
+    ///
+    /// [`SlotCoefficients::following_uav`]: starris_channel::SlotCoefficients::following_uav
+    pub coefficients_follow_uav: bool,
 }
 
 impl Default for TrajectorySettings {
@@ -40,6 +47,7 @@ impl Default for TrajectorySettings {
             max_trust_radius_m: 100.0,
             margin_m: 1e-6,
             solver_tolerance: 1e-9,
+            coefficients_follow_uav: true,
         }
     }
 }
@@ -132,7 +140,8 @@ pub struct TrajectoryResult {
     pub initial_objective_bps_hz: f64,
     /// Σ_n Σ_k R_kn at `trajectory_m`.
     pub objective_bps_hz: f64,
-    /// The slots' decisions at `trajectory_m`: the coefficients as given, the decoding orders
+    /// The slots' decisions at `trajectory_m`: the coefficients as given (followed to
+    /// `trajectory_m` when [`TrajectorySettings::coefficients_follow_uav`]), the decoding orders
     /// and power assignments re-sorted where accepted steps broke the gain order (7h).
     pub decisions: Vec<SlotDecision>,
     /// How it ended.
@@ -148,6 +157,23 @@ fn exact_objective(
     trajectory_m: &[[f64; 2]],
 ) -> Result<f64, TrajectoryError> {
     Ok(evaluate_rates(model, trajectory_m, decisions)?.objective_bps_hz)
+}
+
+/// The decisions with every slot's coefficients following the UAV from `from_m` to `to_m`.
+fn following(
+    s: &ValidScenario,
+    decisions: &[SlotDecision],
+    from_m: &[[f64; 2]],
+    to_m: &[[f64; 2]],
+) -> Vec<SlotDecision> {
+    decisions
+        .iter()
+        .enumerate()
+        .map(|(n, d)| SlotDecision {
+            coefficients: d.coefficients.following_uav(s, from_m[n], to_m[n]),
+            ..d.clone()
+        })
+        .collect()
 }
 
 /// The decisions re-sorted for a candidate trajectory: every slot whose exact gains break its
@@ -407,8 +433,10 @@ fn repair(s: &ValidScenario, current_m: &[[f64; 2]], candidate_m: Vec<[f64; 2]>)
 /// Each P6 (letter eq. 20, with the corrections of MODEL.md §4) linearises the gains in the
 /// slack distances l_n, j_kn with C, F, G held at the expansion point (the letter's phase
 /// alignment), adds a trust region ‖q_n − q_n⁰‖ ≤ r, and is solved by Clarabel. A candidate is
-/// accepted only when the exact objective, recomputed from the channel model at the new points
-/// with the coefficients held, does not decrease. A slot whose exact gains at the candidate break
+/// accepted only when the exact objective, recomputed from the channel model at the new points,
+/// does not decrease; by default its coefficients follow the UAV
+/// ([`TrajectorySettings::coefficients_follow_uav`]), so the phase alignment the surrogate
+/// assumes holds exactly, and otherwise they are held. A slot whose exact gains at the candidate break
 /// its decoding order (7h) is re-sorted before that evaluation, its power values re-assigned
 /// non-increasing along the new order (7i), so every evaluated point is feasible for P; the
 /// result carries the decisions in force ([`TrajectoryResult::decisions`]). On acceptance
@@ -448,7 +476,12 @@ pub fn optimise_trajectory(
             }
         };
         let candidate = repair(model.scenario(), &current, candidate);
-        let (candidate_decisions, resorted_slots) = resorted(model, &held, &candidate)?;
+        let moved = if settings.coefficients_follow_uav {
+            following(model.scenario(), &held, &current, &candidate)
+        } else {
+            held.clone()
+        };
+        let (candidate_decisions, resorted_slots) = resorted(model, &moved, &candidate)?;
         let exact = exact_objective(model, &candidate_decisions, &candidate)?;
         let outcome =
             if exact < value { StepOutcome::ObjectiveDecreased } else { StepOutcome::Accepted };
