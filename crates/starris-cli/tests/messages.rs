@@ -1,21 +1,11 @@
 //! Error messages say where: byte offsets of invalid UTF-8, field paths of JSON errors, a
 //! settings error once and under the field the user set, JSON problem errors with the reason.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+
+use common::{folder, starris};
 
 use starris_channel::Scenario;
-
-fn starris(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_starris")).args(args).output().expect("starris runs")
-}
-
-fn folder(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn stderr_of(args: &[&str]) -> String {
     let out = starris(args);

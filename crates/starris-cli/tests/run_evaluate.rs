@@ -1,30 +1,15 @@
 //! `starris run` and `starris evaluate` as a user calls them: results written and re-checked,
 //! refusals with clear messages and non-zero exits, and no partial file from an interrupted run.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+
+use common::{folder, starris, text};
+
+use std::path::Path;
+use std::process::Command;
 use std::time::Duration;
 
 use starris_channel::Scenario;
-
-fn starris(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_starris"))
-        .args(args)
-        .output()
-        .expect("the starris binary runs")
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
-
-/// A fresh folder under the target directory for one test.
-fn folder(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn write_scenario(dir: &Path, scenario: &Scenario) -> String {
     let path = dir.join("scenario.toml");

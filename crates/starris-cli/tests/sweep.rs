@@ -1,22 +1,15 @@
 //! `starris sweep` and `starris merge`: shards cover the grid, finished cases are never
 //! recomputed (also after a kill), and the merged table re-evaluates every case.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+
+use common::{folder, starris, text};
+
+use std::path::Path;
+use std::process::Command;
 use std::time::{Duration, SystemTime};
 
 use starris_channel::Scenario;
-
-fn starris(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_starris")).args(args).output().expect("starris runs")
-}
-
-fn folder(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// A sweep of the small scenario: 2 schemes × 2 element counts × 2 seeds = 8 cases.
 fn write_sweep(dir: &Path) -> String {
@@ -42,10 +35,6 @@ fn case_files(out: &Path) -> Vec<(String, SystemTime)> {
         .collect();
     files.sort();
     files
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
 }
 
 #[test]
