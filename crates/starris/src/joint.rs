@@ -224,7 +224,7 @@ impl JointOptimiser {
                 let block_started = Instant::now();
                 let proposal = match block {
                     Block::Beamforming => self.beamforming(&model, &point)?,
-                    Block::Trajectory => self.trajectory(&model, &point)?,
+                    Block::Trajectory => self.trajectory(&model, &point, scheme)?,
                     Block::Power => self.power(&model, &point)?,
                 };
                 let after = objective(&model, &proposal.trajectory_m, &proposal.decisions)?;
@@ -332,13 +332,17 @@ impl JointOptimiser {
         })
     }
 
-    fn trajectory(&self, model: &ChannelModel, point: &Point) -> Result<Proposal, StarrisError> {
-        let result = optimise_trajectory(
-            model,
-            &point.decisions,
-            &point.trajectory_m,
-            &self.settings.trajectory,
-        )?;
+    fn trajectory(
+        &self,
+        model: &ChannelModel,
+        point: &Point,
+        scheme: Scheme,
+    ) -> Result<Proposal, StarrisError> {
+        // A scheme that does not optimise the surface (random phases) keeps its coefficients
+        // as drawn: turning them with the UAV would be an optimisation of its own.
+        let mut settings = self.settings.trajectory;
+        settings.coefficients_follow_uav &= scheme.optimises_coefficients();
+        let result = optimise_trajectory(model, &point.decisions, &point.trajectory_m, &settings)?;
         let mut status = BTreeMap::new();
         count(
             &mut status,
