@@ -4,10 +4,12 @@ use crate::geometry::{surface_user_distance_m, uav_surface_distance_m, uav_user_
 use crate::scenario::ValidScenario;
 
 /// Mean SNR of the direct link of `user` with the whole budget P_max, in dB:
-/// P_max ξ d_kn^{−o₁} / σ² (the fading has unit mean power).
+/// P_max ξ 10^(−L/10) d_kn^{−o₁} / σ² with the direct-link loss L applied (the fading has unit
+/// mean power); −∞ when the scenario has no direct links.
 pub fn mean_direct_snr_db(s: &ValidScenario, uav_m: [f64; 2], user: usize) -> f64 {
     let (o1, _, _) = s.exponents();
-    let gain = s.reference_gain() / uav_user_distance_m(s, uav_m, user).powf(o1);
+    let gain = s.reference_gain() * s.direct_link_amplitude().powi(2)
+        / uav_user_distance_m(s, uav_m, user).powf(o1);
     10.0 * (s.max_power_w() * gain / s.noise_w()).log10()
 }
 

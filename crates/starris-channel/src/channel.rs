@@ -149,6 +149,7 @@ impl ChannelModel {
         }
         let (o1, o2, _) = s.exponents();
         let xi = s.reference_gain();
+        let direct_amplitude = s.direct_link_amplitude() * self.amplitude_scale;
         let l = uav_surface_distance_m(s, uav_m);
         let uav_surface_amplitude = (xi / l.powf(o2)).sqrt() * self.amplitude_scale;
         let uav_surface: Vec<Complex64> = steering_vector(
@@ -164,8 +165,7 @@ impl ChannelModel {
         let mut sides = Vec::with_capacity(s.users());
         for k in 0..s.users() {
             let d = uav_user_distance_m(s, uav_m, k);
-            direct
-                .push(self.fading.get(k, slot) * ((xi / d.powf(o1)).sqrt() * self.amplitude_scale));
+            direct.push(self.fading.get(k, slot) * ((xi / d.powf(o1)).sqrt() * direct_amplitude));
             cascade.push(
                 self.surface_user[k].iter().zip(&uav_surface).map(|(r, g)| r.conj() * g).collect(),
             );

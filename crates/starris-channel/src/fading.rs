@@ -5,7 +5,7 @@ use rand_chacha::ChaCha20Rng;
 use rand_core::{Rng, SeedableRng};
 
 use crate::error::{ChannelError, Reason};
-use crate::scenario::ValidScenario;
+use crate::scenario::{Coherence, ValidScenario};
 
 /// h̃_kn for k = 1…K, n = 1…N, drawn once and held fixed for the whole optimisation.
 ///
@@ -37,9 +37,20 @@ impl Fading {
         Fading { users, slots, values }
     }
 
-    /// Draws the realisation a scenario's seed and sizes define.
+    /// Draws the realisation a scenario's seed, sizes and coherence define: per slot, the
+    /// stream of [`Fading::draw`]; over the flight, its first K values (one per user, in user
+    /// order) held in every slot.
     pub fn for_scenario(s: &ValidScenario) -> Fading {
-        Fading::draw(s.seed(), s.users(), s.slots())
+        match s.coherence() {
+            Coherence::Slot => Fading::draw(s.seed(), s.users(), s.slots()),
+            Coherence::Flight => {
+                let once = Fading::draw(s.seed(), s.users(), 1);
+                let values = (0..s.users())
+                    .flat_map(|k| std::iter::repeat_n(once.values[k], s.slots()))
+                    .collect();
+                Fading { users: s.users(), slots: s.slots(), values }
+            }
+        }
     }
 
     /// Rebuilds a stored realisation, `[user][slot] = [re, im]` (the result-file layout).

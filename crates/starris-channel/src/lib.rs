@@ -47,9 +47,9 @@ pub use rates::{
     telescoped_sum_rate_bps_hz,
 };
 pub use scenario::{
-    EXPONENT_RANGE, HEIGHT_RANGE_M, MAX_COORDINATE_M, MAX_ELEMENTS, MAX_POWER_RANGE_DBM, MAX_SLOTS,
-    MAX_STEP_RANGE_M, MAX_USERS, NOISE_RANGE_DBM, PAPER_SCENARIO_TOML, Propagation,
-    REFERENCE_GAIN_RANGE_DB, SPACING_RANGE_WAVELENGTHS, Scenario, Surface, Uav, User,
-    ValidScenario, distance,
+    Coherence, DIRECT_LINK_LOSS_RANGE_DB, EXPONENT_RANGE, FadingModel, HEIGHT_RANGE_M,
+    MAX_COORDINATE_M, MAX_ELEMENTS, MAX_POWER_RANGE_DBM, MAX_SLOTS, MAX_STEP_RANGE_M, MAX_USERS,
+    NOISE_RANGE_DBM, PAPER_SCENARIO_TOML, Propagation, REFERENCE_GAIN_RANGE_DB,
+    SPACING_RANGE_WAVELENGTHS, Scenario, Surface, Uav, User, ValidScenario, distance,
 };
 pub use surface::{SlotCoefficients, SurfaceKind};

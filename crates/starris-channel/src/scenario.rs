@@ -25,6 +25,8 @@ pub const MAX_POWER_RANGE_DBM: (f64, f64) = (-30.0, 60.0);
 pub const NOISE_RANGE_DBM: (f64, f64) = (-200.0, 0.0);
 /// Accepted range of the path gain at 1 m, in dB.
 pub const REFERENCE_GAIN_RANGE_DB: (f64, f64) = (-100.0, 0.0);
+/// Accepted range of the extra loss on the direct links, in dB.
+pub const DIRECT_LINK_LOSS_RANGE_DB: (f64, f64) = (0.0, 300.0);
 /// Accepted range of every path-loss exponent.
 pub const EXPONENT_RANGE: (f64, f64) = (1.0, 10.0);
 /// Accepted range of the element spacing, in wavelengths.
@@ -44,6 +46,35 @@ pub struct Scenario {
     pub propagation: Propagation,
     /// The ground users.
     pub users: Vec<User>,
+    /// How the small-scale fading varies over the flight (MODEL.md §1); per slot by default.
+    #[serde(default, skip_serializing_if = "FadingModel::is_default")]
+    pub fading: FadingModel,
+}
+
+/// How the small-scale fading h̃ of the direct links varies over the flight.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FadingModel {
+    /// `slot` (h̃_kn drawn per user and slot, as the letter writes it) or `flight` (one h̃_k
+    /// per user for the whole flight: block fading).
+    pub coherence: Coherence,
+}
+
+impl FadingModel {
+    fn is_default(&self) -> bool {
+        *self == FadingModel::default()
+    }
+}
+
+/// Over how long one fading draw holds.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Coherence {
+    /// A new h̃_kn in every slot (the letter's model).
+    #[default]
+    Slot,
+    /// One h̃_k per user, held for the whole flight.
+    Flight,
 }
 
 /// The UAV, its flight and its power.
@@ -97,6 +128,25 @@ pub struct Propagation {
     pub exponent_uav_surface: f64,
     /// Path-loss exponent o₃ of the surface–user (LoS) link.
     pub exponent_surface_user: f64,
+    /// An extra blockage or penetration loss on every UAV–user direct link, in dB (≥ 0;
+    /// default 0): h_kn = √(ξ 10^(−L/10) / d^{o₁}) h̃_kn.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub direct_link_loss_db: f64,
+    /// Whether the UAV–user direct links exist at all (default true); `false` sets h_kn = 0.
+    #[serde(default = "yes", skip_serializing_if = "is_true")]
+    pub direct_link: bool,
+}
+
+fn is_zero(value: &f64) -> bool {
+    *value == 0.0
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn is_true(value: &bool) -> bool {
+    *value
 }
 
 /// One ground user.
@@ -265,6 +315,7 @@ fn validate(s: &Scenario) -> Result<(), ChannelError> {
     within("propagation.exponent_uav_user", p.exponent_uav_user, EXPONENT_RANGE)?;
     within("propagation.exponent_uav_surface", p.exponent_uav_surface, EXPONENT_RANGE)?;
     within("propagation.exponent_surface_user", p.exponent_surface_user, EXPONENT_RANGE)?;
+    within("propagation.direct_link_loss_db", p.direct_link_loss_db, DIRECT_LINK_LOSS_RANGE_DB)?;
 
     // The UAV's endpoints lie on the reflection side: that side is defined as the UAV's.
     for (field, point) in [("uav.start_m", start), ("uav.end_m", end)] {
@@ -346,6 +397,15 @@ impl ValidScenario {
     /// The scenario as written.
     pub fn scenario(&self) -> &Scenario {
         &self.raw
+    }
+    /// The factor on every direct link's amplitude: √(10^(−L/10)), or 0 without direct links.
+    pub fn direct_link_amplitude(&self) -> f64 {
+        let p = &self.raw.propagation;
+        if p.direct_link { 10f64.powf(-p.direct_link_loss_db / 20.0) } else { 0.0 }
+    }
+    /// How the fading varies over the flight.
+    pub fn coherence(&self) -> Coherence {
+        self.raw.fading.coherence
     }
     /// Number of slots N.
     pub fn slots(&self) -> usize {

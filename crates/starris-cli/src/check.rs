@@ -14,6 +14,10 @@ pub(crate) struct Summary {
     max_step_m: f64,
     /// The three UAV positions of the budget table: start, middle and end of the straight line.
     positions_m: [[f64; 2]; 3],
+    /// The direct links: "no extra loss", "extra loss L dB" or "absent".
+    direct_links: String,
+    /// `slot` or `flight`.
+    coherence: &'static str,
     users: Vec<UserBudget>,
 }
 
@@ -22,7 +26,8 @@ pub(crate) struct Summary {
 struct UserBudget {
     name: String,
     side: Side,
-    direct_snr_db: [f64; 3],
+    /// None when the scenario has no direct links.
+    direct_snr_db: [Option<f64>; 3],
     cascade_snr_db: [f64; 3],
 }
 
@@ -39,7 +44,8 @@ impl Summary {
             .map(|(k, user)| UserBudget {
                 name: user.name.clone(),
                 side: user.side,
-                direct_snr_db: positions_m.map(|q| mean_direct_snr_db(s, q, k)),
+                direct_snr_db: positions_m
+                    .map(|q| Some(mean_direct_snr_db(s, q, k)).filter(|v| v.is_finite())),
                 cascade_snr_db: positions_m.map(|q| coherent_cascade_snr_db(s, q, k, s.elements())),
             })
             .collect();
@@ -52,6 +58,18 @@ impl Summary {
             straight_line_step_m: s.straight_line_step_m(),
             max_step_m: s.max_step_m(),
             positions_m,
+            direct_links: {
+                let p = &s.scenario().propagation;
+                match (p.direct_link, p.direct_link_loss_db) {
+                    (false, _) => "absent".to_owned(),
+                    (true, 0.0) => "no extra loss".to_owned(),
+                    (true, loss) => format!("extra loss {loss} dB"),
+                }
+            },
+            coherence: match s.coherence() {
+                starris_channel::Coherence::Slot => "slot",
+                starris_channel::Coherence::Flight => "flight",
+            },
             users,
         }
     }
@@ -84,8 +102,9 @@ impl Summary {
         );
         let _ = writeln!(
             t,
-            "  direct: Rayleigh link; cascade: all {} elements aligned, beta = 1",
-            self.elements
+            "  direct: Rayleigh link ({}; fading coherence: {}); cascade: all {} elements \
+             aligned, beta = 1",
+            self.direct_links, self.coherence, self.elements
         );
         let _ = writeln!(
             t,
@@ -93,11 +112,12 @@ impl Summary {
             "user", "side", "dir@s", "dir@m", "dir@e", "cas@s", "cas@m", "cas@e"
         );
         for u in &self.users {
-            let [d0, d1, d2] = u.direct_snr_db;
+            let shown = |v: Option<f64>| v.map_or("none".to_owned(), |v| format!("{v:.2}"));
+            let [d0, d1, d2] = u.direct_snr_db.map(shown);
             let [c0, c1, c2] = u.cascade_snr_db;
             let _ = writeln!(
                 t,
-                "  {:<8} {:<13} {d0:>8.2} {d1:>8.2} {d2:>8.2}   {c0:>8.2} {c1:>8.2} {c2:>8.2}",
+                "  {:<8} {:<13} {d0:>8} {d1:>8} {d2:>8}   {c0:>8.2} {c1:>8.2} {c2:>8.2}",
                 u.name,
                 u.side.to_string()
             );

@@ -103,16 +103,21 @@ pub(crate) fn run(
 /// The short summary printed after a run.
 fn summary(r: &RunResult, out: &Path) -> String {
     let slots = r.slots.len().max(1) as f64;
+    // A run with no channel at all starts (and ends) at 0: no relative gain to show.
+    let gain = if r.initial_objective_bps_hz > 0.0 {
+        format!("{:+.2}%", 100.0 * (r.objective_bps_hz / r.initial_objective_bps_hz - 1.0))
+    } else {
+        "no relative gain from 0".to_owned()
+    };
     format!(
         "scheme: {}\nstatus: {:?} after {} outer iterations\nobjective: {:.6} bit/s/Hz \
-         (initial {:.6}, {:+.2}%)\naverage sum rate: {:.6} bit/s/Hz per slot (initial {:.6})\n\
+         (initial {:.6}, {gain})\naverage sum rate: {:.6} bit/s/Hz per slot (initial {:.6})\n\
          time: {:.2} s (beamforming {:.2} s, trajectory {:.2} s, power {:.2} s)\nwritten: {}\n",
         r.scheme,
         r.status,
         r.outer_iterations,
         r.objective_bps_hz,
         r.initial_objective_bps_hz,
-        100.0 * (r.objective_bps_hz / r.initial_objective_bps_hz - 1.0),
         r.average_sum_rate_bps_hz,
         r.initial_objective_bps_hz / slots,
         r.timings.total_s,

@@ -284,8 +284,14 @@ fn expand_slot(
             let s0 = combined[k].norm_sqr() / noise;
             let (l_slope, j_slope) = gain_model.slopes(e, l0_m, j0_m[k]);
             // ∂R/∂S for R = log2(1 + p / (a + σ²/S)), in the noise-normalised S (letter's W).
-            let (p, x) = (decision.powers_w[k], 1.0 / s0);
-            let w = p / std::f64::consts::LN_2 / ((after[k] + x) * (after[k] + p + x) * s0 * s0);
+            // A user with no channel at all (no direct link, no surface) has rate 0 wherever the
+            // UAV is: its term is constant, with no slope.
+            let w = if s0 > 0.0 {
+                let (p, x) = (decision.powers_w[k], 1.0 / s0);
+                p / std::f64::consts::LN_2 / ((after[k] + x) * (after[k] + p + x) * s0 * s0)
+            } else {
+                0.0
+            };
             (w, l_slope / noise, j_slope / noise, s0)
         })
         .collect();
