@@ -104,7 +104,9 @@ pub fn case_id(scenario: &Scenario, scheme: Scheme, settings: &JointSettings) ->
     format!("{scheme}-{:016x}", fnv1a(inputs.to_string().as_bytes()))
 }
 
-/// Sets the field at `path` (dots between object keys and array indices) of a JSON value.
+/// Sets the field at `path` (dots between object keys and array indices) of a JSON value. A key
+/// missing from an object is added (fields at their defaults are not serialised; a key that is
+/// no field at all is refused when the scenario is read back).
 fn set_path(
     root: &mut serde_json::Value,
     path: &str,
@@ -114,7 +116,7 @@ fn set_path(
     for key in path.split('.') {
         target = match target {
             serde_json::Value::Object(map) => {
-                map.get_mut(key).ok_or_else(|| format!("no field `{key}`"))?
+                map.entry(key).or_insert_with(|| serde_json::Value::Object(Default::default()))
             }
             serde_json::Value::Array(items) => {
                 let index: usize = key.parse().map_err(|_| format!("`{key}` is not an index"))?;
@@ -128,32 +130,15 @@ fn set_path(
     Ok(())
 }
 
-/// The value at a dotted `path` of `root`, if there is one.
-fn get_path<'a>(root: &'a serde_json::Value, path: &str) -> Option<&'a serde_json::Value> {
-    path.split('.').try_fold(root, |target, key| match target {
-        serde_json::Value::Object(map) => map.get(key),
-        serde_json::Value::Array(items) => items.get(key.parse::<usize>().ok()?),
-        _ => None,
-    })
-}
-
-/// Whether two JSON values are the same input: numbers compare by value (a grid's `30` is the
-/// scenario's `30.0`), everything else structurally.
-fn same_input(a: &serde_json::Value, b: &serde_json::Value) -> bool {
-    use serde_json::Value;
-    match (a, b) {
-        (Value::Number(x), Value::Number(y)) => match (x.as_u64(), y.as_u64()) {
-            (Some(x), Some(y)) => x == y,
-            _ => x.as_f64() == y.as_f64(),
-        },
-        (Value::Array(x), Value::Array(y)) => {
-            x.len() == y.len() && x.iter().zip(y).all(|(x, y)| same_input(x, y))
-        }
-        (Value::Object(x), Value::Object(y)) => {
-            x.len() == y.len() && x.iter().all(|(k, v)| y.get(k).is_some_and(|w| same_input(v, w)))
-        }
-        _ => a == b,
-    }
+/// The scenario `json` with `value` at `path`.
+fn with_value(
+    json: &serde_json::Value,
+    path: &str,
+    value: &serde_json::Value,
+) -> Result<Scenario, String> {
+    let mut json = json.clone();
+    set_path(&mut json, path, value.clone())?;
+    serde_json::from_value(json).map_err(|e| e.to_string())
 }
 
 impl SweepSpec {
@@ -224,6 +209,14 @@ impl SweepSpec {
         }
         let base_json = serde_json::to_value(&base)
             .map_err(|e| StarrisError::sweep("scenario", e.to_string()))?;
+        // Each value alone on the base: a path that is no field, or a value of the wrong type,
+        // is named by its path.
+        for (path, values) in &self.grid {
+            for value in values {
+                with_value(&base_json, path, value)
+                    .map_err(|reason| StarrisError::sweep(format!("grid.{path}"), reason))?;
+            }
+        }
         let mut cases = Vec::new();
         for &scheme in &self.schemes {
             for point in &points {
@@ -239,12 +232,12 @@ impl SweepSpec {
                     let where_ = || format!("case {scheme}, seed {seed:?}, {point:?}");
                     let scenario: Scenario = serde_json::from_value(json.clone())
                         .map_err(|e| StarrisError::sweep(where_(), e.to_string()))?;
-                    // A case is labelled with what it is computed from: every grid value must
-                    // read back from the scenario as given.
+                    // A case is labelled with what it is computed from: setting any grid value
+                    // again on the scenario as computed must change nothing.
                     let computed = serde_json::to_value(&scenario)
                         .map_err(|e| StarrisError::sweep(where_(), e.to_string()))?;
                     for (path, value) in point {
-                        if !get_path(&computed, path).is_some_and(|v| same_input(v, value)) {
+                        if with_value(&computed, path, value).as_ref() != Ok(&scenario) {
                             return Err(StarrisError::sweep(
                                 format!("grid.{path}"),
                                 format!("{value} does not reach the scenario it labels"),

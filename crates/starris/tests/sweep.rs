@@ -73,10 +73,18 @@ fn bad_sweeps_name_what_is_wrong() {
         field("schemes = [\"no-surface\"]\n[grid]\n\"users.9.name\" = [\"x\"]"),
         "grid.users.9.name"
     );
-    // A value of the wrong type, or one that validation refuses, names the case.
-    assert!(
-        field("schemes = [\"no-surface\"]\n[grid]\n\"surface.elements\" = [\"ten\"]")
-            .starts_with("case ")
+    // A value of the wrong type names its path; one that validation refuses names the case.
+    assert_eq!(
+        field("schemes = [\"no-surface\"]\n[grid]\n\"surface.elements\" = [\"ten\"]"),
+        "grid.surface.elements"
+    );
+    assert_eq!(
+        field("schemes = [\"no-surface\"]\n[grid]\n\"fading.coherance\" = [\"flight\"]"),
+        "grid.fading.coherance"
+    );
+    assert_eq!(
+        field("schemes = [\"no-surface\"]\n[grid]\n\"fading.coherence\" = [\"daily\"]"),
+        "grid.fading.coherence"
     );
     assert!(
         field("schemes = [\"no-surface\"]\n[grid]\n\"surface.elements\" = [7]")
@@ -111,10 +119,20 @@ fn leaves(value: &serde_json::Value, path: String, out: &mut Vec<(String, serde_
 /// they are labelled with (a grid over `seed` was once overwritten by the seeds loop).
 #[test]
 fn every_grid_path_reaches_the_scenario_it_labels() {
-    let base = serde_json::to_value(starris::Scenario::paper()).unwrap();
+    // Every field is serialised when it is away from its default (the options are skipped at
+    // theirs, and a grid must still reach them).
+    let mut every_field = starris::Scenario::paper();
+    every_field.propagation.direct_link_loss_db = 5.0;
+    every_field.propagation.direct_link = false;
+    every_field.fading.coherence = starris_channel::Coherence::Flight;
+    let base = serde_json::to_value(every_field).unwrap();
     let mut paths = Vec::new();
     leaves(&base, String::new(), &mut paths);
-    assert!(paths.len() > 25, "{paths:?}");
+    assert!(paths.len() > 28, "{paths:?}");
+    for option in ["propagation.direct_link_loss_db", "propagation.direct_link", "fading.coherence"]
+    {
+        assert!(paths.iter().any(|(p, _)| p == option), "{option}");
+    }
     let mut tried = 0;
     for (path, value) in paths {
         // Another valid value for the field (sides must agree with positions, so they stay).
@@ -122,6 +140,9 @@ fn every_grid_path_reaches_the_scenario_it_labels() {
             ("seed", _) => serde_json::json!(7),
             ("uav.slots", _) => serde_json::json!(25),
             ("surface.elements", _) => serde_json::json!(42),
+            ("propagation.direct_link", _) => serde_json::json!(false),
+            ("propagation.direct_link_loss_db", _) => serde_json::json!(10),
+            ("fading.coherence", _) => serde_json::json!("flight"),
             (_, serde_json::Value::Bool(b)) => serde_json::json!(!b),
             (p, serde_json::Value::String(_)) if p.ends_with(".name") => serde_json::json!("X"),
             (_, serde_json::Value::String(_)) => continue,
