@@ -33,8 +33,12 @@ pub(crate) struct P3User {
 
 /// One P3 to solve.
 pub(crate) struct P3Input<'a> {
-    /// The size (active elements + 1) of each side's matrix; 0 for a side without one.
+    /// The size (active elements, + 1 with the auxiliary coordinate) of each side's matrix; 0
+    /// for a side without one.
     pub sizes: [usize; 2],
+    /// Per side, whether its matrix has the auxiliary coordinate t (last row and column) that
+    /// carries the direct links; a side none of whose users has a direct link has none.
+    pub auxiliary: [bool; 2],
     pub diagonal: Diagonal,
     pub users: &'a [P3User],
     /// The decoding order, weakest first.
@@ -77,10 +81,12 @@ pub(crate) fn solve(
         .collect::<Result<_, _>>()?;
     for (p, e) in matrices.iter().enumerate() {
         if let Some(e) = e {
-            let last = input.sizes[p] - 1;
-            m.add(&format!("last {p}"), e.re(last, last).equals(1.0))?;
+            let elements = input.sizes[p] - usize::from(input.auxiliary[p]);
+            if input.auxiliary[p] {
+                m.add(&format!("last {p}"), e.re(elements, elements).equals(1.0))?;
+            }
             if input.diagonal == Diagonal::Unit {
-                for i in 0..last {
+                for i in 0..elements {
                     m.add(&format!("unit {p},{i}"), e.re(i, i).equals(1.0))?;
                 }
             }
@@ -93,7 +99,7 @@ pub(crate) fn solve(
         }
     }
     if let (Diagonal::Coupled, Some(r), Some(t)) = (input.diagonal, matrices[0], matrices[1]) {
-        for i in 0..input.sizes[0] - 1 {
+        for i in 0..input.sizes[0] - usize::from(input.auxiliary[0]) {
             m.add(&format!("split {i}"), (r.re(i, i) + t.re(i, i)).equals(1.0))?;
         }
     }
@@ -102,13 +108,21 @@ pub(crate) fn solve(
         // A user on a side without a matrix (mode selection with no element there) keeps its
         // direct link only: S = |h|², the last entry of w.
         let direct = user.w.last().map_or(0.0, |h| h.norm_sqr());
-        matrices[user.side].map_or(Affine::constant(direct), |e| e.quadratic(1.0, user.w.clone()))
+        let w = if input.auxiliary[user.side] {
+            &user.w[..]
+        } else {
+            user.w.split_last().map_or(&[][..], |(_, w)| w)
+        };
+        matrices[user.side].map_or(Affine::constant(direct), |e| e.quadratic(1.0, w.to_vec()))
     };
     let mut objective = Affine::constant(0.0);
     let mut constant = 0.0;
     for (k, user) in input.users.iter().enumerate() {
         if user.power_w <= 0.0 {
             continue; // no power, no rate, whatever the coefficients
+        }
+        if matrices[user.side].is_none() && user.w.last().is_none_or(|h| h.norm_sqr() == 0.0) {
+            continue; // no element on its side and no direct link: no rate, a constant 0
         }
         let s0 = input.taylor_gains[k];
         let (a0, b0) = (1.0 / (user.power_w * s0), user.interference_w * s0 + 1.0);

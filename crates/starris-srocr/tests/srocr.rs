@@ -54,7 +54,15 @@ fn small_slot(
     elements: usize,
     kind: SurfaceKind,
 ) -> (starris_channel::SlotChannel, Vec<f64>, usize) {
-    let mut scenario = Scenario::paper();
+    small_slot_of(Scenario::paper(), elements, kind)
+}
+
+/// [`small_slot`] from another base scenario (its propagation options).
+fn small_slot_of(
+    mut scenario: Scenario,
+    elements: usize,
+    kind: SurfaceKind,
+) -> (starris_channel::SlotChannel, Vec<f64>, usize) {
     scenario.surface.elements = elements;
     scenario.surface.height_m = 2.0;
     scenario.propagation.exponent_uav_user = 4.0;
@@ -184,6 +192,49 @@ fn small_cases_match_a_multistart_search() {
         // 8.12180 (from a start of 5.85 to 5.99).
         assert!(ours >= 0.99 * searched, "M = {m}: SROCR {ours} vs search {searched}");
         assert!(result.exact_after_bps_hz > result.exact_before_bps_hz, "M = {m}: {result:?}");
+    }
+}
+
+/// Without direct links (only the cascade serves, MODEL.md §3): every surface kind reaches rank
+/// one (SROCR converges instead of halving Δ to its floor), and energy splitting reaches within
+/// 1% of the 20-start search, as with direct links.
+#[test]
+fn without_direct_links_srocr_reaches_rank_one() {
+    let beamformer = BeamformingSettings::default().validate().unwrap();
+    let mut scenario = Scenario::paper();
+    scenario.propagation.direct_link = false;
+    for kind in
+        [SurfaceKind::EnergySplitting, SurfaceKind::ModeSelection, SurfaceKind::ConventionalPair]
+    {
+        for m in [2, 4, 6] {
+            let (channel, powers, per_side) = small_slot_of(scenario.clone(), m, kind);
+            assert!(channel.direct.iter().all(|h| h.norm() == 0.0));
+            let start = SlotCoefficients::initial(kind, per_side);
+            let order = DecodingOrder::by_gain(&channel.gains(&start).unwrap());
+            let input = SlotInput {
+                channel: &channel,
+                kind,
+                start: &start,
+                powers_w: &powers,
+                order: &order,
+                noise: 1.0,
+            };
+            let result = beamformer.optimise_slot(&input).unwrap();
+            assert_eq!(result.status, starris_srocr::SrocrStatus::Converged, "{kind:?}, M = {m}");
+            // One element per side and no direct link: its phase changes nothing.
+            if per_side > 1 {
+                assert!(
+                    result.exact_after_bps_hz > result.exact_before_bps_hz,
+                    "{kind:?}, M = {m}"
+                );
+            }
+            assert!(result.exact_after_bps_hz >= result.exact_before_bps_hz, "{kind:?}, M = {m}");
+            if kind == SurfaceKind::EnergySplitting {
+                let searched = multistart_best(&channel, &powers, &order, per_side, 20);
+                let ours = exact_rate(&channel, &powers, &order, &result.coefficients);
+                assert!(ours >= 0.99 * searched, "M = {m}: SROCR {ours} vs search {searched}");
+            }
+        }
     }
 }
 
