@@ -165,7 +165,12 @@ impl ChannelModel {
         let mut sides = Vec::with_capacity(s.users());
         for k in 0..s.users() {
             let d = uav_user_distance_m(s, uav_m, k);
-            direct.push(self.fading.get(k, slot) * ((xi / d.powf(o1)).sqrt() * direct_amplitude));
+            // Exactly +0 without direct links (0 · h̃ can be −0, whose arg is π).
+            direct.push(if direct_amplitude == 0.0 {
+                Complex64::new(0.0, 0.0)
+            } else {
+                self.fading.get(k, slot) * ((xi / d.powf(o1)).sqrt() * direct_amplitude)
+            });
             cascade.push(
                 self.surface_user[k].iter().zip(&uav_surface).map(|(r, g)| r.conj() * g).collect(),
             );

@@ -81,3 +81,31 @@ fn direct_links_recomputed_independently() {
         assert_ne!(per_slot.get(0, 1), per_slot.get(0, 0));
     }
 }
+
+/// Without direct links the fading does not enter the model: every slot's channel is the same,
+/// bit for bit, for any seed and either coherence, and h is exactly +0 (0 · h̃ can be −0, whose
+/// argument is π, which once made the initial phases depend on the seed).
+#[test]
+fn without_direct_links_the_seed_does_not_matter() {
+    let reference = with_options(0.0, false, Coherence::Slot).validate().unwrap();
+    let channels = |s: &starris_channel::ValidScenario| {
+        let model = ChannelModel::for_scenario(s, SurfaceKind::EnergySplitting).unwrap();
+        (0..s.slots())
+            .map(|n| model.slot(n, [10.0, -50.0 + 10.0 * n as f64]).unwrap())
+            .collect::<Vec<_>>()
+    };
+    let expected = channels(&reference);
+    for h in expected.iter().flat_map(|c| &c.direct) {
+        assert!(h.re.to_bits() == 0 && h.im.to_bits() == 0, "{h:?}");
+    }
+    for (seed, coherence) in [(2, Coherence::Slot), (3, Coherence::Flight), (1, Coherence::Flight)]
+    {
+        let mut s = with_options(0.0, false, coherence);
+        s.seed = seed;
+        let got = channels(&s.validate().unwrap());
+        for (a, b) in got.iter().zip(&expected) {
+            assert_eq!(a.direct, b.direct);
+            assert_eq!(a.cascade, b.cascade);
+        }
+    }
+}

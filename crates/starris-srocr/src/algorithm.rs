@@ -385,13 +385,6 @@ impl Beamformer {
         let mut previous_objective = f64::NAN;
         let mut trace = Vec::new();
         let mut status = SrocrStatus::IterationLimit;
-        // α ≥ 1 − υ already certifies the rank criterion; α = 1 asks for E = e_max e_maxᴴ
-        // exactly, which the diagonal constraints make infeasible unless e_max is feasible.
-        let alpha_cap = 1.0 - 0.5 * s.rank_tolerance;
-        // Per side: rank one was reached under the constraint (then it is dropped once), and the
-        // side lost it again without the constraint (then the constraint stays at the cap).
-        let mut constrained_rank_one = [false; 2];
-        let mut held = [false; 2];
         'steps: for iteration in 0..s.max_iterations {
             let srocr = [0, 1]
                 .map(|p| (sizes[p] > 0 && alpha[p] > 0.0).then(|| (alpha[p], e_max[p].as_slice())));
@@ -427,8 +420,7 @@ impl Beamformer {
                         if sizes[p] > 0 && alpha[p] > 0.0 {
                             delta[p] *= 0.5;
                             floor_hit |= delta[p] < s.delta_floor;
-                            alpha[p] = (ratio[p] + delta[p]).min(alpha_cap);
-                            held[p] = false;
+                            alpha[p] = (ratio[p] + delta[p]).min(1.0);
                         }
                     }
                     if floor_hit {
@@ -475,28 +467,18 @@ impl Beamformer {
             // has λ_max/Tr ≥ 1 − υ gets no constraint in the next step (α = 0). With α → 1 the
             // constraint pins E to the previous e_max and the Taylor-point SCA can only creep
             // (seen on small cases: +1e-4 bit/s/Hz per step, ending 4 to 6% below a search).
-            // A side that then loses rank one without its constraint would alternate between the
-            // two forever (seen without direct links), so it keeps the constraint at the cap.
             for p in 0..2 {
                 if sizes[p] == 0 {
                     continue;
                 }
                 if 1.0 - ratio[p] <= s.rank_tolerance {
-                    constrained_rank_one[p] |= alpha[p] > 0.0;
-                    if !held[p] {
-                        alpha[p] = 0.0;
-                    }
-                    continue;
-                }
-                held[p] |= constrained_rank_one[p] && alpha[p] == 0.0;
-                if held[p] {
-                    alpha[p] = alpha_cap;
+                    alpha[p] = 0.0;
                     continue;
                 }
                 if delta[p].is_nan() {
                     delta[p] = s.initial_delta.unwrap_or(0.5 * (1.0 - ratio[p])).max(s.delta_floor);
                 }
-                alpha[p] = (ratio[p] + delta[p]).min(alpha_cap);
+                alpha[p] = (ratio[p] + delta[p]).min(1.0);
             }
             let rank_one = (0..2).all(|p| sizes[p] == 0 || 1.0 - ratio[p] <= s.rank_tolerance);
             let settled = (sdp_objective - previous_objective).abs()
