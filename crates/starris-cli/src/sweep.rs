@@ -108,12 +108,19 @@ pub(crate) fn sweep(request: SweepRequest) -> anyhow::Result<String> {
         bar.enable_steady_tick(std::time::Duration::from_millis(200));
         bar
     };
-    let (mut skipped, mut ran) = (0, 0);
+    let (mut skipped, mut ran, mut reused) = (0, 0, 0);
     let mut recomputed = Vec::new();
+    // Finished case files by computation key: a case whose run another case already is (no
+    // direct links: the seed and coherence do not enter) is that run relabelled, not recomputed.
+    let mut finished: std::collections::HashMap<String, PathBuf> = Default::default();
+    let key = |case: &starris::Case| {
+        starris::computation_key(case.scenario.scenario(), case.scheme, &spec.settings)
+    };
     for case in &mine {
         let path = case_path(&request.out, &case.id);
         match case_file(&path, &case.id) {
             CaseFile::Finished => {
+                finished.entry(key(case)).or_insert(path);
                 skipped += 1;
                 bar.inc(1);
                 continue;
@@ -123,19 +130,40 @@ pub(crate) fn sweep(request: SweepRequest) -> anyhow::Result<String> {
         }
         let label = format!("{} seed {} {:?}", case.scheme, case.seed, case.overrides);
         bar.set_message(label.clone());
-        let result = optimiser
-            .run_with_progress(&case.scenario, case.scheme, &mut |p| {
-                bar.set_message(format!("{label}: iteration {} {:?}", p.iteration, p.block));
-            })
-            .with_context(|| format!("case {} ({label})", case.id))?;
+        let same_run = match finished.get(&key(case)) {
+            Some(other) => {
+                let text = output::read_text(other, "case file")?;
+                let run = RunResult::from_json(&text)
+                    .with_context(|| format!("reading {}", other.display()))?;
+                Some(run.for_equivalent_case(&case.scenario)?)
+            }
+            None => None,
+        };
+        let result = match same_run {
+            Some(result) => {
+                reused += 1;
+                result
+            }
+            None => {
+                ran += 1;
+                optimiser
+                    .run_with_progress(&case.scenario, case.scheme, &mut |p| {
+                        bar.set_message(format!(
+                            "{label}: iteration {} {:?}",
+                            p.iteration, p.block
+                        ));
+                    })
+                    .with_context(|| format!("case {} ({label})", case.id))?
+            }
+        };
         output::write_atomically(&path, result.to_json()?.as_bytes())?;
-        ran += 1;
+        finished.entry(key(case)).or_insert(path);
         bar.inc(1);
     }
     bar.finish_and_clear();
     let mut summary = format!(
-        "sweep: {total} cases, shard {}/{} has {}: {ran} run, {skipped} already finished\n\
-         results in {}\n",
+        "sweep: {total} cases, shard {}/{} has {}: {ran} run, {skipped} already finished, \
+         {reused} the run of an identical computation\nresults in {}\n",
         request.shard.0,
         request.shard.1,
         mine.len(),

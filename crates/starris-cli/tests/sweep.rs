@@ -205,3 +205,31 @@ fn sweeps_killed_repeatedly_resume_and_merge() {
     assert!(files.iter().all(|(n, _)| !n.starts_with('.')), "{files:?}");
     assert!(starris(&["merge", &out_str]).status.success());
 }
+
+/// Without direct links the seeds and coherences are one computation: the sweep runs it once
+/// and relabels it for the other cases, and every case file still passes its evaluation.
+#[test]
+fn identical_computations_run_once() {
+    let dir = folder("sweep_identical");
+    let mut scenario = Scenario::small();
+    scenario.propagation.direct_link = false;
+    std::fs::write(dir.join("small.toml"), scenario.to_toml()).unwrap();
+    let sweep = "schemes = [\"energy-splitting\", \"random-phase\"]\nseeds = [1, 2]\n\
+                 scenario_file = \"small.toml\"\n\n[grid]\n\"fading.coherence\" = [\"slot\", \"flight\"]\n";
+    std::fs::write(dir.join("sweep.toml"), sweep).unwrap();
+    let out = dir.join("out");
+    let (sweep, out_str) = (dir.join("sweep.toml"), out.to_string_lossy().into_owned());
+    let run = starris(&["sweep", &sweep.to_string_lossy(), "--out", &out_str, "--quiet"]);
+    assert!(run.status.success(), "{}", text(&run.stderr));
+    // Energy splitting: one run for its four cases; random phases depend on the seed: two runs,
+    // each relabelled for the other coherence.
+    let summary = text(&run.stdout);
+    assert!(
+        summary.contains("3 run, 0 already finished, 5 the run of an identical computation"),
+        "{summary}"
+    );
+    assert_eq!(case_files(&out).len(), 8);
+    let merge = starris(&["merge", &out_str]);
+    assert!(merge.status.success(), "{}", text(&merge.stderr));
+    assert!(text(&merge.stdout).contains("0 failed evaluation"), "{}", text(&merge.stdout));
+}

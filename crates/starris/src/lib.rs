@@ -32,6 +32,7 @@ pub struct ReadmeExamples;
 mod error;
 mod evaluate;
 mod files;
+mod hand_made;
 mod initial;
 mod joint;
 mod result;
@@ -44,6 +45,7 @@ pub use evaluate::{
     RATE_TOLERANCE_BPS_HZ, TRAJECTORY_TOLERANCE_M, evaluate,
 };
 pub use files::{check_writable, resolve_target, write_atomically};
+pub use hand_made::{HandMade, fly_hover_leave, hand_made};
 pub use initial::RANDOM_PHASE_STREAM;
 pub use joint::{
     Block, BlockRecord, JointOptimiser, JointSettings, MAX_THREADS, Progress, RunStatus,
@@ -55,5 +57,6 @@ pub use starris_power::PowerSettings;
 pub use starris_srocr::BeamformingSettings;
 pub use starris_trajectory::TrajectorySettings;
 pub use sweep::{
-    Case, CaseLabel, SWEEP_FORMAT, SweepManifest, SweepSpec, case_id, result_is_case, shard,
+    Case, CaseLabel, SWEEP_FORMAT, SweepManifest, SweepSpec, case_id, computation_key,
+    result_is_case, shard,
 };

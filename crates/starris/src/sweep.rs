@@ -104,6 +104,22 @@ pub fn case_id(scenario: &Scenario, scheme: Scheme, settings: &JointSettings) ->
     format!("{scheme}-{:016x}", fnv1a(inputs.to_string().as_bytes()))
 }
 
+/// The key of the computation a case stands for: its [`case_id`] with every input that cannot
+/// change the run normalised. Without direct links the fading never enters the model (h = +0
+/// exactly), so the seed (unless the scheme draws its random phases from it) and the fading's
+/// coherence do not matter: cases with the same key have the same run (MODEL.md §7).
+pub fn computation_key(scenario: &Scenario, scheme: Scheme, settings: &JointSettings) -> String {
+    let mut canonical = scenario.clone();
+    if !canonical.propagation.direct_link {
+        canonical.fading = starris_channel::FadingModel::default();
+        canonical.propagation.direct_link_loss_db = 0.0;
+        if scheme != Scheme::RandomPhase {
+            canonical.seed = 0;
+        }
+    }
+    case_id(&canonical, scheme, settings)
+}
+
 /// Sets the field at `path` (dots between object keys and array indices) of a JSON value. A key
 /// missing from an object is added (fields at their defaults are not serialised; a key that is
 /// no field at all is refused when the scenario is read back).
