@@ -7,7 +7,7 @@ use std::process::Command;
 use anyhow::{Context, bail};
 use serde::Deserialize;
 
-use crate::paper::workspace_root;
+use crate::sweeps::workspace_root;
 use crate::write_atomically;
 
 /// The benchmarks of the summary: package, bench target, criterion filter, what it measures.

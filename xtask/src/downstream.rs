@@ -6,7 +6,7 @@ use std::process::Command;
 
 use anyhow::{Context, bail};
 
-use crate::paper::workspace_root;
+use crate::sweeps::workspace_root;
 
 /// The throwaway crate's program (a few lines of both crates' public API).
 const MAIN_RS: &str = include_str!("../assets/downstream/main.rs");

@@ -1,11 +1,15 @@
-//! `cargo xtask`: project automation that needs no tool beyond cargo (reproduce-paper, bench,
-//! downstream).
+//! `cargo xtask`: project automation that needs no tool beyond cargo (reproduce-paper, regimes,
+//! bench, downstream).
 
 mod bench;
+mod claims;
+mod data;
 mod downstream;
 mod figures;
 mod paper;
+mod regimes;
 mod report;
+mod sweeps;
 
 use std::path::{Path, PathBuf};
 
@@ -38,6 +42,26 @@ enum Task {
         /// results/paper-quick with --quick].
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Base scenario (TOML, or JSON when it ends in .json) instead of the paper's default
+        /// (scenarios/paper.toml); every experiment varies it as it varies the default.
+        #[arg(long)]
+        scenario: Option<PathBuf>,
+    },
+    /// The regime study: MODEL.md §7's claims under weakened or removed direct links and per-slot
+    /// or per-flight fading (a grid fixed in advance), every run checked against the hand-made
+    /// solution; writes REPORT.md, CSV, JSON and figures. Cached and resumable as
+    /// reproduce-paper.
+    Regimes {
+        /// L ∈ {0, none}, fading per slot, M ∈ {10, 40}, seeds 1–2: a few minutes.
+        #[arg(long)]
+        quick: bool,
+        /// Threads per case [default: the machine's cores].
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Output folder, relative to the workspace root [default: results/regimes, or
+        /// results/regimes-quick with --quick].
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Run the criterion benchmarks of every layer (per-slot SDP, beamforming, trajectory,
     /// power, whole runs) and write their medians into docs/performance.md's summary table.
@@ -59,16 +83,30 @@ pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> 
     starris::write_atomically(path, bytes).with_context(|| format!("writing {}", path.display()))
 }
 
+/// The machine's cores.
+fn default_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, usize::from)
+}
+
+/// Prints the files a task wrote.
+fn list(task: &str, written: Vec<PathBuf>) -> anyhow::Result<()> {
+    let mut listing = format!("{task} wrote:\n");
+    for path in written {
+        listing += &format!("  {}\n", path.display());
+    }
+    use std::io::Write;
+    std::io::stdout().write_all(listing.as_bytes()).context("writing to standard output")
+}
+
 fn main() -> anyhow::Result<()> {
     match Cli::parse().task {
-        Task::ReproducePaper { quick, seeds, threads, out } => {
+        Task::ReproducePaper { quick, seeds, threads, out, scenario } => {
             let seeds = seeds.unwrap_or(if quick { 2 } else { 5 });
             if seeds == 0 {
                 bail!("--seeds must be at least 1");
             }
-            let threads = threads
-                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
-            let plan = paper::Plan {
+            let threads = threads.unwrap_or_else(default_threads);
+            let plan = data::Plan {
                 elements: if quick { vec![10, 40] } else { vec![10, 20, 30, 40, 50] },
                 seeds: (1..=seeds).collect(),
                 threads,
@@ -76,14 +114,25 @@ fn main() -> anyhow::Result<()> {
                     PathBuf::from(if quick { "results/paper-quick" } else { "results/paper" })
                 }),
                 quick,
+                scenario: match scenario {
+                    Some(path) => {
+                        let read = paper::read_scenario(&path)?;
+                        Some((path, read))
+                    }
+                    None => None,
+                },
             };
-            let written = paper::reproduce(&plan)?;
-            let mut listing = String::from("reproduce-paper wrote:\n");
-            for path in written {
-                listing += &format!("  {}\n", path.display());
-            }
-            use std::io::Write;
-            std::io::stdout().write_all(listing.as_bytes()).context("writing to standard output")
+            list("reproduce-paper", paper::reproduce(&plan)?)
+        }
+        Task::Regimes { quick, threads, out } => {
+            let plan = regimes::RegimePlan {
+                quick,
+                threads: threads.unwrap_or_else(default_threads),
+                out: out.unwrap_or_else(|| {
+                    PathBuf::from(if quick { "results/regimes-quick" } else { "results/regimes" })
+                }),
+            };
+            list("regimes", regimes::regimes(&plan)?)
         }
         Task::Bench { quick, sdplib } => {
             let path = bench::bench(quick, sdplib)?;

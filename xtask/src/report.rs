@@ -7,18 +7,23 @@ use std::fmt::Write as _;
 use starris::{RunResult, RunStatus, Scheme};
 use starris_channel::{Side, ValidScenario};
 
-use crate::paper::{
-    Fig2a, Fig2c, Plan, closest_approach_m, deepest_crossing_m, holds, label, mean_beta,
+use crate::claims::{holds, middle_slots};
+use crate::data::{
+    Claims, FIG2A_SCHEMES, FIGURE_ELEMENTS, Fig2a, Fig2c, Plan, RegimeSummary, RunMap, Verdict,
+    closest_approach_m, deepest_crossing_m, label,
 };
 
 /// What the report is written from.
 pub(crate) struct ReportInput<'a> {
     pub(crate) plan: &'a Plan,
-    pub(crate) runs: &'a BTreeMap<(String, usize, u64), RunResult>,
+    pub(crate) runs: &'a RunMap,
     pub(crate) unconstrained: &'a [RunResult],
     pub(crate) scenario: &'a ValidScenario,
     pub(crate) fig2a: &'a Fig2a,
     pub(crate) fig2c: &'a Fig2c,
+    pub(crate) claims: &'a Claims,
+    /// The regime study's verdicts (`None` when it has not been run).
+    pub(crate) regimes: Option<Vec<RegimeSummary>>,
     pub(crate) build_s: f64,
     pub(crate) compute_s: f64,
     /// Cases this invocation computed (the others came from the cache).
@@ -26,10 +31,18 @@ pub(crate) struct ReportInput<'a> {
     pub(crate) total_s: f64,
 }
 
-const ELEMENTS: usize = 40;
-
 fn run<'a>(input: &'a ReportInput<'_>, scheme: Scheme, seed: u64) -> Option<&'a RunResult> {
-    input.runs.get(&(scheme.to_string(), ELEMENTS, seed))
+    input.runs.find(scheme, FIGURE_ELEMENTS, seed)
+}
+
+/// A claim's paragraph: its statement, the numbers that decide it, the verdict.
+fn claim(out: &mut String, statement: &str, verdict: &Verdict) {
+    let _ = writeln!(
+        out,
+        "\n**Claim: {statement}** {}. Verdict: {}.",
+        verdict.evidence,
+        holds(verdict.holds)
+    );
 }
 
 /// The setup table: every parameter, with where its value comes from.
@@ -88,7 +101,7 @@ fn setup(out: &mut String, input: &ReportInput<'_>) {
     for (name, value, source) in rows {
         let _ = writeln!(out, "| {name} | {value} | {source} |");
     }
-    let settings = input.runs.values().next().map(|r| r.settings);
+    let settings = input.runs.runs().next().map(|r| r.settings);
     if let Some(st) = settings {
         let _ = writeln!(
             out,
@@ -158,59 +171,29 @@ fn fig2a_section(out: &mut String, input: &ReportInput<'_>) {
         }
         out.push('\n');
     }
-    let line = |scheme: Scheme| data.lines.iter().find(|l| l.scheme == scheme);
-    let (Some(es), Some(ms), Some(cp)) =
-        (line(Scheme::EnergySplitting), line(Scheme::ModeSelection), line(Scheme::ConventionalRis))
-    else {
-        return;
-    };
-    out.push_str("\n**Claim: the average sum rate grows with M.** ");
-    let mut all = true;
-    for l in [es, ms, cp] {
-        let steps: Vec<String> =
-            l.points.windows(2).map(|w| format!("{:+.4}", w[1].mean - w[0].mean)).collect();
-        let grows = l.points.windows(2).all(|w| w[1].mean > w[0].mean);
-        all &= grows;
-        let _ = write!(
-            out,
-            "{}: steps in M {} ({}). ",
-            l.label,
-            steps.join(", "),
-            if grows { "increasing" } else { "not increasing" }
-        );
+    match &input.claims.grows_with_m {
+        Some(verdict) => {
+            claim(out, "the average sum rate grows with M.", verdict);
+            if !verdict.holds {
+                let _ = writeln!(
+                    out,
+                    "Why we think it fails: {} The schemes differ by little against the \
+                     seed-to-seed spread, so an increase in M can be smaller than what the SCA's \
+                     local optima move by.",
+                    contribution_sentence(input)
+                );
+            }
+        }
+        None => out.push_str(
+            "\n**Claim: the average sum rate grows with M.** Only one M was run: the claim \
+             cannot be decided.\n",
+        ),
     }
-    let _ = writeln!(out, "Verdict: {}.", holds(all));
-    if !all {
-        let _ = writeln!(
-            out,
-            "Why we think it fails: {} The schemes differ by little against the seed-to-seed \
-             spread, so an increase in M can be smaller than what the SCA's local optima move by.",
-            contribution_sentence(input)
-        );
-    }
-    if data.elements.len() < 2 {
-        out.push_str("(Only one M was run: the claim cannot be decided.)\n");
-    }
-    out.push_str("\n**Claim: energy splitting > mode selection > conventional RIS at every M.** ");
-    let mut all = true;
-    for (i, m) in data.elements.iter().enumerate() {
-        let (a, b, c) = (es.points[i].mean, ms.points[i].mean, cp.points[i].mean);
-        let seeds = es.points[i].values.len();
-        let es_wins =
-            (0..seeds).filter(|&k| es.points[i].values[k] > ms.points[i].values[k]).count();
-        let ms_wins =
-            (0..seeds).filter(|&k| ms.points[i].values[k] > cp.points[i].values[k]).count();
-        let ordered = a > b && b > c;
-        all &= ordered;
-        let _ = write!(
-            out,
-            "M = {m}: ES − MS = {:+.4}, MS − RIS = {:+.4} (per seed: ES > MS in {es_wins}/{seeds}, \
-             MS > RIS in {ms_wins}/{seeds}). ",
-            a - b,
-            b - c
-        );
-    }
-    let _ = writeln!(out, "Verdict: {}.", holds(all));
+    claim(
+        out,
+        "energy splitting > mode selection > conventional RIS at every M.",
+        &input.claims.ordered,
+    );
 }
 
 fn fig2b_section(out: &mut String, input: &ReportInput<'_>) {
@@ -226,36 +209,18 @@ fn fig2b_section(out: &mut String, input: &ReportInput<'_>) {
         "| seed | scheme | closest approach (m) | deepest crossing (m) |\n|---|---|---|---|\n",
     );
     let schemes = [Scheme::EnergySplitting, Scheme::ModeSelection, Scheme::ConventionalRis];
-    let mut closer = 0;
-    let mut compared = 0;
-    let mut on_side = true;
     for &seed in &input.plan.seeds {
-        let mut approach = BTreeMap::new();
         for scheme in schemes {
             let Some(r) = run(input, scheme, seed) else { continue };
             let (a, d) = (closest_approach_m(r, surface), deepest_crossing_m(r, surface));
-            approach.insert(scheme.to_string(), a);
-            if scheme != Scheme::ConventionalRis {
-                on_side &= d <= 1e-6;
-            }
             let crossing = if d <= 1e-6 { "never crossed".to_owned() } else { format!("{d:.2}") };
             let _ = writeln!(out, "| {seed} | {} | {a:.2} | {crossing} |", label(scheme));
         }
-        if let (Some(es), Some(ms), Some(cp)) = (
-            approach.get(Scheme::EnergySplitting.name()),
-            approach.get(Scheme::ModeSelection.name()),
-            approach.get(Scheme::ConventionalRis.name()),
-        ) {
-            compared += 1;
-            closer += usize::from(es < cp && ms < cp);
-        }
     }
-    let _ = writeln!(
+    claim(
         out,
-        "\n**Claim: with STAR-RIS the trajectory stays on the reflection side.** Verdict: {}, but \
-         by construction: the default scenario constrains x_n ≥ x_R (MODEL.md §1), so this run \
-         cannot test it.",
-        holds(on_side)
+        "with STAR-RIS the trajectory stays on the reflection side.",
+        &input.claims.stays_on_reflection_side,
     );
     if input.unconstrained.is_empty() {
         out.push_str(
@@ -285,14 +250,13 @@ fn fig2b_section(out: &mut String, input: &ReportInput<'_>) {
             );
         }
     }
-    let _ = writeln!(
+    let verdict = &input.claims.closer_than_pair;
+    claim(
         out,
-        "\n**Claim: with STAR-RIS the UAV comes closer to the surface than with the conventional \
-         pair.** Both STAR-RIS schemes come closer than the conventional pair in {closer} of \
-         {compared} seeds. Verdict: {}.",
-        holds(compared > 0 && closer == compared)
+        "with STAR-RIS the UAV comes closer to the surface than with the conventional pair.",
+        verdict,
     );
-    if compared > 0 && closer < compared {
+    if !verdict.holds {
         // How much of each trajectory lies on the plane x = x_R (within 1 cm), seed of the figure.
         let on_plane: Vec<String> = schemes
             .iter()
@@ -304,23 +268,61 @@ fn fig2b_section(out: &mut String, input: &ReportInput<'_>) {
             .collect();
         let _ = writeln!(
             out,
-            "\nWhy we think it does not hold: {} The trajectories are shaped by the direct \
-             links: each design detours towards the reflection-side users and rides the side \
-             constraint x = x_R near the surface (points on that plane within 1 cm, seed \
-             {seed}: {}), and the surface only perturbs that path, so which scheme passes a \
-             little closer is a property of each run's local optimum rather than of the surface \
-             kind. The letter does not give ξ, σ² or the user positions; ours (MODEL.md §1) may \
-             make the cascade weaker than in the letter.",
+            "\nWhat we see: {} Points of each trajectory on the side constraint's plane x = x_R \
+             (within 1 cm, seed {seed}): {}.",
             contribution_sentence(input),
             on_plane.join(", ")
         );
+        regime_paragraph(out, input, |c| Some(&c.closer_than_pair));
     }
+}
+
+/// Where the regime study found a claim (picked from the claims by `pick`) to hold.
+fn regime_paragraph(
+    out: &mut String,
+    input: &ReportInput<'_>,
+    pick: fn(&Claims) -> Option<&Verdict>,
+) {
+    let Some(regimes) = &input.regimes else {
+        out.push_str(
+            "\nThe regime study (`cargo xtask regimes`), which tests where the claims appear, has \
+             not been run in this checkout.\n",
+        );
+        return;
+    };
+    let (holding, failing): (Vec<&RegimeSummary>, Vec<&RegimeSummary>) =
+        regimes.iter().partition(|r| pick(&r.claims).is_some_and(|v| v.holds));
+    let names = |list: &[&RegimeSummary]| {
+        if list.is_empty() {
+            "none".to_owned()
+        } else {
+            list.iter().map(|r| r.label.clone()).collect::<Vec<_>>().join("; ")
+        }
+    };
+    let share = |list: &[&RegimeSummary]| {
+        list.iter()
+            .map(|r| format!("{} {:.1}%", r.label, r.surface_share_pct))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let _ = writeln!(
+        out,
+        "\nWhat the regime study measured (`results/regimes/REPORT.md`, the default scenario \
+         with the direct links weakened or removed and the fading per slot or per flight): this \
+         claim holds in {} of {} regimes ({}) and does not hold in {}. The surface's share of \
+         the energy-splitting sum rate at M = 40 per regime: {}.",
+        holding.len(),
+        regimes.len(),
+        names(&holding),
+        names(&failing),
+        share(&regimes.iter().collect::<Vec<_>>())
+    );
 }
 
 fn fig2c_section(out: &mut String, input: &ReportInput<'_>) {
     let c = input.fig2c;
     let slots = c.mean_beta_reflection.len();
-    let middle = (slots / 3)..(2 * slots).div_ceil(3);
+    let middle = middle_slots(slots);
     out.push_str(
         "\n## Fig. 2(c): mean β^r and β^t against the slot (energy splitting, M = 40)\n\n",
     );
@@ -343,37 +345,14 @@ fn fig2c_section(out: &mut String, input: &ReportInput<'_>) {
             c.mean_beta_transmission[n]
         );
     }
-    let decide = |r: &[f64], t: &[f64]| {
-        let ends = r[0] > t[0] && r[slots - 1] > t[slots - 1];
-        let mid = middle.clone().all(|n| t[n] > r[n]);
-        (ends, mid)
-    };
-    let (ends, mid) = decide(&c.mean_beta_reflection, &c.mean_beta_transmission);
-    let mut seeds_holding = 0;
-    let mut seeds_total = 0;
-    for &seed in &input.plan.seeds {
-        if let Some(r) = run(input, Scheme::EnergySplitting, seed) {
-            let (e, m) = decide(&mean_beta(r, Side::Reflection), &mean_beta(r, Side::Transmission));
-            seeds_total += 1;
-            seeds_holding += usize::from(e && m);
-        }
-    }
-    let _ = writeln!(
+    let verdict = &input.claims.beta_far_near;
+    claim(
         out,
-        "\n**Claim: mean β^r exceeds mean β^t in the first and last slots, and the opposite holds \
-         in the middle slots.** Seed {}: first slot β^r − β^t = {:+.4}, last slot {:+.4} (ends: \
-         {}); middle slots: β^t > β^r in {} of {} ({}). Over all {seeds_total} seeds the whole \
-         claim holds in {seeds_holding}. Verdict: {}.",
-        c.seed,
-        c.mean_beta_reflection[0] - c.mean_beta_transmission[0],
-        c.mean_beta_reflection[slots - 1] - c.mean_beta_transmission[slots - 1],
-        if ends { "as claimed" } else { "not as claimed" },
-        middle.clone().filter(|&n| c.mean_beta_transmission[n] > c.mean_beta_reflection[n]).count(),
-        middle.len(),
-        if mid { "as claimed" } else { "not as claimed" },
-        holds(ends && mid)
+        "mean β^r exceeds mean β^t in the first and last slots, and the opposite holds in the \
+         middle slots.",
+        verdict,
     );
-    if !(ends && mid) {
+    if !verdict.holds {
         let decisive: Vec<usize> = (0..slots)
             .filter(|&n| c.mean_beta_reflection[n].max(c.mean_beta_transmission[n]) > 0.9)
             .collect();
@@ -396,26 +375,25 @@ fn fig2c_section(out: &mut String, input: &ReportInput<'_>) {
         let decisive_count = decisive.len();
         let _ = writeln!(
             out,
-            "\nWhy we think it does not hold: the split is nearly all-or-nothing per slot (in \
-             {decisive_count} of {slots} slots one side holds more than 90% of the energy, and in \
-             {strongest_side} of those it is the side of the slot's strongest user) and \
-             alternates between neighbouring slots. With (7i) the optimal power split is the \
-             equal one, so each slot's sum rate is dominated by its strongest user's SIC rate, \
-             and the SDP gives the surface to whichever side's user decides that slot; the \
-             cascade is weak against the direct links, so the letter's smooth far/near pattern, \
-             which follows the UAV–surface distance, does not appear. {} Nothing was tuned to \
-             make it appear.",
+            "\nWhat we see: the split is nearly all-or-nothing per slot (in {decisive_count} of \
+             {slots} slots one side holds more than 90% of the energy, and in {strongest_side} of \
+             those it is the side of the slot's strongest user) and alternates between \
+             neighbouring slots. With (7i) the optimal power split is the equal one, so each \
+             slot's sum rate is dominated by its strongest user's SIC rate, and the SDP gives the \
+             surface to whichever side's user decides that slot. {} Nothing was tuned to make \
+             the claim hold.",
             contribution_sentence(input)
         );
+        regime_paragraph(out, input, |c| Some(&c.beta_far_near));
     }
 }
 
 fn convergence_section(out: &mut String, input: &ReportInput<'_>) {
     out.push_str("\n## Convergence\n\n");
     let total = input.runs.len();
-    let converged = input.runs.values().filter(|r| r.status == RunStatus::Converged).count();
-    let most = input.runs.values().map(|r| r.outer_iterations).max().unwrap_or(0);
-    let monotone = input.runs.values().all(|r| {
+    let converged = input.runs.runs().filter(|r| r.status == RunStatus::Converged).count();
+    let most = input.runs.runs().map(|r| r.outer_iterations).max().unwrap_or(0);
+    let monotone = input.runs.runs().all(|r| {
         let mut current = r.initial_objective_bps_hz;
         r.trace.iter().all(|b| {
             let ok = !b.accepted || b.objective_after_bps_hz >= current;
@@ -436,7 +414,7 @@ fn convergence_section(out: &mut String, input: &ReportInput<'_>) {
         input.plan.seeds[0]
     );
     out.push_str("| scheme | initial | after each outer iteration | status |\n|---|---|---|---|\n");
-    for scheme in crate::paper::FIG2A_SCHEMES {
+    for scheme in FIG2A_SCHEMES {
         let Some(r) = run(input, scheme, input.plan.seeds[0]) else { continue };
         let mut per_iteration = BTreeMap::new();
         let mut current = r.initial_objective_bps_hz;
@@ -462,11 +440,13 @@ fn convergence_section(out: &mut String, input: &ReportInput<'_>) {
 /// The whole report.
 pub(crate) fn report(input: &ReportInput<'_>) -> anyhow::Result<String> {
     let mut out = String::new();
-    let command = if input.plan.quick {
-        "cargo xtask reproduce-paper --quick"
-    } else {
-        "cargo xtask reproduce-paper"
-    };
+    let mut command = String::from("cargo xtask reproduce-paper");
+    if input.plan.quick {
+        command += " --quick";
+    }
+    if let Some((path, _)) = &input.plan.scenario {
+        command += &format!(" --scenario {}", path.display());
+    }
     let _ = writeln!(
         out,
         "# Reproduction of Fig. 2 of Zhang et al., IEEE WCL 2022\n\nWritten by `{command}` \
@@ -480,8 +460,7 @@ pub(crate) fn report(input: &ReportInput<'_>) -> anyhow::Result<String> {
     fig2b_section(&mut out, input);
     fig2c_section(&mut out, input);
     convergence_section(&mut out, input);
-    let case_s: f64 =
-        input.runs.values().chain(input.unconstrained).map(|r| r.timings.total_s).sum();
+    let case_s: f64 = input.runs.runs().chain(input.unconstrained).map(|r| r.timings.total_s).sum();
     let cases = input.runs.len() + input.unconstrained.len();
     let _ = writeln!(
         out,

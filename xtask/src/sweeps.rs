@@ -1,0 +1,159 @@
+//! Running experiments as sweeps of the release `starris` binary: cached (a finished case is not
+//! recomputed), resumable and re-evaluated by `starris merge`.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use anyhow::{Context, bail};
+use serde::Serialize;
+use starris::{RunResult, Scenario, Scheme, SweepManifest};
+
+use crate::write_atomically;
+
+/// The workspace root (xtask sits in it).
+pub(crate) fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
+}
+
+/// One sweep: every scheme × grid point × seed on a base scenario.
+pub(crate) struct Sweep<'a> {
+    /// Its folder: `sweep.toml` and `runs/`.
+    pub(crate) dir: PathBuf,
+    /// The base scenario; `None` for the paper's default.
+    pub(crate) scenario: Option<&'a Scenario>,
+    pub(crate) schemes: &'a [Scheme],
+    pub(crate) seeds: &'a [u64],
+    /// Dotted scenario paths and their values.
+    pub(crate) grid: BTreeMap<String, Vec<serde_json::Value>>,
+}
+
+/// The sweep file as `starris sweep` reads it.
+#[derive(Serialize)]
+struct SweepFile<'a> {
+    schemes: &'a [Scheme],
+    seeds: &'a [u64],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    scenario: Option<&'a Scenario>,
+    grid: &'a BTreeMap<String, Vec<serde_json::Value>>,
+    settings: ThreadsOnly,
+}
+
+#[derive(Serialize)]
+struct ThreadsOnly {
+    threads: usize,
+}
+
+/// Runs sweeps with the release binary, counting the cases it computed.
+pub(crate) struct Sweeper {
+    binary: PathBuf,
+    threads: usize,
+    /// The name of the task writing the sweep files (`reproduce-paper`).
+    task: &'static str,
+    /// Cases computed so far (the others came from the cache).
+    pub(crate) computed: usize,
+}
+
+impl Sweeper {
+    /// Builds the release binary.
+    pub(crate) fn new(root: &Path, threads: usize, task: &'static str) -> anyhow::Result<Sweeper> {
+        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+        let status = Command::new(cargo)
+            .args(["build", "--release", "-p", "starris-cli"])
+            .current_dir(root)
+            .status()
+            .context("running cargo build --release")?;
+        if !status.success() {
+            bail!("cargo build --release -p starris-cli failed");
+        }
+        let target = std::env::var_os("CARGO_TARGET_DIR")
+            .map_or_else(|| root.join("target"), |d| root.join(PathBuf::from(d)));
+        let binary =
+            target.join("release").join(format!("starris{}", std::env::consts::EXE_SUFFIX));
+        Ok(Sweeper { binary, threads, task, computed: 0 })
+    }
+
+    /// Runs the binary with inherited standard error (its progress display), passes its
+    /// standard output on, fails on a non-zero exit, and returns that output.
+    fn starris(&self, args: &[&str]) -> anyhow::Result<String> {
+        let output = Command::new(&self.binary)
+            .args(args)
+            .stderr(std::process::Stdio::inherit())
+            .output()
+            .with_context(|| format!("running {}", self.binary.display()))?;
+        let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
+        use std::io::Write;
+        std::io::stdout().write_all(stdout.as_bytes()).context("writing to standard output")?;
+        if !output.status.success() {
+            bail!("starris {} failed ({})", args.join(" "), output.status);
+        }
+        Ok(stdout)
+    }
+
+    /// Writes the sweep file, runs and merges the sweep (every result re-evaluated), and
+    /// returns the results in sweep order.
+    pub(crate) fn run(&mut self, sweep: &Sweep<'_>) -> anyhow::Result<Vec<RunResult>> {
+        let dir = &sweep.dir;
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        let file = SweepFile {
+            schemes: sweep.schemes,
+            seeds: sweep.seeds,
+            scenario: sweep.scenario,
+            grid: &sweep.grid,
+            settings: ThreadsOnly { threads: self.threads },
+        };
+        let base = if sweep.scenario.is_some() {
+            "the scenario below is the base"
+        } else {
+            "the paper's default scenario is the base"
+        };
+        let text = format!(
+            "# Written by cargo xtask {}; {base}.\n{}",
+            self.task,
+            toml::to_string(&file).context("writing the sweep file")?
+        );
+        let sweep_path = dir.join("sweep.toml");
+        write_atomically(&sweep_path, text.as_bytes())?;
+        let runs = dir.join("runs");
+        let (sweep_arg, runs_arg) = (sweep_path.to_string_lossy(), runs.to_string_lossy());
+        let summary = self.starris(&["sweep", &sweep_arg, "--out", &runs_arg])?;
+        self.computed += cases_run(&summary);
+        self.starris(&["merge", &runs_arg])?;
+        let manifest: SweepManifest =
+            serde_json::from_str(&std::fs::read_to_string(runs.join("sweep.json"))?)?;
+        manifest
+            .cases
+            .into_iter()
+            .map(|label| {
+                let path = runs.join("cases").join(format!("{}.json", label.id));
+                let text = std::fs::read_to_string(&path)
+                    .with_context(|| format!("reading {}", path.display()))?;
+                Ok(RunResult::from_json(&text)?)
+            })
+            .collect()
+    }
+}
+
+/// The number of cases a `starris sweep` summary says it ran (`…: R run, F already finished`).
+fn cases_run(summary: &str) -> usize {
+    summary
+        .split_once(" run, ")
+        .and_then(|(head, _)| head.rsplit(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::cases_run;
+
+    #[test]
+    fn the_sweep_summary_says_how_many_cases_ran() {
+        let line = "sweep: 16 cases, shard 0/1 has 16: 6 run, 10 already finished\nresults in x\n";
+        assert_eq!(cases_run(line), 6);
+        assert_eq!(cases_run("sweep: 2 cases, shard 1/2 has 1: 0 run, 1 already finished"), 0);
+        assert_eq!(cases_run("something else"), 0);
+    }
+}
