@@ -37,10 +37,12 @@ fn run<'a>(input: &'a ReportInput<'_>, scheme: Scheme, seed: u64) -> Option<&'a 
 
 /// A claim's paragraph: its statement, the numbers that decide it, the verdict.
 fn claim(out: &mut String, statement: &str, verdict: &Verdict) {
+    let mut evidence = verdict.evidence.chars();
+    let first = evidence.next().map(|c| c.to_uppercase().collect::<String>()).unwrap_or_default();
     let _ = writeln!(
         out,
-        "\n**Claim: {statement}** {}. Verdict: {}.",
-        verdict.evidence,
+        "\n**Claim: {statement}** {first}{}. Verdict: {}.",
+        evidence.as_str(),
         holds(verdict.holds)
     );
 }
@@ -299,12 +301,8 @@ fn regime_paragraph(
             list.iter().map(|r| r.label.clone()).collect::<Vec<_>>().join("; ")
         }
     };
-    let share = |list: &[&RegimeSummary]| {
-        list.iter()
-            .map(|r| format!("{} {:.1}%", r.label, r.surface_share_pct))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
+    let shares: Vec<String> =
+        regimes.iter().map(|r| format!("{}: {:.1}%", r.label, r.surface_share_pct)).collect();
     let _ = writeln!(
         out,
         "\nWhat the regime study measured (`results/regimes/REPORT.md`, the default scenario \
@@ -315,7 +313,7 @@ fn regime_paragraph(
         regimes.len(),
         names(&holding),
         names(&failing),
-        share(&regimes.iter().collect::<Vec<_>>())
+        shares.join("; ")
     );
 }
 
