@@ -702,3 +702,28 @@ fn report(input: &ReportInput<'_>) -> String {
     );
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::grid;
+    use starris_channel::Coherence;
+
+    /// The grid is the one declared before any result was seen (MODEL.md §7): 10 regimes ×
+    /// 4 schemes × 3 M × 5 seeds = 600 cases; the quick grid 2 × 4 × 2 × 2 = 32.
+    #[test]
+    fn the_grid_is_the_declared_one() {
+        let (regimes, elements, seeds) = grid(false);
+        let losses: Vec<Option<f64>> = regimes.iter().map(|r| r.loss_db).collect();
+        let expected_losses = [Some(0.0), Some(10.0), Some(20.0), Some(30.0), None];
+        assert_eq!(losses[..5], expected_losses);
+        assert_eq!(losses[5..], expected_losses);
+        assert!(regimes[..5].iter().all(|r| r.coherence == Coherence::Slot));
+        assert!(regimes[5..].iter().all(|r| r.coherence == Coherence::Flight));
+        assert_eq!((elements, seeds), (vec![10, 20, 40], vec![1, 2, 3, 4, 5]));
+        let (regimes, elements, seeds) = grid(true);
+        let losses: Vec<Option<f64>> = regimes.iter().map(|r| r.loss_db).collect();
+        assert_eq!(losses, [Some(0.0), None]);
+        assert!(regimes.iter().all(|r| r.coherence == Coherence::Slot));
+        assert_eq!((elements, seeds), (vec![10, 40], vec![1, 2]));
+    }
+}
