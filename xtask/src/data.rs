@@ -235,6 +235,37 @@ pub(crate) struct Claims {
     pub(crate) beta_far_near: Verdict,
 }
 
+/// Fig. 2(b)'s data: the three surface schemes' trajectories at M = 40 and `seed`, then
+/// `reference` (the straight line, the hand-made flight), the users and the surface.
+pub(crate) fn fig2b_data(
+    runs: &RunMap,
+    scenario: &starris::ValidScenario,
+    seed: u64,
+    reference: Trajectory,
+) -> anyhow::Result<Fig2b> {
+    let mut trajectories = Vec::new();
+    for scheme in [Scheme::EnergySplitting, Scheme::ModeSelection, Scheme::ConventionalRis] {
+        let r = runs.get(scheme, FIGURE_ELEMENTS, seed)?;
+        trajectories.push(Trajectory {
+            label: label(scheme).to_owned(),
+            dashed: false,
+            points_m: r.trajectory_m.clone(),
+        });
+    }
+    trajectories.push(reference);
+    let users = scenario
+        .scenario()
+        .users
+        .iter()
+        .map(|u| UserMark {
+            name: u.name.clone(),
+            reflection: u.side == Side::Reflection,
+            position_m: u.position_m,
+        })
+        .collect();
+    Ok(Fig2b { seed, surface_m: scenario.surface_position_m(), users, trajectories })
+}
+
 /// Where "no direct link" sits on the regime figures' loss axis, dB.
 const NO_LINK_X: f64 = 40.0;
 

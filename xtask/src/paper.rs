@@ -8,11 +8,11 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use serde::Serialize;
 use starris::{RunResult, Scenario, Scheme};
-use starris_channel::{Side, ValidScenario};
+use starris_channel::Side;
 
 use crate::data::{
-    FIG2A_SCHEMES, FIGURE_ELEMENTS, Fig2a, Fig2b, Fig2c, Plan, RunMap, Trajectory, UserMark,
-    fig2a_data, label, mean_beta,
+    FIG2A_SCHEMES, FIGURE_ELEMENTS, Fig2a, Fig2b, Fig2c, Plan, RunMap, Trajectory, fig2a_data,
+    fig2b_data, mean_beta,
 };
 use crate::figures::draw;
 use crate::sweeps::{Sweep, Sweeper, workspace_root};
@@ -78,7 +78,12 @@ pub(crate) fn reproduce(plan: &Plan) -> anyhow::Result<Vec<PathBuf>> {
     let seed = plan.seeds[0];
     let es = runs.get(Scheme::EnergySplitting, FIGURE_ELEMENTS, seed)?;
     let scenario = starris_channel::Scenario::validate(es.scenario.clone())?;
-    let fig2b = fig2b_data(&runs, &scenario, seed)?;
+    let initial = Trajectory {
+        label: "straight line (initial)".to_owned(),
+        dashed: true,
+        points_m: starris_channel::geometry::straight_line_m(&scenario),
+    };
+    let fig2b = fig2b_data(&runs, &scenario, seed, initial)?;
     write_data(&out, "fig2b", &fig2b, &fig2b_csv(&fig2b), &mut written)?;
     let fig2c = Fig2c {
         seed,
@@ -105,7 +110,12 @@ pub(crate) fn reproduce(plan: &Plan) -> anyhow::Result<Vec<PathBuf>> {
         fig2a: &fig2a,
         fig2c: &fig2c,
         claims: &claims,
-        regimes: crate::regimes::summary_for_paper(&root),
+        // The study varies the default scenario: it says nothing of another base.
+        regimes: if plan.scenario.is_none() {
+            crate::regimes::summary_for_paper(&root)
+        } else {
+            None
+        },
         build_s,
         compute_s,
         computed: sweeper.computed,
@@ -154,38 +164,6 @@ fn fig2a_csv(data: &Fig2a) -> String {
         }
     }
     csv
-}
-
-pub(crate) fn fig2b_data(
-    runs: &RunMap,
-    scenario: &ValidScenario,
-    seed: u64,
-) -> anyhow::Result<Fig2b> {
-    let mut trajectories = Vec::new();
-    for scheme in [Scheme::EnergySplitting, Scheme::ModeSelection, Scheme::ConventionalRis] {
-        let r = runs.get(scheme, FIGURE_ELEMENTS, seed)?;
-        trajectories.push(Trajectory {
-            label: label(scheme).to_owned(),
-            dashed: false,
-            points_m: r.trajectory_m.clone(),
-        });
-    }
-    trajectories.push(Trajectory {
-        label: "straight line (initial)".to_owned(),
-        dashed: true,
-        points_m: starris_channel::geometry::straight_line_m(scenario),
-    });
-    let users = scenario
-        .scenario()
-        .users
-        .iter()
-        .map(|u| UserMark {
-            name: u.name.clone(),
-            reflection: u.side == Side::Reflection,
-            position_m: u.position_m,
-        })
-        .collect();
-    Ok(Fig2b { seed, surface_m: scenario.surface_position_m(), users, trajectories })
 }
 
 pub(crate) fn fig2b_csv(data: &Fig2b) -> String {

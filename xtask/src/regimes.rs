@@ -15,7 +15,7 @@ use starris_channel::{Coherence, Side, ValidScenario};
 use crate::claims::holds;
 use crate::data::{
     Claims, FIG2A_SCHEMES, FIGURE_ELEMENTS, Fig2a, Fig2b, Regime, RegimeSummary, RunMap,
-    Trajectory, UserMark, Verdict, closest_approach_m, fig2a_data, label, mean_beta,
+    Trajectory, Verdict, closest_approach_m, fig2a_data, fig2b_data, label, mean_beta,
 };
 use crate::figures::{HeatPanels, LinePanels, Series, TrajectoryPanels, draw};
 use crate::sweeps::{Sweep, Sweeper, workspace_root};
@@ -431,31 +431,12 @@ impl Figures {
 fn trajectories(runs: &RunMap, seed: u64) -> anyhow::Result<Fig2b> {
     let es = runs.get(Scheme::EnergySplitting, FIGURE_ELEMENTS, seed)?;
     let scenario: ValidScenario = es.scenario.clone().validate()?;
-    let mut trajectories = Vec::new();
-    for scheme in [Scheme::EnergySplitting, Scheme::ModeSelection, Scheme::ConventionalRis] {
-        let r = runs.get(scheme, FIGURE_ELEMENTS, seed)?;
-        trajectories.push(Trajectory {
-            label: label(scheme).to_owned(),
-            dashed: false,
-            points_m: r.trajectory_m.clone(),
-        });
-    }
-    trajectories.push(Trajectory {
+    let hand_made = Trajectory {
         label: "hand-made fly–hover–leave".to_owned(),
         dashed: true,
         points_m: starris::hand_made(&scenario, Scheme::EnergySplitting)?.trajectory_m,
-    });
-    let users = scenario
-        .scenario()
-        .users
-        .iter()
-        .map(|u| UserMark {
-            name: u.name.clone(),
-            reflection: u.side == Side::Reflection,
-            position_m: u.position_m,
-        })
-        .collect();
-    Ok(Fig2b { seed, surface_m: scenario.surface_position_m(), users, trajectories })
+    };
+    fig2b_data(runs, &scenario, seed, hand_made)
 }
 
 struct ReportInput<'a> {
