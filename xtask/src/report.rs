@@ -275,16 +275,12 @@ fn fig2b_section(out: &mut String, input: &ReportInput<'_>) {
             contribution_sentence(input),
             on_plane.join(", ")
         );
-        regime_paragraph(out, input, |c| Some(&c.closer_than_pair));
+        regime_paragraph(out, input, |c| &c.closer_than_pair);
     }
 }
 
 /// Where the regime study found a claim (picked from the claims by `pick`) to hold.
-fn regime_paragraph(
-    out: &mut String,
-    input: &ReportInput<'_>,
-    pick: fn(&Claims) -> Option<&Verdict>,
-) {
+fn regime_paragraph(out: &mut String, input: &ReportInput<'_>, pick: fn(&Claims) -> &Verdict) {
     let Some(regimes) = &input.regimes else {
         out.push_str(
             "\nThe regime study (`cargo xtask regimes`), which tests where the claims appear, has \
@@ -293,7 +289,7 @@ fn regime_paragraph(
         return;
     };
     let (holding, failing): (Vec<&RegimeSummary>, Vec<&RegimeSummary>) =
-        regimes.iter().partition(|r| pick(&r.claims).is_some_and(|v| v.holds));
+        regimes.iter().partition(|r| pick(&r.claims).holds);
     let names = |list: &[&RegimeSummary]| {
         if list.is_empty() {
             "none".to_owned()
@@ -382,7 +378,7 @@ fn fig2c_section(out: &mut String, input: &ReportInput<'_>) {
              the claim hold.",
             contribution_sentence(input)
         );
-        regime_paragraph(out, input, |c| Some(&c.beta_far_near));
+        regime_paragraph(out, input, |c| &c.beta_far_near);
     }
 }
 

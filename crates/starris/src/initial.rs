@@ -86,7 +86,7 @@ pub(crate) fn initial_point(
     let s = model.scenario();
     let trajectory_m = straight_line_m(s);
     let powers_w = vec![s.max_power_w() / s.users() as f64; s.users()];
-    let phases = if scheme == Scheme::RandomPhase { Phases::Random } else { Phases::Aligned };
+    let phases = if scheme.draws_random_phases() { Phases::Random } else { Phases::Aligned };
     let decisions = initial_decisions(model, &trajectory_m, &powers_w, phases)?;
     Ok((trajectory_m, decisions))
 }

@@ -82,6 +82,11 @@ impl Scheme {
         !matches!(self, Scheme::NoSurface | Scheme::RandomPhase)
     }
 
+    /// Whether its initial point draws random phases from the seed (stream 1, MODEL.md §1).
+    pub fn draws_random_phases(self) -> bool {
+        self == Scheme::RandomPhase
+    }
+
     /// Whether the trajectory block runs.
     pub fn optimises_trajectory(self) -> bool {
         self != Scheme::StraightLine

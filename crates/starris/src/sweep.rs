@@ -113,7 +113,7 @@ pub fn computation_key(scenario: &Scenario, scheme: Scheme, settings: &JointSett
     if !canonical.propagation.direct_link {
         canonical.fading = starris_channel::FadingModel::default();
         canonical.propagation.direct_link_loss_db = 0.0;
-        if scheme != Scheme::RandomPhase {
+        if !scheme.draws_random_phases() {
             canonical.seed = 0;
         }
     }
