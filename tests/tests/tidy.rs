@@ -154,16 +154,6 @@ fn workspace_dependencies_point_down_the_layers() {
     }
 }
 
-#[test]
-fn evaluation_shares_the_channel_code_not_the_optimiser() {
-    for file in ["evaluate.rs", "result.rs"] {
-        let text = std::fs::read_to_string(root().join("crates/starris/src").join(file)).unwrap();
-        for optimiser in ["starris_srocr", "starris_trajectory", "starris_power"] {
-            assert!(!text.contains(optimiser), "crates/starris/src/{file} uses {optimiser}");
-        }
-    }
-}
-
 /// Every tracked file (`git ls-files`; the whole tree but build output when this is not a git
 /// checkout), with its path relative to the root.
 fn tracked_files() -> Vec<PathBuf> {

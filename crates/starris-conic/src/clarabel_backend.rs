@@ -9,7 +9,8 @@ use clarabel::solver::{
 
 use crate::error::ConicError;
 use crate::model::{Affine, Constraint, Domain, Model, Sense};
-use crate::solve::{Backend, Settings, Solution, Status};
+use crate::settings::{Backend, Settings};
+use crate::solution::{Solution, Status};
 
 /// Rows of A and b with their cones, built expression by expression (s = e ∈ K means
 /// A = −coefficients, b = constant).

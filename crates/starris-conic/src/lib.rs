@@ -48,9 +48,12 @@ mod clarabel_backend;
 mod error;
 mod model;
 mod native_backend;
+mod settings;
+mod solution;
 mod solve;
 
 pub use error::ConicError;
 pub use model::{Affine, Constraint, ConstraintId, Domain, MatVar, MatrixKind, Model, Sense, Var};
-pub use solve::{Backend, Settings, Solution, Status};
+pub use settings::{Backend, Settings};
+pub use solution::{Solution, Status};
 pub use starris_sdp::{Mat, c64};

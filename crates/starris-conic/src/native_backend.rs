@@ -12,7 +12,8 @@ use starris_sdp::{Block, BlockValue, ConstraintId, Mat, ProblemBuilder, Trouble,
 
 use crate::error::ConicError;
 use crate::model::{Affine, Constraint, Domain, MatrixKind, MatrixTerm, Model, Sense};
-use crate::solve::{Backend, Settings, Solution, Status};
+use crate::settings::{Backend, Settings};
+use crate::solution::{Solution, Status};
 
 #[derive(Clone, Copy)]
 enum Slot {

@@ -7,7 +7,14 @@
 //! ψ), so P7 (budget Σp ≤ P, p_1 ≥ … ≥ p_K ≥ 0 in decoding order) is a concave maximisation over
 //! a polyhedron and the KKT conditions are sufficient for global optimality.
 
-use crate::sca::psi_of;
+/// ψ_i = Σ_{j ≥ i} p_j for powers in decoding order.
+pub(crate) fn psi_of(p: &[f64]) -> Vec<f64> {
+    let mut psi = vec![0.0; p.len()];
+    for i in (0..p.len()).rev() {
+        psi[i] = p[i] + psi.get(i + 1).copied().unwrap_or(0.0);
+    }
+    psi
+}
 
 /// The KKT test of a candidate allocation of P7, in units of the largest partial derivative.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -7,6 +7,7 @@ use starris_conic::{Affine, Constraint, Domain, Model, Settings};
 use crate::error::PowerError;
 use crate::kkt::{
     KktCertificate, certify, crossover_candidates, gain_in_rate_bps_hz, gradient_bps_hz_per_w,
+    psi_of,
 };
 
 /// Settings of the SCA loop.
@@ -123,15 +124,6 @@ pub fn surrogate_bps_hz(gains: &[f64], psi: &[f64], psi0: &[f64], noise: f64) ->
                 - std::f64::consts::LOG2_E * g / at0 * (next(psi, i) - next(psi0, i))
         })
         .sum()
-}
-
-/// ψ_i = Σ_{j ≥ i} p_j for powers in decoding order.
-pub(crate) fn psi_of(p: &[f64]) -> Vec<f64> {
-    let mut psi = vec![0.0; p.len()];
-    for i in (0..p.len()).rev() {
-        psi[i] = p[i] + psi.get(i + 1).copied().unwrap_or(0.0);
-    }
-    psi
 }
 
 /// A feasible point near `p` (powers in order): pooled where they increase (the pool-adjacent-

@@ -10,10 +10,12 @@ use starris_trajectory::TrajectoryError;
 #[derive(Debug, thiserror::Error)]
 pub enum StarrisError {
     /// A scheme name that is not one of [`crate::Scheme::ALL`].
-    #[error("unknown scheme `{name}`; known schemes: {}", crate::Scheme::names().join(", "))]
+    #[error("unknown scheme `{name}`; known schemes: {known}")]
     UnknownScheme {
         /// The name given.
         name: String,
+        /// The known names, comma-separated.
+        known: String,
     },
     /// A setting outside its range.
     #[error("invalid setting `{field}`: {reason}")]

@@ -9,7 +9,7 @@ use starris_channel::{
 
 use crate::error::StarrisError;
 use crate::initial::initial_point;
-use crate::joint::{BlockRecord, RunStatus};
+use crate::record::{Block, BlockRecord, RunStatus};
 use crate::result::{RunResult, SideCoefficients};
 
 /// Tolerance on trajectory constraints, metres.
@@ -268,9 +268,9 @@ fn claims(
     let per_block =
         |block| -> f64 { result.trace.iter().filter(|r| r.block == block).map(|r| r.time_s).sum() };
     let blocks = [
-        (crate::Block::Beamforming, t.beamforming_s),
-        (crate::Block::Trajectory, t.trajectory_s),
-        (crate::Block::Power, t.power_s),
+        (Block::Beamforming, t.beamforming_s),
+        (Block::Trajectory, t.trajectory_s),
+        (Block::Power, t.power_s),
     ];
     let finite = [t.total_s, t.beamforming_s, t.trajectory_s, t.power_s]
         .iter()

@@ -1,57 +1,20 @@
-//! Algorithm 4: the outer loop over the beamforming, trajectory and power blocks, its settings,
-//! its trace, and the progress events it reports to the caller.
+//! Algorithm 4: the outer loop over the beamforming, trajectory and power blocks, which keeps a
+//! block's output only if the exact objective does not decrease.
 
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
-use serde::{Deserialize, Serialize};
 use starris_channel::{ChannelModel, SlotDecision, ValidScenario, evaluate_rates};
-use starris_power::{PowerSettings, SlotProblem, SlotStatus, optimise_slots};
-use starris_srocr::{Beamformer, BeamformingSettings, SrocrStatus};
-use starris_trajectory::{TrajectorySettings, TrajectoryStatus, optimise_trajectory};
+use starris_power::{SlotProblem, SlotStatus, optimise_slots};
+use starris_srocr::{Beamformer, SrocrStatus};
+use starris_trajectory::{TrajectoryStatus, optimise_trajectory};
 
 use crate::error::StarrisError;
 use crate::initial::initial_point;
-use crate::result::RunResult;
+use crate::record::{Block, BlockRecord, Progress, RunStatus};
+use crate::result::{Assembly, RunResult, Timings};
 use crate::scheme::Scheme;
-
-/// Settings of a joint run, checked by [`JointSettings::validate`].
-///
-/// | field | default | meaning |
-/// |---|---|---|
-/// | `relative_tolerance` | 1e-3 | stop when an outer iteration gains less than this fraction (MODEL.md §6's δ'') |
-/// | `max_outer_iterations` | 20 | cap on outer iterations |
-/// | `threads` | 1 | threads of the beamforming block (its slots are independent) |
-/// | `beamforming`, `trajectory`, `power` | each crate's defaults | the blocks' own settings |
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct JointSettings {
-    /// Relative improvement of one outer iteration below which the run has converged.
-    pub relative_tolerance: f64,
-    /// Cap on outer iterations.
-    pub max_outer_iterations: usize,
-    /// Threads of the beamforming block. Results do not depend on it.
-    pub threads: usize,
-    /// Algorithm 1's settings.
-    pub beamforming: BeamformingSettings,
-    /// Algorithm 2's settings.
-    pub trajectory: TrajectorySettings,
-    /// Algorithm 3's settings.
-    pub power: PowerSettings,
-}
-
-impl Default for JointSettings {
-    fn default() -> JointSettings {
-        JointSettings {
-            relative_tolerance: 1e-3,
-            max_outer_iterations: 20,
-            threads: 1,
-            beamforming: BeamformingSettings::default(),
-            trajectory: TrajectorySettings::default(),
-            power: PowerSettings::default(),
-        }
-    }
-}
+use crate::settings::{JointSettings, MAX_THREADS};
 
 impl JointSettings {
     /// Checks every setting, the blocks' included, and returns the optimiser that runs with them.
@@ -79,67 +42,6 @@ impl JointSettings {
         self.power.validate().map_err(StarrisError::PowerSettings)?;
         Ok(JointOptimiser { settings: self, beamformer })
     }
-}
-
-/// The most threads a run accepts (a guard against a typo that would start a million).
-pub const MAX_THREADS: usize = 1024;
-
-/// The three blocks of Algorithm 4, in the order they run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Block {
-    /// Surface coefficients (Algorithm 1).
-    Beamforming,
-    /// UAV trajectory (Algorithm 2).
-    Trajectory,
-    /// NOMA power split (Algorithm 3).
-    Power,
-}
-
-/// One block of one outer iteration.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct BlockRecord {
-    /// The outer iteration, from 1.
-    pub iteration: usize,
-    /// The block.
-    pub block: Block,
-    /// Exact objective Σ_n Σ_k R_kn before the block, bit/s/Hz.
-    pub objective_before_bps_hz: f64,
-    /// Exact objective of the block's output, recomputed from the channel model.
-    pub objective_after_bps_hz: f64,
-    /// Whether the output was kept (it is kept only if the objective did not decrease).
-    pub accepted: bool,
-    /// Wall time of the block in seconds.
-    pub time_s: f64,
-    /// The block's own statuses, counted: per slot for beamforming and power (`converged`,
-    /// `delta-floor`, `optimal`, …, plus `fell-back` for slots that kept their start), one for
-    /// the trajectory, with `steps` its number of P6 solves.
-    pub status: BTreeMap<String, usize>,
-}
-
-/// How the outer loop ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum RunStatus {
-    /// An outer iteration gained less than the relative tolerance.
-    Converged,
-    /// The iteration cap was reached first.
-    IterationLimit,
-}
-
-/// What the optimiser reports after each block, for progress displays.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Progress {
-    /// The outer iteration, from 1.
-    pub iteration: usize,
-    /// The cap on outer iterations.
-    pub max_iterations: usize,
-    /// The block just finished.
-    pub block: Block,
-    /// Blocks per outer iteration for this scheme.
-    pub blocks_per_iteration: usize,
-    /// The exact objective now, bit/s/Hz.
-    pub objective_bps_hz: f64,
 }
 
 /// Runs Algorithm 4; built by [`JointSettings::validate`].
@@ -263,13 +165,13 @@ impl JointOptimiser {
             }
         }
         let seconds = |block| block_time.get(&block).map_or(0.0, Duration::as_secs_f64);
-        let timings = crate::result::Timings {
+        let timings = Timings {
             total_s: started.elapsed().as_secs_f64(),
             beamforming_s: seconds(Block::Beamforming),
             trajectory_s: seconds(Block::Trajectory),
             power_s: seconds(Block::Power),
         };
-        crate::result::RunResult::assemble(crate::result::Assembly {
+        RunResult::assemble(Assembly {
             model: &model,
             scheme,
             settings: *s,

@@ -35,8 +35,10 @@ mod files;
 mod hand_made;
 mod initial;
 mod joint;
+mod record;
 mod result;
 mod scheme;
+mod settings;
 mod sweep;
 
 pub use error::StarrisError;
@@ -47,11 +49,11 @@ pub use evaluate::{
 pub use files::{check_writable, resolve_target, write_atomically};
 pub use hand_made::{HandMade, fly_hover_leave, hand_made};
 pub use initial::RANDOM_PHASE_STREAM;
-pub use joint::{
-    Block, BlockRecord, JointOptimiser, JointSettings, MAX_THREADS, Progress, RunStatus,
-};
+pub use joint::JointOptimiser;
+pub use record::{Block, BlockRecord, Progress, RunStatus};
 pub use result::{RESULT_FORMAT, RunResult, SideCoefficients, SlotRecord, Timings};
 pub use scheme::Scheme;
+pub use settings::{JointSettings, MAX_THREADS};
 pub use starris_channel::{Scenario, ValidScenario};
 pub use starris_power::PowerSettings;
 pub use starris_srocr::BeamformingSettings;

@@ -8,8 +8,9 @@ use starris_channel::{
 };
 
 use crate::error::StarrisError;
-use crate::joint::{BlockRecord, JointSettings, RunStatus};
+use crate::record::{BlockRecord, RunStatus};
 use crate::scheme::Scheme;
+use crate::settings::JointSettings;
 
 /// The value of the `format` field.
 pub const RESULT_FORMAT: &str = "starris-result/1";
@@ -230,24 +231,6 @@ impl RunResult {
             StarrisError::result(field, e.into_inner().to_string())
         })?;
         Ok(result)
-    }
-
-    /// This run as the run of `scenario`, a case with the same [`crate::computation_key`]: the
-    /// scenario and its fading draw replaced, every decision, objective, trace and timing kept
-    /// (the timings are those of the computation that ran). An error when the keys differ.
-    pub fn for_equivalent_case(&self, scenario: &ValidScenario) -> Result<RunResult, StarrisError> {
-        let key = |s: &crate::Scenario| crate::computation_key(s, self.scheme, &self.settings);
-        if key(scenario.scenario()) != key(&self.scenario) {
-            return Err(StarrisError::InvalidResult {
-                field: "scenario".to_owned(),
-                reason: "the case is another computation (its key differs)".to_owned(),
-            });
-        }
-        Ok(RunResult {
-            scenario: scenario.scenario().clone(),
-            fading: Fading::for_scenario(scenario).to_nested(),
-            ..self.clone()
-        })
     }
 
     /// The stored fading realisation.

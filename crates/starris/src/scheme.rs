@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use starris_channel::SurfaceKind;
 
 use crate::error::StarrisError;
-use crate::joint::Block;
+use crate::record::Block;
 
 /// What is optimised, and with which surface.
 ///
@@ -114,9 +114,8 @@ impl fmt::Display for Scheme {
 impl FromStr for Scheme {
     type Err = StarrisError;
     fn from_str(name: &str) -> Result<Scheme, StarrisError> {
-        Scheme::ALL
-            .into_iter()
-            .find(|s| s.name() == name)
-            .ok_or_else(|| StarrisError::UnknownScheme { name: name.to_owned() })
+        Scheme::ALL.into_iter().find(|s| s.name() == name).ok_or_else(|| {
+            StarrisError::UnknownScheme { name: name.to_owned(), known: Scheme::names().join(", ") }
+        })
     }
 }

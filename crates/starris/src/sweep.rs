@@ -5,12 +5,12 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
-use starris_channel::{Scenario, ValidScenario};
+use starris_channel::{Fading, Scenario, ValidScenario};
 
 use crate::error::StarrisError;
-use crate::joint::JointSettings;
 use crate::result::RunResult;
 use crate::scheme::Scheme;
+use crate::settings::JointSettings;
 
 /// The `format` of a sweep manifest.
 pub const SWEEP_FORMAT: &str = "starris-sweep/1";
@@ -306,4 +306,24 @@ pub fn shard(cases: Vec<Case>, index: usize, count: usize) -> Result<Vec<Case>, 
         });
     }
     Ok(cases.into_iter().enumerate().filter(|(i, _)| i % count == index).map(|(_, c)| c).collect())
+}
+
+impl RunResult {
+    /// This run as the run of `scenario`, a case with the same [`computation_key`]: the
+    /// scenario and its fading draw replaced, every decision, objective, trace and timing kept
+    /// (the timings are those of the computation that ran). An error when the keys differ.
+    pub fn for_equivalent_case(&self, scenario: &ValidScenario) -> Result<RunResult, StarrisError> {
+        let key = |s: &Scenario| computation_key(s, self.scheme, &self.settings);
+        if key(scenario.scenario()) != key(&self.scenario) {
+            return Err(StarrisError::InvalidResult {
+                field: "scenario".to_owned(),
+                reason: "the case is another computation (its key differs)".to_owned(),
+            });
+        }
+        Ok(RunResult {
+            scenario: scenario.scenario().clone(),
+            fading: Fading::for_scenario(scenario).to_nested(),
+            ..self.clone()
+        })
+    }
 }

@@ -13,7 +13,7 @@ fn scheme_names_round_trip_and_unknown_names_list_the_known_ones() {
         assert_eq!(json, format!("\"{}\"", scheme.name()));
     }
     let error = "es".parse::<Scheme>().unwrap_err();
-    assert!(matches!(&error, StarrisError::UnknownScheme { name } if name == "es"));
+    assert!(matches!(&error, StarrisError::UnknownScheme { name, .. } if name == "es"));
     let message = error.to_string();
     for scheme in Scheme::ALL {
         assert!(message.contains(scheme.name()), "{message}");
