@@ -270,11 +270,24 @@ impl Beamformer {
             SurfaceKind::ModeSelection => {
                 let split = every_element(Diagonal::Coupled);
                 let relaxed = self.run(input, &split, input.start, f64::NEG_INFINITY)?;
-                // Round each element to the side that got most of its energy, keep the phases.
+                // Round by a threshold on β^r, keep the phases; every threshold is tried (the
+                // M + 1 prefixes of the elements sorted by β^r) and the best by exact rate kept.
                 let beta_r = relaxed.best.beta(starris_channel::Side::Reflection);
-                let to_reflection: Vec<bool> = beta_r.iter().map(|&b| b >= 0.5).collect();
-                let rounded = round_modes(&relaxed.best, &to_reflection);
-                let (rounded_rate, _) = exact(input, &rounded)?;
+                let mut by_beta: Vec<usize> = (0..elements).collect();
+                by_beta.sort_by(|&a, &b| beta_r[b].total_cmp(&beta_r[a]));
+                let mut to_reflection = vec![false; elements];
+                let mut rounded = round_modes(&relaxed.best, &to_reflection);
+                let (mut rounded_rate, _) = exact(input, &rounded)?;
+                let mut candidate = to_reflection.clone();
+                for &m in &by_beta {
+                    candidate[m] = true;
+                    let coefficients = round_modes(&relaxed.best, &candidate);
+                    let (rate, _) = exact(input, &coefficients)?;
+                    if rate > rounded_rate {
+                        (rounded, rounded_rate) = (coefficients, rate);
+                        to_reflection.clone_from(&candidate);
+                    }
+                }
                 let active = [
                     (0..elements).filter(|&m| to_reflection[m]).collect(),
                     (0..elements).filter(|&m| !to_reflection[m]).collect(),
@@ -493,7 +506,8 @@ impl Beamformer {
     }
 
     /// The beamforming block of Algorithm 4: [`Beamformer::optimise_slot`] on every slot of a
-    /// trajectory, on a pool of `threads` threads (slots are independent).
+    /// trajectory, on a pool of `threads` threads (slots are independent), each started from the
+    /// best of its own coefficients and its neighbours' (MODEL.md §8).
     pub fn optimise_slots(
         &self,
         model: &ChannelModel,
@@ -528,16 +542,41 @@ impl Beamformer {
                 .into_par_iter()
                 .map(|n| {
                     let channel = model.slot(n, trajectory_m[n])?;
-                    self.optimise_slot(&SlotInput::from_decision(
+                    let own = SlotInput::from_decision(
                         &channel,
                         model.kind(),
                         &decisions[n],
+                        model.noise_power(),
+                    );
+                    let start = best_start(&own, decisions, n)?;
+                    self.optimise_slot(&SlotInput::from_decision(
+                        &channel,
+                        model.kind(),
+                        &start,
                         model.noise_power(),
                     ))
                 })
                 .collect()
         })
     }
+}
+
+/// The start of slot `n`: the best by exact sum rate of its own coefficients and those of slots
+/// n − 1 and n + 1, its own kept on ties (a hovering UAV's slots share their best local optimum).
+fn best_start(
+    own: &SlotInput<'_>,
+    decisions: &[SlotDecision],
+    n: usize,
+) -> Result<SlotDecision, SrocrError> {
+    let (mut best_rate, mut best) = exact(own, own.start)?;
+    for neighbour in [n.checked_sub(1), Some(n + 1)].into_iter().flatten() {
+        let Some(decision) = decisions.get(neighbour) else { continue };
+        let (rate, candidate) = exact(own, &decision.coefficients)?;
+        if rate > best_rate {
+            (best_rate, best) = (rate, candidate);
+        }
+    }
+    Ok(best)
 }
 
 /// Coefficients from the extracted u per side: β clipped to [0, 1] and, for energy splitting,

@@ -382,3 +382,52 @@ fn srocr_constraint_holds_when_it_is_imposed() {
     }
     assert!(imposed > 0, "the SROCR constraint was never imposed");
 }
+
+/// Where the UAV hovers (the same point in every slot; fading held over the flight, 30 dB of
+/// direct-link loss, mode selection), a slot whose own start leads SROCR to a poorer local
+/// optimum than a neighbour's coefficients ends at least at that neighbour's exact rate. The
+/// neighbour is planted: every element transmitting, co-phased to the transmission user T2.
+#[test]
+fn hovering_slots_start_from_their_best_neighbour() {
+    let mut scenario = Scenario::paper();
+    scenario.seed = 4;
+    scenario.surface.elements = 10;
+    scenario.propagation.direct_link_loss_db = 30.0;
+    scenario.fading.coherence = starris_channel::Coherence::Flight;
+    let kind = SurfaceKind::ModeSelection;
+    let (model, line, _) = common::straight_line(scenario, kind);
+    let hover = vec![[0.8, -0.25]; line.len()];
+    let m = model.elements_per_side();
+    let powers = vec![model.scenario().max_power_w() / 5.0; 5];
+    let plain = starris_channel::decisions_along(
+        &model,
+        &hover,
+        &SlotCoefficients::initial(kind, m),
+        &powers,
+    )
+    .unwrap();
+    let channel = model.slot(1, hover[1]).unwrap();
+    let theta: Vec<f64> =
+        channel.cascade[3].iter().map(|c| channel.direct[3].arg() - c.arg()).collect();
+    let cophased = SlotCoefficients::from_polar((&vec![0.0; m], &theta), (&vec![1.0; m], &theta));
+    let mut planted = plain.clone();
+    let gains = channel.gains(&cophased).unwrap();
+    planted[0] = starris_channel::SlotDecision {
+        coefficients: cophased.clone(),
+        powers_w: powers.clone(),
+        order: DecodingOrder::by_gain(&gains),
+    };
+    let neighbour: f64 =
+        sic_rates_bps_hz(&gains, &powers, &planted[0].order, 1.0).unwrap().iter().sum();
+    let beamformer = BeamformingSettings::default().validate().unwrap();
+    let alone = beamformer
+        .optimise_slot(&SlotInput::from_decision(&channel, kind, &plain[1], 1.0))
+        .unwrap();
+    assert!(
+        alone.exact_after_bps_hz < neighbour,
+        "from its own start: {} vs {neighbour}",
+        alone.exact_after_bps_hz
+    );
+    let slots = beamformer.optimise_slots(&model, &hover, &planted, 2).unwrap();
+    assert!(slots[1].exact_after_bps_hz >= neighbour, "{:?} below {neighbour}", slots[1]);
+}
