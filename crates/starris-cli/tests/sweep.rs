@@ -24,14 +24,15 @@ fn write_sweep(dir: &Path) -> String {
 /// Case file name → modification time.
 fn case_files(out: &Path) -> Vec<(String, SystemTime)> {
     let Ok(entries) = std::fs::read_dir(out.join("cases")) else { return Vec::new() };
+    // A file listed here can be renamed away before its metadata is read (the sweep writes
+    // through temporary files): those are skipped.
     let mut files: Vec<_> = entries
         .flatten()
-        .map(|e| {
-            (
-                e.file_name().to_string_lossy().into_owned(),
-                e.metadata().unwrap().modified().unwrap(),
-            )
+        .filter_map(|e| {
+            let modified = e.metadata().and_then(|m| m.modified()).ok()?;
+            Some((e.file_name().to_string_lossy().into_owned(), modified))
         })
+        .filter(|(name, _)| !name.ends_with(".tmp"))
         .collect();
     files.sort();
     files
