@@ -324,14 +324,14 @@ fn the_module_checks_catch_planted_mistakes() {
     assert_eq!(find_cycle(&found.uses), None);
     // The optimiser is reached through another module; its settings are not the optimiser.
     let found = read_crate(&sources(&[
-        ("lib", "mod evaluate; mod joint; mod settings; pub use starris_power::optimise_slots;"),
-        ("evaluate", "use crate::joint::run; fn f() { crate::optimise_slots(); }"),
+        ("lib", "mod evaluate; mod joint; mod settings; pub use starris_power::optimise_block;"),
+        ("evaluate", "use crate::joint::run; fn f() { crate::optimise_block(); }"),
         ("joint", "use starris_srocr::Beamformer; pub fn run() {}"),
         ("settings", "use starris_srocr::BeamformingSettings;"),
     ]));
     assert_eq!(
         optimiser_reached(&found, "evaluate"),
-        ["evaluate: starris_power::optimise_slots", "joint: starris_srocr::Beamformer"]
+        ["evaluate: starris_power::optimise_block", "joint: starris_srocr::Beamformer"]
     );
     assert!(optimiser_reached(&found, "settings").is_empty());
 }

@@ -67,12 +67,14 @@ pub enum ConicError {
         name: String,
     },
     /// A setting outside its range.
-    #[error("setting {field} = {value} is out of range")]
+    #[error("setting {field} = {value} is out of range: {reason}")]
     InvalidSetting {
         /// The setting.
         field: &'static str,
         /// The value given.
         value: f64,
+        /// What is accepted.
+        reason: &'static str,
     },
     /// The backend refused the assembled problem (a defect of this crate if it happens).
     #[error("backend {backend} refused the problem: {message}")]

@@ -56,11 +56,19 @@ impl Settings {
             ("tolerance_feasibility", self.tolerance_feasibility),
         ] {
             if !(value.is_finite() && value > 0.0 && value < 1.0) {
-                return Err(ConicError::InvalidSetting { field, value });
+                return Err(ConicError::InvalidSetting {
+                    field,
+                    value,
+                    reason: "must lie in (0, 1)",
+                });
             }
         }
         if self.max_iterations == 0 {
-            return Err(ConicError::InvalidSetting { field: "max_iterations", value: 0.0 });
+            return Err(ConicError::InvalidSetting {
+                field: "max_iterations",
+                value: 0.0,
+                reason: "must be at least 1",
+            });
         }
         Ok(())
     }

@@ -7,7 +7,7 @@ use starris_channel::{
     ChannelModel, Scenario, SlotCoefficients, SurfaceKind, decisions_along,
     geometry::straight_line_m,
 };
-use starris_power::{PowerSettings, SlotProblem, equal_split, optimise_slots};
+use starris_power::{PowerSettings, equal_split};
 
 fn power(c: &mut Criterion) {
     let s = Scenario::paper().validate().unwrap();
@@ -17,31 +17,22 @@ fn power(c: &mut Criterion) {
     let coefficients = SlotCoefficients::initial(SurfaceKind::EnergySplitting, m);
     let powers = equal_split(s.users(), s.max_power_w());
     let decisions = decisions_along(&model, &line, &coefficients, &powers).unwrap();
-    let gains: Vec<Vec<f64>> = (0..s.slots())
-        .map(|n| model.slot(n, line[n]).unwrap().gains(&coefficients).unwrap())
-        .collect();
-    let orders: Vec<_> = decisions.into_iter().map(|d| d.order).collect();
-    let budget = s.max_power_w();
-    let weakest: Vec<Vec<f64>> = orders
+    let weakest: Vec<_> = decisions
         .iter()
-        .map(|o| {
-            let mut p = vec![0.0; s.users()];
-            p[o.as_slice()[0]] = budget;
-            p
+        .map(|d| {
+            let mut weakest = d.clone();
+            weakest.powers_w = vec![0.0; s.users()];
+            weakest.powers_w[d.order.as_slice()[0]] = s.max_power_w();
+            weakest
         })
         .collect();
-    let equal = powers;
-    let settings = PowerSettings::default();
+    let optimiser = PowerSettings::default().validate().unwrap();
     let mut group = c.benchmark_group("power");
-    for (name, starts) in [
-        ("block/N30_K5/weakest_start", weakest.clone()),
-        ("block/N30_K5/equal_start", vec![equal; s.slots()]),
-    ] {
-        let problems: Vec<SlotProblem<'_>> = (0..s.slots())
-            .map(|n| SlotProblem { gains: &gains[n], order: &orders[n], start_w: &starts[n] })
-            .collect();
+    for (name, starts) in
+        [("block/N30_K5/weakest_start", &weakest), ("block/N30_K5/equal_start", &decisions)]
+    {
         group.bench_function(name, |b| {
-            b.iter(|| optimise_slots(&problems, budget, 1.0, &settings).unwrap())
+            b.iter(|| optimiser.optimise_block(&model, &line, starts, 1).unwrap())
         });
     }
     group.finish();

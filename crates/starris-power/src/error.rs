@@ -47,12 +47,30 @@ pub enum PowerError {
         reason: &'static str,
     },
     /// Invalid settings.
-    #[error("setting {field} = {value} is out of range")]
+    #[error("setting {field} = {value} is out of range: {reason}")]
     InvalidSetting {
         /// The setting.
         field: &'static str,
-        /// The value.
+        /// The value given.
         value: f64,
+        /// What is accepted.
+        reason: &'static str,
+    },
+    /// A thread count the block cannot run with.
+    #[error("threads = {threads}: {reason}")]
+    Threads {
+        /// The count given.
+        threads: usize,
+        /// Why it is refused.
+        reason: &'static str,
+    },
+    /// The block refused one slot's input.
+    #[error("slot {slot}: {error}")]
+    Slot {
+        /// The slot (from 0).
+        slot: usize,
+        /// The refusal.
+        error: Box<PowerError>,
     },
     /// The order is not a permutation (from the channel crate).
     #[error(transparent)]

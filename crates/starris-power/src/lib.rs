@@ -2,7 +2,8 @@
 //! Σ_n Σ_k R_kn over the powers, s.t. the budget 7g and the power order 7i) solved by
 //! Algorithm 3, successive convex approximation on P8 in ψ_i = Σ_{j ≥ i} p_π(j) (eq. 21–22).
 //!
-//! The slots separate, so each slot is solved alone ([`optimise_slot`]). With SIC and the gain
+//! The slots separate, so each slot is solved alone ([`PowerOptimiser::optimise_slot`]; the
+//! block, [`PowerOptimiser::optimise_block`], runs them all). With SIC and the gain
 //! order (7h), the sum rate telescopes (MODEL.md §5) and the equal split p = P_max/K is optimal
 //! ([`equal_split`]); the SCA must converge there from any feasible start, which the tests check.
 //! P7 is concave in ψ, so a returned [`KktCertificate`] proves a slot's powers globally optimal.
@@ -22,6 +23,6 @@ mod sca;
 pub use error::PowerError;
 pub use kkt::KktCertificate;
 pub use sca::{
-    PowerSettings, SlotPower, SlotProblem, SlotStatus, SlotTraceEntry, StepKind, equal_split,
-    optimise_slot, optimise_slots, surrogate_bps_hz,
+    PowerBlock, PowerOptimiser, PowerSettings, PowerStatus, PowerStep, SlotInput, SlotPower,
+    StepKind, equal_split, surrogate_bps_hz,
 };

@@ -1,7 +1,7 @@
 //! Algorithm 3 for one slot: P8 in ψ built with starris-conic (exponential cones), iterated,
 //! accelerated by a projected extrapolation and finished by a certified active-set crossover.
 
-use starris_channel::{DecodingOrder, sic_rates_bps_hz};
+use starris_channel::{ChannelModel, DecodingOrder, SlotDecision, sic_rates_bps_hz};
 use starris_conic::{Affine, Constraint, Domain, Model, Settings};
 
 use crate::error::PowerError;
@@ -29,19 +29,29 @@ impl Default for PowerSettings {
 }
 
 impl PowerSettings {
-    /// Checks every field; the error names the first one out of range.
-    pub fn validate(&self) -> Result<(), PowerError> {
+    /// Checks every field (the error names the first one out of range) and returns the
+    /// optimiser that runs with them.
+    pub fn validate(self) -> Result<PowerOptimiser, PowerError> {
+        self.check()?;
+        Ok(PowerOptimiser { settings: self })
+    }
+
+    fn check(&self) -> Result<(), PowerError> {
         let positive = |field, value: f64| {
             if value.is_finite() && value > 0.0 && value < 1.0 {
                 Ok(())
             } else {
-                Err(PowerError::InvalidSetting { field, value })
+                Err(PowerError::InvalidSetting { field, value, reason: "must lie in (0, 1)" })
             }
         };
         positive("relative_tolerance", self.relative_tolerance)?;
         positive("solver_tolerance", self.solver_tolerance)?;
         if self.max_iterations == 0 {
-            return Err(PowerError::InvalidSetting { field: "max_iterations", value: 0.0 });
+            return Err(PowerError::InvalidSetting {
+                field: "max_iterations",
+                value: 0.0,
+                reason: "must be at least 1",
+            });
         }
         Ok(())
     }
@@ -49,7 +59,7 @@ impl PowerSettings {
 
 /// How a slot's optimisation ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum SlotStatus {
+pub enum PowerStatus {
     /// The returned powers carry a KKT certificate of P7 (a concave problem in ψ, so they are
     /// globally optimal); see [`SlotPower::certificate`].
     Optimal,
@@ -62,19 +72,38 @@ pub enum SlotStatus {
     SolverTrouble(starris_conic::Status),
 }
 
+impl PowerStatus {
+    /// The status as the trace counts it: `optimal`, `converged`, `iteration-limit`,
+    /// `solver-trouble`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            PowerStatus::Optimal => "optimal",
+            PowerStatus::Converged => "converged",
+            PowerStatus::IterationLimit => "iteration-limit",
+            PowerStatus::SolverTrouble(_) => "solver-trouble",
+        }
+    }
+}
+
+impl std::fmt::Display for PowerStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// Which direction an iteration searched along.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StepKind {
     /// d = p(P8) − p, the SCA step of Algorithm 3.
     Sca,
     /// The exact gradient of the sum rate, when the SCA step gained nothing (see
-    /// [`optimise_slot`]).
+    /// [`PowerOptimiser::optimise_slot`]).
     Gradient,
 }
 
 /// One SCA iteration.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SlotTraceEntry {
+pub struct PowerStep {
     /// Σ_k R̄_k of P8's solution (the surrogate of letter eq. 21, expanded at the iterate);
     /// NaN when the conic solver did not solve this P8.
     pub surrogate_bps_hz: f64,
@@ -97,11 +126,11 @@ pub struct SlotPower {
     /// The exact sum rate at `powers_w`.
     pub sum_rate_bps_hz: f64,
     /// How it ended.
-    pub status: SlotStatus,
+    pub status: PowerStatus,
     /// The KKT certificate of `powers_w` when the crossover found one.
     pub certificate: Option<KktCertificate>,
     /// One entry per solved P8.
-    pub trace: Vec<SlotTraceEntry>,
+    pub trace: Vec<PowerStep>,
 }
 
 /// The closed-form optimum of P7 under the orders (7h) and (7i): p_k = P_max / K
@@ -157,19 +186,12 @@ fn feasible_map(p: &[f64], budget: f64) -> Vec<f64> {
     out
 }
 
-/// Checks the inputs of [`optimise_slot`] and returns the gains in decoding order.
-fn checked_gains_in_order(
-    gains: &[f64],
-    order: &DecodingOrder,
-    max_power_w: f64,
-    start_w: &[f64],
-    noise: f64,
-    settings: &PowerSettings,
-) -> Result<Vec<f64>, PowerError> {
+/// Checks a slot's input and returns the gains in decoding order.
+fn checked_gains_in_order(input: &SlotInput<'_>) -> Result<Vec<f64>, PowerError> {
+    let SlotInput { gains, order, start_w, max_power_w, noise } = *input;
     let users = order.len();
     check_values("gains", gains, users)?;
     check_values("start_w", start_w, users)?;
-    settings.validate()?;
     if !(max_power_w.is_finite() && max_power_w > 0.0) {
         return Err(PowerError::Budget { value: max_power_w });
     }
@@ -211,14 +233,20 @@ fn check_values(field: &'static str, values: &[f64], expected: usize) -> Result<
     Ok(())
 }
 
-/// One P8 (letter eq. 22) expanded at ψ⁰, solved; returns ψ or the solver's status.
+/// One P8's outcome: ψ, or the status of a solve that did not succeed.
+enum P8 {
+    Solved(Vec<f64>),
+    Unsolved(starris_conic::Status),
+}
+
+/// One P8 (letter eq. 22) expanded at ψ⁰, solved.
 fn solve_p8(
     g: &[f64],
     psi0: &[f64],
     max_power_w: f64,
     noise: f64,
     settings: &PowerSettings,
-) -> Result<Result<Vec<f64>, starris_conic::Status>, PowerError> {
+) -> Result<P8, PowerError> {
     let users = g.len();
     let mut model = Model::new();
     let psi = model.vector("psi", users, Domain::Free);
@@ -242,38 +270,15 @@ fn solve_p8(
     model.maximise(objective)?;
     let solution = model.solve(&Settings::with_tolerance(settings.solver_tolerance))?;
     if !solution.status.is_solved() {
-        return Ok(Err(solution.status));
+        return Ok(P8::Unsolved(solution.status));
     }
-    Ok(Ok(psi.iter().map(|&v| solution.value(v)).collect::<Result<_, _>>()?))
+    Ok(P8::Solved(psi.iter().map(|&v| solution.value(v)).collect::<Result<_, _>>()?))
 }
 
-/// Solves P7 for one slot by Algorithm 3 from the feasible `start_w`.
-///
-/// Three additions to the letter, none of which changes the fixed point:
-/// - *Extrapolation.* The plain iteration advances ψ_{k+1} by at most σ²(1/g_k − 1/g_{k+1})
-///   per step (the surrogate's maximiser along ψ_{k+1}), so close gains need millions of steps.
-///   Points `map(p + t d)` along the SCA step d, t = 1, 2, 4, …, are tried (`map` pools, clips
-///   and scales into the feasible set) and the best by the exact sum rate is kept.
-/// - *Gradient safeguard.* When the SCA step gains nothing (it can be smaller than the
-///   solver's accuracy), the same search runs along the exact gradient of the sum rate; the
-///   trace says which direction each kept point came from ([`StepKind`]).
-/// - *Crossover.* An interior-point P8 stops inside the active order constraints by about
-///   gap / slope, and near the optimum the slope is tiny for close gains. The iterate's nearly
-///   equal powers are merged at a few relative thresholds (at most 1e-4) and a candidate is
-///   kept only with a KKT certificate of P7 ([`KktCertificate`]), which proves it globally optimal.
-///
-/// `gains` are |g_k|² by user (noise-normalised with `noise` = 1, or in any consistent unit),
-/// `order` the slot's decoding order, weakest first; the gains must follow it (7h). The start
-/// must satisfy the budget and the power order (7i).
-pub fn optimise_slot(
-    gains: &[f64],
-    order: &DecodingOrder,
-    max_power_w: f64,
-    start_w: &[f64],
-    noise: f64,
-    settings: &PowerSettings,
-) -> Result<SlotPower, PowerError> {
-    let g = checked_gains_in_order(gains, order, max_power_w, start_w, noise, settings)?;
+/// [`PowerOptimiser::optimise_slot`] with its settings.
+fn algorithm_3(input: &SlotInput<'_>, settings: &PowerSettings) -> Result<SlotPower, PowerError> {
+    let g = checked_gains_in_order(input)?;
+    let SlotInput { gains, order, start_w, max_power_w, noise } = *input;
     let pi = order.as_slice();
     let users = pi.len();
     let exact = |p_in_order: &[f64]| -> Result<f64, PowerError> {
@@ -286,21 +291,21 @@ pub fn optimise_slot(
     let mut best_p: Vec<f64> = pi.iter().map(|&u| start_w[u]).collect();
     let mut best_rate = exact(&best_p)?;
     let mut trace = Vec::new();
-    let mut status = SlotStatus::IterationLimit;
+    let mut status = PowerStatus::IterationLimit;
     let mut certificate = None;
     for _ in 0..settings.max_iterations {
         // A certified point is the global optimum of the concave P7, so it is taken as is
         // (its exact rate can differ from the iterate's only by rounding).
         if let Some((p, found)) = certified_crossover(&g, &best_p, max_power_w, noise) {
             (certificate, best_rate, best_p) = (Some(found), exact(&p)?, p);
-            status = SlotStatus::Optimal;
+            status = PowerStatus::Optimal;
             break;
         }
         let psi0 = psi_of(&best_p);
         // A P8 the solver could not solve contributes no step; the safeguard below still runs.
         let p8 = solve_p8(&g, &psi0, max_power_w, noise, settings)?;
         let (mut kept, mut kept_gain, mut kept_t, surrogate) = match &p8 {
-            Ok(new_psi) => {
+            P8::Solved(new_psi) => {
                 let direction: Vec<f64> = (0..users)
                     .map(|i| new_psi[i] - new_psi.get(i + 1).copied().unwrap_or(0.0) - best_p[i])
                     .collect();
@@ -308,7 +313,7 @@ pub fn optimise_slot(
                     search_along(&g, &best_p, &direction, 1.0, max_power_w, noise);
                 (kept, gain, t, surrogate_bps_hz(&g, new_psi, &psi0, noise))
             }
-            Err(_) => (None, 0.0, 0.0, f64::NAN),
+            P8::Unsolved(_) => (None, 0.0, 0.0, f64::NAN),
         };
         let mut step = StepKind::Sca;
         // Safeguard: when P8's step is lost in the solver's accuracy (close gains: the true step
@@ -332,7 +337,7 @@ pub fn optimise_slot(
             best_rate = exact(&p)?;
             best_p = p;
         }
-        trace.push(SlotTraceEntry {
+        trace.push(PowerStep {
             surrogate_bps_hz: surrogate,
             exact_bps_hz: best_rate,
             step,
@@ -341,12 +346,12 @@ pub fn optimise_slot(
         });
         if kept_gain <= settings.relative_tolerance * best_rate.abs().max(1.0) {
             status = match p8 {
-                Ok(_) => SlotStatus::Converged,
-                Err(solver_status) => SlotStatus::SolverTrouble(solver_status),
+                P8::Solved(_) => PowerStatus::Converged,
+                P8::Unsolved(solver_status) => PowerStatus::SolverTrouble(solver_status),
             };
             if let Some((p, found)) = certified_crossover(&g, &best_p, max_power_w, noise) {
                 (certificate, best_rate, best_p) = (Some(found), exact(&p)?, p);
-                status = SlotStatus::Optimal;
+                status = PowerStatus::Optimal;
             }
             break;
         }
@@ -401,31 +406,111 @@ fn certified_crossover(
         .find_map(|candidate| certify(g, &candidate, budget, noise).map(|c| (candidate, c)))
 }
 
-/// One slot of a power block: its gains by user, decoding order and feasible start.
+/// One slot's power problem: its gains by user, decoding order, feasible start, budget and noise.
 #[derive(Debug, Clone, Copy)]
-pub struct SlotProblem<'a> {
-    /// |g_k|² by user.
+pub struct SlotInput<'a> {
+    /// |g_k|² by user (noise-normalised with `noise` = 1, or in any consistent unit); they must
+    /// follow `order` (7h).
     pub gains: &'a [f64],
     /// The slot's decoding order, weakest first.
     pub order: &'a DecodingOrder,
-    /// A feasible start, by user.
+    /// A start by user within the budget and non-increasing along the order (7i).
     pub start_w: &'a [f64],
+    /// The budget P_max.
+    pub max_power_w: f64,
+    /// σ² in the gains' unit.
+    pub noise: f64,
 }
 
-/// The power block of Algorithm 4: [`optimise_slot`] on every slot (the slots separate).
-/// The first refused slot's error is returned with its index.
-pub fn optimise_slots(
-    slots: &[SlotProblem<'_>],
-    max_power_w: f64,
-    noise: f64,
-    settings: &PowerSettings,
-) -> Result<Vec<SlotPower>, (usize, PowerError)> {
-    slots
-        .iter()
-        .enumerate()
-        .map(|(n, slot)| {
-            optimise_slot(slot.gains, slot.order, max_power_w, slot.start_w, noise, settings)
-                .map_err(|error| (n, error))
-        })
-        .collect()
+/// The power block's outcome: one [`SlotPower`] per slot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PowerBlock {
+    /// By slot.
+    pub slots: Vec<SlotPower>,
+}
+
+/// Wraps a refusal of slot `slot`.
+fn in_slot<E: Into<PowerError>>(slot: usize) -> impl Fn(E) -> PowerError {
+    move |error| PowerError::Slot { slot, error: Box::new(error.into()) }
+}
+
+/// Runs Algorithm 3; built by [`PowerSettings::validate`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PowerOptimiser {
+    settings: PowerSettings,
+}
+
+impl PowerOptimiser {
+    /// The settings it runs with.
+    pub fn settings(&self) -> &PowerSettings {
+        &self.settings
+    }
+
+    /// Solves P7 for one slot by Algorithm 3 from the feasible `input.start_w` (see
+    /// [`PowerOptimiser`]'s additions to the letter below).
+    ///
+    /// Three additions to the letter, none of which changes the fixed point:
+    /// - *Extrapolation.* The plain iteration advances ψ_{k+1} by at most σ²(1/g_k − 1/g_{k+1})
+    ///   per step (the surrogate's maximiser along ψ_{k+1}), so close gains need millions of
+    ///   steps. Points `map(p + t d)` along the SCA step d, t = 1, 2, 4, …, are tried (`map`
+    ///   pools, clips and scales into the feasible set) and the best by the exact sum rate is
+    ///   kept.
+    /// - *Gradient safeguard.* When the SCA step gains nothing (it can be smaller than the
+    ///   solver's accuracy), the same search runs along the exact gradient of the sum rate; the
+    ///   trace says which direction each kept point came from ([`StepKind`]).
+    /// - *Crossover.* An interior-point P8 stops inside the active order constraints by about
+    ///   gap / slope, and near the optimum the slope is tiny for close gains. The iterate's
+    ///   nearly equal powers are merged at a few relative thresholds (at most 1e-4) and a
+    ///   candidate is kept only with a KKT certificate of P7 ([`KktCertificate`]), which proves
+    ///   it globally optimal.
+    pub fn optimise_slot(&self, input: &SlotInput<'_>) -> Result<SlotPower, PowerError> {
+        algorithm_3(input, &self.settings)
+    }
+
+    /// The power block of Algorithm 4: [`PowerOptimiser::optimise_slot`] on every slot of a
+    /// trajectory with its decision's coefficients, order and powers as the start (the slots
+    /// separate; they run on a pool of `threads` threads). A refused slot is an
+    /// [`PowerError::Slot`] naming it.
+    pub fn optimise_block(
+        &self,
+        model: &ChannelModel,
+        trajectory_m: &[[f64; 2]],
+        decisions: &[SlotDecision],
+        threads: usize,
+    ) -> Result<PowerBlock, PowerError> {
+        use rayon::prelude::*;
+        let slots = model.scenario().slots();
+        for (field, got, expected) in
+            [("decisions", decisions.len(), slots), ("trajectory_m", trajectory_m.len(), slots + 1)]
+        {
+            if got != expected {
+                return Err(PowerError::Length { field, got, expected });
+            }
+        }
+        if threads == 0 {
+            return Err(PowerError::Threads { threads, reason: "at least one thread is needed" });
+        }
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|_| {
+            PowerError::Threads { threads, reason: "the thread pool could not be built" }
+        })?;
+        let slots = pool.install(|| {
+            (0..slots)
+                .into_par_iter()
+                .map(|n| {
+                    let decision = &decisions[n];
+                    let channel = model.slot(n, trajectory_m[n]).map_err(in_slot(n))?;
+                    let gains = channel.gains(&decision.coefficients).map_err(in_slot(n))?;
+                    self.optimise_slot(&SlotInput {
+                        gains: &gains,
+                        order: &decision.order,
+                        start_w: &decision.powers_w,
+                        max_power_w: model.scenario().max_power_w(),
+                        noise: model.noise_power(),
+                    })
+                    .map_err(in_slot(n))
+                })
+                .collect::<Result<Vec<_>, _>>()
+        })?;
+        Ok(PowerBlock { slots })
+    }
 }

@@ -3,8 +3,20 @@
 use proptest::prelude::*;
 use starris_channel::{DecodingOrder, sic_rates_bps_hz};
 use starris_power::{
-    PowerError, PowerSettings, SlotStatus, equal_split, optimise_slot, surrogate_bps_hz,
+    PowerError, PowerSettings, PowerStatus, SlotInput, SlotPower, equal_split, surrogate_bps_hz,
 };
+
+/// Algorithm 3 on one slot (gains, order, budget, start; noise 1) with `settings`.
+fn optimise_slot(
+    gains: &[f64],
+    order: &DecodingOrder,
+    max_power_w: f64,
+    start_w: &[f64],
+    settings: &PowerSettings,
+) -> Result<SlotPower, PowerError> {
+    let input = SlotInput { gains, order, start_w, max_power_w, noise: 1.0 };
+    settings.validate()?.optimise_slot(&input)
+}
 
 /// Gains (noise-normalised) from exponents in [−1, 4], sorted so that `order` is the weakest-
 /// first order, and a feasible start: non-increasing powers along the order within the budget.
@@ -47,8 +59,8 @@ proptest! {
         budget in 0.1f64..10.0,
     ) {
         let (gains, order, start) = instance(&exponents[..k], &shares[..k], fill, &shuffle[..k], budget);
-        let result = optimise_slot(&gains, &order, budget, &start, 1.0, &PowerSettings::default()).unwrap();
-        prop_assert_eq!(result.status, SlotStatus::Optimal);
+        let result = optimise_slot(&gains, &order, budget, &start, &PowerSettings::default()).unwrap();
+        prop_assert_eq!(result.status, PowerStatus::Optimal);
         for (p, q) in result.powers_w.iter().zip(equal_split(k, budget)) {
             prop_assert!((p - q).abs() <= 1e-6 * q, "{:?} vs {}", result.powers_w, q);
         }
@@ -109,9 +121,8 @@ fn simple() -> (Vec<f64>, DecodingOrder, Vec<f64>) {
 #[test]
 fn gains_against_the_order() {
     let (_, order, start) = simple();
-    let error =
-        optimise_slot(&[4.0, 1.0, 9.0], &order, 1.0, &start, 1.0, &PowerSettings::default())
-            .unwrap_err();
+    let error = optimise_slot(&[4.0, 1.0, 9.0], &order, 1.0, &start, &PowerSettings::default())
+        .unwrap_err();
     assert_eq!(error, PowerError::GainsAgainstOrder { position: 0, weaker: 4.0, stronger: 1.0 });
 }
 
@@ -119,8 +130,8 @@ fn gains_against_the_order() {
 fn negative_or_nan_budget() {
     let (gains, order, start) = simple();
     for budget in [-1.0, 0.0, f64::NAN] {
-        let error = optimise_slot(&gains, &order, budget, &start, 1.0, &PowerSettings::default())
-            .unwrap_err();
+        let error =
+            optimise_slot(&gains, &order, budget, &start, &PowerSettings::default()).unwrap_err();
         assert!(matches!(error, PowerError::Budget { .. }), "{error}");
     }
 }
@@ -130,23 +141,23 @@ fn malformed_inputs() {
     let (gains, order, start) = simple();
     let s = PowerSettings::default();
     assert!(matches!(
-        optimise_slot(&gains[..2], &order, 1.0, &start, 1.0, &s),
+        optimise_slot(&gains[..2], &order, 1.0, &start, &s),
         Err(PowerError::Length { field: "gains", .. })
     ));
     assert!(matches!(
-        optimise_slot(&[1.0, f64::NAN, 9.0], &order, 1.0, &start, 1.0, &s),
+        optimise_slot(&[1.0, f64::NAN, 9.0], &order, 1.0, &start, &s),
         Err(PowerError::NotFinite { field: "gains", index: 1, .. })
     ));
     assert!(matches!(
-        optimise_slot(&gains, &order, 1.0, &[0.9, 0.9, 0.9], 1.0, &s),
+        optimise_slot(&gains, &order, 1.0, &[0.9, 0.9, 0.9], &s),
         Err(PowerError::InfeasibleStart { .. })
     ));
     assert!(matches!(
-        optimise_slot(&gains, &order, 1.0, &[0.1, 0.2, 0.3], 1.0, &s),
+        optimise_slot(&gains, &order, 1.0, &[0.1, 0.2, 0.3], &s),
         Err(PowerError::InfeasibleStart { .. })
     ));
     assert!(matches!(
-        optimise_slot(&gains, &order, 1.0, &start, 1.0, &PowerSettings { max_iterations: 0, ..s }),
+        optimise_slot(&gains, &order, 1.0, &start, &PowerSettings { max_iterations: 0, ..s }),
         Err(PowerError::InvalidSetting { .. })
     ));
 }
@@ -159,9 +170,8 @@ fn far_start_takes_sca_steps() {
     let order = DecodingOrder::by_gain(&gains);
     let mut start = [0.0; 3];
     start[order.as_slice()[0]] = 1.0;
-    let result =
-        optimise_slot(&gains, &order, 1.0, &start, 1.0, &PowerSettings::default()).unwrap();
-    assert_eq!(result.status, SlotStatus::Optimal);
+    let result = optimise_slot(&gains, &order, 1.0, &start, &PowerSettings::default()).unwrap();
+    assert_eq!(result.status, PowerStatus::Optimal);
     assert!(!result.trace.is_empty() && result.trace.iter().any(|e| e.accepted));
     for p in result.powers_w {
         assert!((p - 1.0 / 3.0).abs() <= 1e-6 / 3.0);

@@ -250,14 +250,14 @@ pub enum SdpError {
         constraints: usize,
     },
     /// A setting outside its range.
-    #[error("setting {field} = {value} is out of range: {expected}")]
+    #[error("setting {field} = {value} is out of range: {reason}")]
     InvalidSetting {
         /// The setting.
         field: &'static str,
         /// The value given.
         value: f64,
         /// What is accepted.
-        expected: &'static str,
+        reason: &'static str,
     },
     /// A malformed SDPA file.
     #[error("SDPA line {line}: {reason}")]

@@ -68,7 +68,7 @@ impl Settings {
             if value.is_finite() && value > 0.0 && value < 1.0 {
                 Ok(())
             } else {
-                Err(SdpError::InvalidSetting { field, value, expected: "a number in (0, 1)" })
+                Err(SdpError::InvalidSetting { field, value, reason: "must lie in (0, 1)" })
             }
         };
         tolerance("tolerance_gap", self.tolerance_gap)?;
@@ -82,14 +82,14 @@ impl Settings {
             return Err(SdpError::InvalidSetting {
                 field: "max_iterations",
                 value: 0.0,
-                expected: "at least 1",
+                reason: "must be at least 1",
             });
         }
         if self.threads == 0 || self.threads > 1024 {
             return Err(SdpError::InvalidSetting {
                 field: "threads",
                 value: self.threads as f64,
-                expected: "at least 1 and at most 1024",
+                reason: "must be at least 1 and at most 1024",
             });
         }
         Ok(Solver { settings: self })

@@ -29,7 +29,7 @@ fn srocr(c: &mut Criterion) {
         common::straight_line(Scenario::paper(), SurfaceKind::EnergySplitting);
     for threads in [1, 2] {
         group.bench_function(BenchmarkId::new("block_M40_N30_threads", threads), |b| {
-            b.iter(|| beamformer.optimise_slots(&model, &line, &decisions, threads).unwrap())
+            b.iter(|| beamformer.optimise_block(&model, &line, &decisions, threads).unwrap())
         });
     }
     group.finish();

@@ -18,7 +18,7 @@ fn main() {
     let (model, line, decisions) = common::straight_line(Scenario::paper(), kind);
     let beamformer = BeamformingSettings::default().validate().unwrap();
     let started = std::time::Instant::now();
-    let slots = beamformer.optimise_slots(&model, &line, &decisions, threads).unwrap();
+    let slots = beamformer.optimise_block(&model, &line, &decisions, threads).unwrap().slots;
     let elapsed = started.elapsed();
     let (mut before, mut after) = (0.0, 0.0);
     for (n, slot) in slots.iter().enumerate() {

@@ -11,7 +11,7 @@ use starris_conic::c64;
 
 use crate::error::SrocrError;
 use crate::extract::{coefficients_from, principal};
-use crate::p3::{Diagonal, P3Input, P3User, solve};
+use crate::p3::{Diagonal, P3, P3Input, P3User, solve};
 
 /// Settings of Algorithm 1; [`BeamformingSettings::validate`] turns them into the
 /// [`Beamformer`] that runs it.
@@ -57,30 +57,28 @@ impl Default for BeamformingSettings {
 impl BeamformingSettings {
     /// Checks every field; the error names the first one out of range.
     pub fn validate(self) -> Result<Beamformer, SrocrError> {
-        let check = |field, value: f64, ok: bool| {
+        let check = |field, value: f64, ok: bool, reason| {
             if value.is_finite() && ok {
                 Ok(())
             } else {
-                Err(SrocrError::InvalidSetting { field, value })
+                Err(SrocrError::InvalidSetting { field, value, reason })
             }
         };
-        check(
-            "rank_tolerance",
-            self.rank_tolerance,
-            self.rank_tolerance > 0.0 && self.rank_tolerance < 1.0,
-        )?;
-        check("objective_tolerance", self.objective_tolerance, self.objective_tolerance > 0.0)?;
-        check("delta_floor", self.delta_floor, self.delta_floor > 0.0)?;
+        let (rank, objective) = (self.rank_tolerance, self.objective_tolerance);
+        check("rank_tolerance", rank, rank > 0.0 && rank < 1.0, "must lie in (0, 1)")?;
+        check("objective_tolerance", objective, objective > 0.0, "must be positive")?;
+        check("delta_floor", self.delta_floor, self.delta_floor > 0.0, "must be positive")?;
         if let Some(delta) = self.initial_delta {
-            check("initial_delta", delta, delta > 0.0 && delta <= 1.0)?;
+            check("initial_delta", delta, delta > 0.0 && delta <= 1.0, "must lie in (0, 1]")?;
         }
-        check(
-            "solver_tolerance",
-            self.solver_tolerance,
-            self.solver_tolerance > 0.0 && self.solver_tolerance < 1e-2,
-        )?;
+        let solver = self.solver_tolerance;
+        check("solver_tolerance", solver, solver > 0.0 && solver < 1e-2, "must lie in (0, 0.01)")?;
         if self.max_iterations == 0 {
-            return Err(SrocrError::InvalidSetting { field: "max_iterations", value: 0.0 });
+            return Err(SrocrError::InvalidSetting {
+                field: "max_iterations",
+                value: 0.0,
+                reason: "must be at least 1",
+            });
         }
         Ok(Beamformer { settings: self })
     }
@@ -99,6 +97,26 @@ pub enum SrocrStatus {
     SolverTrouble(starris_conic::Status),
     /// The surface kind has nothing to optimise (no surface).
     NothingToOptimise,
+}
+
+impl SrocrStatus {
+    /// The status as the trace counts it: `converged`, `delta-floor`, `iteration-limit`,
+    /// `solver-trouble`, `nothing-to-optimise`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            SrocrStatus::Converged => "converged",
+            SrocrStatus::DeltaFloor => "delta-floor",
+            SrocrStatus::IterationLimit => "iteration-limit",
+            SrocrStatus::SolverTrouble(_) => "solver-trouble",
+            SrocrStatus::NothingToOptimise => "nothing-to-optimise",
+        }
+    }
+}
+
+impl std::fmt::Display for SrocrStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 /// One P3 solve of Algorithm 1.
@@ -181,6 +199,13 @@ impl<'a> SlotInput<'a> {
             noise,
         }
     }
+}
+
+/// The beamforming block's outcome: one [`SlotBeamforming`] per slot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BeamformingBlock {
+    /// By slot.
+    pub slots: Vec<SlotBeamforming>,
 }
 
 /// Runs Algorithm 1; built by [`BeamformingSettings::validate`].
@@ -413,8 +438,8 @@ impl Beamformer {
             })?;
             let used_alpha = [0, 1].map(|p| if sizes[p] > 0 { alpha[p] } else { f64::NAN });
             let solution = match outcome {
-                Ok(solution) => solution,
-                Err(conic_status) => {
+                P3::Solved(solution) => solution,
+                P3::Unsolved(conic_status) => {
                     trace.push(SrocrStep {
                         alpha: used_alpha,
                         status: conic_status,
@@ -508,13 +533,13 @@ impl Beamformer {
     /// The beamforming block of Algorithm 4: [`Beamformer::optimise_slot`] on every slot of a
     /// trajectory, on a pool of `threads` threads (slots are independent), each started from the
     /// best of its own coefficients and its neighbours' (MODEL.md §8).
-    pub fn optimise_slots(
+    pub fn optimise_block(
         &self,
         model: &ChannelModel,
         trajectory_m: &[[f64; 2]],
         decisions: &[SlotDecision],
         threads: usize,
-    ) -> Result<Vec<SlotBeamforming>, SrocrError> {
+    ) -> Result<BeamformingBlock, SrocrError> {
         use rayon::prelude::*;
         let slots = model.scenario().slots();
         if decisions.len() != slots {
@@ -537,7 +562,7 @@ impl Beamformer {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|_| {
             SrocrError::Threads { threads, reason: "the thread pool could not be built" }
         })?;
-        pool.install(|| {
+        let slots = pool.install(|| {
             (0..slots)
                 .into_par_iter()
                 .map(|n| {
@@ -556,8 +581,9 @@ impl Beamformer {
                         model.noise_power(),
                     ))
                 })
-                .collect()
-        })
+                .collect::<Result<Vec<_>, _>>()
+        })?;
+        Ok(BeamformingBlock { slots })
     }
 }
 

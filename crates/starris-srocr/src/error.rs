@@ -4,12 +4,14 @@
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SrocrError {
     /// Invalid settings.
-    #[error("setting {field} = {value} is out of range")]
+    #[error("setting {field} = {value} is out of range: {reason}")]
     InvalidSetting {
         /// The setting.
         field: &'static str,
-        /// The value.
+        /// The value given.
         value: f64,
+        /// What is accepted.
+        reason: &'static str,
     },
     /// A list of the wrong length (slots, powers, coefficients).
     #[error("{field} has length {got}, expected {expected}")]

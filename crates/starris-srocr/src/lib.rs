@@ -9,7 +9,7 @@
 //! Every extracted rank-one point ([`principal`]) is evaluated with the exact rates of
 //! `starris-channel`, and a slot's result is never worse than its start. The three surface kinds
 //! of MODEL.md §6 (energy splitting, mode selection, the conventional pair) share the loop; slots
-//! run in parallel ([`Beamformer::optimise_slots`]).
+//! run in parallel ([`Beamformer::optimise_block`]).
 
 /// The examples of this crate's README.md, compiled and run as doc tests.
 #[cfg(doctest)]
@@ -23,7 +23,8 @@ mod p3;
 mod taylor;
 
 pub use algorithm::{
-    Beamformer, BeamformingSettings, SlotBeamforming, SlotInput, SrocrStatus, SrocrStep,
+    Beamformer, BeamformingBlock, BeamformingSettings, SlotBeamforming, SlotInput, SrocrStatus,
+    SrocrStep,
 };
 pub use error::SrocrError;
 pub use extract::{Principal, coefficients_from, principal};

@@ -62,9 +62,13 @@ pub(crate) struct P3Solution {
     pub status: starris_conic::Status,
 }
 
-pub(crate) fn solve(
-    input: &P3Input<'_>,
-) -> Result<Result<P3Solution, starris_conic::Status>, SrocrError> {
+/// One P3's outcome: its solution, or the status of a solve that did not succeed.
+pub(crate) enum P3 {
+    Solved(P3Solution),
+    Unsolved(starris_conic::Status),
+}
+
+pub(crate) fn solve(input: &P3Input<'_>) -> Result<P3, SrocrError> {
     let mut m = Model::new();
     let matrices: Vec<Option<MatVar>> = (0..2)
         .map(|p| {
@@ -146,7 +150,7 @@ pub(crate) fn solve(
         ..Settings::with_tolerance(input.tolerance)
     })?;
     if !solution.status.is_solved() {
-        return Ok(Err(solution.status));
+        return Ok(P3::Unsolved(solution.status));
     }
     let value = |p: usize| -> Result<starris_conic::Mat<c64>, SrocrError> {
         Ok(match matrices[p] {
@@ -157,7 +161,7 @@ pub(crate) fn solve(
     let gains = (0..input.users.len())
         .map(|k| solution.evaluate(&gain(k)))
         .collect::<Result<Vec<f64>, _>>()?;
-    Ok(Ok(P3Solution {
+    Ok(P3::Solved(P3Solution {
         matrices: [value(0)?, value(1)?],
         gains,
         objective_bps_hz: constant - solution.objective,

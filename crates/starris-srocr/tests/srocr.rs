@@ -254,7 +254,7 @@ fn default_scenario_along_the_straight_line() {
         [SurfaceKind::EnergySplitting, SurfaceKind::ModeSelection, SurfaceKind::ConventionalPair]
     {
         let (model, line, decisions) = common::straight_line(Scenario::paper(), kind);
-        let slots = beamformer.optimise_slots(&model, &line, &decisions, 2).unwrap();
+        let slots = beamformer.optimise_block(&model, &line, &decisions, 2).unwrap().slots;
         for (n, slot) in slots.iter().enumerate() {
             assert!(slot.exact_after_bps_hz >= slot.exact_before_bps_hz, "{kind:?}: {slot:?}");
             // The stored rate is the exact rate of the stored coefficients, order and powers.
@@ -307,15 +307,15 @@ fn malformed_inputs_are_refused() {
     let (model, line, decisions) =
         common::straight_line(Scenario::paper(), SurfaceKind::EnergySplitting);
     assert!(matches!(
-        beamformer.optimise_slots(&model, &line, &decisions[1..], 1),
+        beamformer.optimise_block(&model, &line, &decisions[1..], 1),
         Err(SrocrError::Length { field: "decisions", .. })
     ));
     assert!(matches!(
-        beamformer.optimise_slots(&model, &line[1..], &decisions, 1),
+        beamformer.optimise_block(&model, &line[1..], &decisions, 1),
         Err(SrocrError::Length { field: "trajectory_m", .. })
     ));
     assert!(matches!(
-        beamformer.optimise_slots(&model, &line, &decisions, 0),
+        beamformer.optimise_block(&model, &line, &decisions, 0),
         Err(SrocrError::Threads { threads: 0, .. })
     ));
     let channel = model.slot(0, line[0]).unwrap();
@@ -428,6 +428,6 @@ fn hovering_slots_start_from_their_best_neighbour() {
         "from its own start: {} vs {neighbour}",
         alone.exact_after_bps_hz
     );
-    let slots = beamformer.optimise_slots(&model, &hover, &planted, 2).unwrap();
+    let slots = beamformer.optimise_block(&model, &hover, &planted, 2).unwrap().slots;
     assert!(slots[1].exact_after_bps_hz >= neighbour, "{:?} below {neighbour}", slots[1]);
 }

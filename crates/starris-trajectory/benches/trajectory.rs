@@ -2,7 +2,7 @@
 //! β = 1/2, θ = 0 and equal powers held: one P6 step and the whole loop.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use starris_trajectory::{TrajectorySettings, optimise_trajectory};
+use starris_trajectory::TrajectorySettings;
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -13,11 +13,11 @@ fn trajectory(c: &mut Criterion) {
     group.sample_size(20);
     let one_step = TrajectorySettings { max_iterations: 1, ..TrajectorySettings::default() };
     group.bench_function("step/N30_K5", |b| {
-        b.iter(|| optimise_trajectory(&model, &decisions, &line, &one_step).unwrap())
+        b.iter(|| one_step.validate().unwrap().optimise_block(&model, &line, &decisions).unwrap())
     });
     let full = TrajectorySettings::default();
     group.bench_function("algorithm2/N30_K5", |b| {
-        b.iter(|| optimise_trajectory(&model, &decisions, &line, &full).unwrap())
+        b.iter(|| full.validate().unwrap().optimise_block(&model, &line, &decisions).unwrap())
     });
     group.finish();
 }

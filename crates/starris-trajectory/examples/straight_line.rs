@@ -8,13 +8,10 @@ mod common;
 fn main() {
     let (s, model, line, decisions) = common::held_decisions(starris_channel::Scenario::paper());
     let started = std::time::Instant::now();
-    let result = starris_trajectory::optimise_trajectory(
-        &model,
-        &decisions,
-        &line,
-        &starris_trajectory::TrajectorySettings::default(),
-    )
-    .expect("the default scenario is valid");
+    let result = starris_trajectory::TrajectorySettings::default()
+        .validate()
+        .and_then(|trajectory| trajectory.optimise_block(&model, &line, &decisions))
+        .expect("the default scenario is valid");
     let elapsed = started.elapsed();
     for step in &result.trace {
         println!(

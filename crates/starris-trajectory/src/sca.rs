@@ -53,8 +53,14 @@ impl Default for TrajectorySettings {
 }
 
 impl TrajectorySettings {
-    /// Checks every field; the error names the first one out of range.
-    pub fn validate(&self) -> Result<(), TrajectoryError> {
+    /// Checks every field (the error names the first one out of range) and returns the
+    /// optimiser that runs with them.
+    pub fn validate(self) -> Result<TrajectoryOptimiser, TrajectoryError> {
+        self.check()?;
+        Ok(TrajectoryOptimiser { settings: self })
+    }
+
+    fn check(&self) -> Result<(), TrajectoryError> {
         let check = |field, value: f64, ok: bool, reason| {
             if value.is_finite() && ok {
                 Ok(())
@@ -104,6 +110,23 @@ pub enum TrajectoryStatus {
     IterationLimit,
 }
 
+impl TrajectoryStatus {
+    /// The status as the trace counts it: `converged`, `trust-region-floor`, `iteration-limit`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            TrajectoryStatus::Converged => "converged",
+            TrajectoryStatus::TrustRegionFloor => "trust-region-floor",
+            TrajectoryStatus::IterationLimit => "iteration-limit",
+        }
+    }
+}
+
+impl std::fmt::Display for TrajectoryStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// What happened to one P6 step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StepOutcome {
@@ -131,9 +154,9 @@ pub struct TrajectoryStep {
     pub outcome: StepOutcome,
 }
 
-/// The result of Algorithm 2.
+/// The trajectory block's outcome (Algorithm 2).
 #[derive(Debug, Clone, PartialEq)]
-pub struct TrajectoryResult {
+pub struct TrajectoryBlock {
     /// q_1 … q_{N+1}, in metres.
     pub trajectory_m: Vec<[f64; 2]>,
     /// Σ_n Σ_k R_kn at the start.
@@ -194,7 +217,7 @@ fn resorted(
     Ok((out, changed))
 }
 
-/// Checks the inputs of [`optimise_trajectory`] and returns the exact objective at the start.
+/// Checks the inputs of [`TrajectoryOptimiser::optimise_block`] and returns the exact objective at the start.
 fn check_inputs(
     model: &ChannelModel,
     decisions: &[SlotDecision],
@@ -210,14 +233,14 @@ fn check_inputs(
     }
     if start_m.len() != s.slots() + 1 {
         return Err(TrajectoryError::Length {
-            field: "start_m",
+            field: "trajectory_m",
             got: start_m.len(),
             expected: s.slots() + 1,
         });
     }
     for (index, value) in start_m.iter().flatten().enumerate() {
         if !value.is_finite() {
-            return Err(TrajectoryError::NotFinite { field: "start_m", index, value: *value });
+            return Err(TrajectoryError::NotFinite { field: "trajectory_m", index, value: *value });
         }
     }
     let v = trajectory_violation(s, start_m);
@@ -300,7 +323,10 @@ fn expand_slot(
 
 /// A P6 outcome: the candidate trajectory and the surrogate's predicted gain, or the status of
 /// a solve that failed.
-type P6Outcome = Result<(Vec<[f64; 2]>, f64), Status>;
+enum P6 {
+    Solved { candidate_m: Vec<[f64; 2]>, predicted_bps_hz: f64 },
+    Unsolved(Status),
+}
 
 /// P6 at `current_m` with trust radius `radius_m`.
 fn solve_p6(
@@ -309,7 +335,7 @@ fn solve_p6(
     current_m: &[[f64; 2]],
     radius_m: f64,
     settings: &TrajectorySettings,
-) -> Result<P6Outcome, TrajectoryError> {
+) -> Result<P6, TrajectoryError> {
     let s: &ValidScenario = model.scenario();
     let slots = s.slots();
     let (omega_r, z_r, altitude) = (s.surface_position_m(), s.surface_height_m(), s.altitude_m());
@@ -392,14 +418,14 @@ fn solve_p6(
     m.maximise(objective)?;
     let solution = m.solve(&Settings::with_tolerance(settings.solver_tolerance))?;
     if !solution.status.is_solved() {
-        return Ok(Err(solution.status));
+        return Ok(P6::Unsolved(solution.status));
     }
     let mut candidate = current_m.to_vec();
     for n in 1..slots {
         candidate[n] = [solution.value(free[n - 1][0])?, solution.value(free[n - 1][1])?];
     }
     // The objective is the linear gain Σ −W (L (l − l⁰) + J (j − j⁰)) itself.
-    Ok(Ok((candidate, solution.objective)))
+    Ok(P6::Solved { candidate_m: candidate, predicted_bps_hz: solution.objective })
 }
 
 /// Pulls a candidate back along the segment to the (feasible) current trajectory until it
@@ -432,96 +458,110 @@ fn repair(s: &ValidScenario, current_m: &[[f64; 2]], candidate_m: Vec<[f64; 2]>)
     at(lo)
 }
 
-/// Runs Algorithm 2 from the feasible `start_m` (N + 1 points) with every slot's coefficients,
-/// powers and decoding order held (`decisions`, one per slot), on a noise-normalised or raw
-/// `model` alike.
-///
-/// Each P6 (letter eq. 20, with the corrections of MODEL.md §4) linearises the gains in the
-/// slack distances l_n, j_kn with C, F, G held at the expansion point (the letter's phase
-/// alignment), adds a trust region ‖q_n − q_n⁰‖ ≤ r, and is solved by Clarabel. A candidate is
-/// accepted only when the exact objective, recomputed from the channel model at the new points,
-/// does not decrease; by default its coefficients follow the UAV
-/// ([`TrajectorySettings::coefficients_follow_uav`]), so the phase alignment the surrogate
-/// assumes holds exactly, and otherwise they are held. A slot whose exact gains at the candidate break
-/// its decoding order (7h) is re-sorted before that evaluation, its power values re-assigned
-/// non-increasing along the new order (7i), so every evaluated point is feasible for P; the
-/// result carries the decisions in force ([`TrajectoryResult::decisions`]). On acceptance
-/// the radius doubles when the step realised at least half its predicted gain; on rejection it
-/// halves.
-pub fn optimise_trajectory(
-    model: &ChannelModel,
-    decisions: &[SlotDecision],
-    start_m: &[[f64; 2]],
-    settings: &TrajectorySettings,
-) -> Result<TrajectoryResult, TrajectoryError> {
-    settings.validate()?;
-    let initial = check_inputs(model, decisions, start_m)?;
-    let mut current = start_m.to_vec();
-    let mut held = decisions.to_vec();
-    let mut value = initial;
-    let mut radius = settings.initial_trust_radius_m;
-    let mut trace = Vec::new();
-    let mut status = TrajectoryStatus::IterationLimit;
-    for _ in 0..settings.max_iterations {
-        let (candidate, predicted) = match solve_p6(model, &held, &current, radius, settings)? {
-            Ok(found) => found,
-            Err(solver_status) => {
-                trace.push(TrajectoryStep {
-                    trust_radius_m: radius,
-                    surrogate_bps_hz: f64::NAN,
-                    exact_bps_hz: f64::NAN,
-                    resorted_slots: 0,
-                    outcome: StepOutcome::SolverFailed(solver_status),
-                });
+/// Runs Algorithm 2; built by [`TrajectorySettings::validate`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrajectoryOptimiser {
+    settings: TrajectorySettings,
+}
+
+impl TrajectoryOptimiser {
+    /// The settings it runs with.
+    pub fn settings(&self) -> &TrajectorySettings {
+        &self.settings
+    }
+
+    /// The trajectory block of Algorithm 4: Algorithm 2 from the feasible `trajectory_m` (N + 1
+    /// points) with every slot's coefficients, powers and decoding order held (`decisions`, one
+    /// per slot), on a noise-normalised or raw `model` alike. It solves one P6 at a time, so it
+    /// takes no thread count.
+    ///
+    /// Each P6 (letter eq. 20, with the corrections of MODEL.md §4) linearises the gains in the
+    /// slack distances l_n, j_kn with C, F, G held at the expansion point (the letter's phase
+    /// alignment), adds a trust region ‖q_n − q_n⁰‖ ≤ r, and is solved by Clarabel. A candidate is
+    /// accepted only when the exact objective, recomputed from the channel model at the new points,
+    /// does not decrease; by default its coefficients follow the UAV
+    /// ([`TrajectorySettings::coefficients_follow_uav`]), so the phase alignment the surrogate
+    /// assumes holds exactly, and otherwise they are held. A slot whose exact gains at the candidate break
+    /// its decoding order (7h) is re-sorted before that evaluation, its power values re-assigned
+    /// non-increasing along the new order (7i), so every evaluated point is feasible for P; the
+    /// result carries the decisions in force ([`TrajectoryBlock::decisions`]). On acceptance
+    /// the radius doubles when the step realised at least half its predicted gain; on rejection it
+    /// halves.
+    pub fn optimise_block(
+        &self,
+        model: &ChannelModel,
+        trajectory_m: &[[f64; 2]],
+        decisions: &[SlotDecision],
+    ) -> Result<TrajectoryBlock, TrajectoryError> {
+        let settings = &self.settings;
+        let initial = check_inputs(model, decisions, trajectory_m)?;
+        let mut current = trajectory_m.to_vec();
+        let mut held = decisions.to_vec();
+        let mut value = initial;
+        let mut radius = settings.initial_trust_radius_m;
+        let mut trace = Vec::new();
+        let mut status = TrajectoryStatus::IterationLimit;
+        for _ in 0..settings.max_iterations {
+            let (candidate, predicted) = match solve_p6(model, &held, &current, radius, settings)? {
+                P6::Solved { candidate_m, predicted_bps_hz } => (candidate_m, predicted_bps_hz),
+                P6::Unsolved(solver_status) => {
+                    trace.push(TrajectoryStep {
+                        trust_radius_m: radius,
+                        surrogate_bps_hz: f64::NAN,
+                        exact_bps_hz: f64::NAN,
+                        resorted_slots: 0,
+                        outcome: StepOutcome::SolverFailed(solver_status),
+                    });
+                    radius *= 0.5;
+                    if radius < settings.min_trust_radius_m {
+                        status = TrajectoryStatus::TrustRegionFloor;
+                        break;
+                    }
+                    continue;
+                }
+            };
+            let candidate = repair(model.scenario(), &current, candidate);
+            let moved = if settings.coefficients_follow_uav {
+                following(model.scenario(), &held, &current, &candidate)
+            } else {
+                held.clone()
+            };
+            let (candidate_decisions, resorted_slots) = resorted(model, &moved, &candidate)?;
+            let exact = exact_objective(model, &candidate_decisions, &candidate)?;
+            let outcome =
+                if exact < value { StepOutcome::ObjectiveDecreased } else { StepOutcome::Accepted };
+            trace.push(TrajectoryStep {
+                trust_radius_m: radius,
+                surrogate_bps_hz: value + predicted,
+                exact_bps_hz: exact,
+                resorted_slots,
+                outcome,
+            });
+            if outcome == StepOutcome::Accepted {
+                let improvement = exact - value;
+                (current, value, held) = (candidate, exact, candidate_decisions);
+                if improvement <= settings.relative_tolerance * value.abs().max(1.0) {
+                    status = TrajectoryStatus::Converged;
+                    break;
+                }
+                if improvement >= 0.5 * predicted {
+                    radius = (2.0 * radius).min(settings.max_trust_radius_m);
+                }
+            } else {
                 radius *= 0.5;
                 if radius < settings.min_trust_radius_m {
                     status = TrajectoryStatus::TrustRegionFloor;
                     break;
                 }
-                continue;
-            }
-        };
-        let candidate = repair(model.scenario(), &current, candidate);
-        let moved = if settings.coefficients_follow_uav {
-            following(model.scenario(), &held, &current, &candidate)
-        } else {
-            held.clone()
-        };
-        let (candidate_decisions, resorted_slots) = resorted(model, &moved, &candidate)?;
-        let exact = exact_objective(model, &candidate_decisions, &candidate)?;
-        let outcome =
-            if exact < value { StepOutcome::ObjectiveDecreased } else { StepOutcome::Accepted };
-        trace.push(TrajectoryStep {
-            trust_radius_m: radius,
-            surrogate_bps_hz: value + predicted,
-            exact_bps_hz: exact,
-            resorted_slots,
-            outcome,
-        });
-        if outcome == StepOutcome::Accepted {
-            let improvement = exact - value;
-            (current, value, held) = (candidate, exact, candidate_decisions);
-            if improvement <= settings.relative_tolerance * value.abs().max(1.0) {
-                status = TrajectoryStatus::Converged;
-                break;
-            }
-            if improvement >= 0.5 * predicted {
-                radius = (2.0 * radius).min(settings.max_trust_radius_m);
-            }
-        } else {
-            radius *= 0.5;
-            if radius < settings.min_trust_radius_m {
-                status = TrajectoryStatus::TrustRegionFloor;
-                break;
             }
         }
+        Ok(TrajectoryBlock {
+            trajectory_m: current,
+            initial_objective_bps_hz: initial,
+            objective_bps_hz: value,
+            decisions: held,
+            status,
+            trace,
+        })
     }
-    Ok(TrajectoryResult {
-        trajectory_m: current,
-        initial_objective_bps_hz: initial,
-        objective_bps_hz: value,
-        decisions: held,
-        status,
-        trace,
-    })
 }

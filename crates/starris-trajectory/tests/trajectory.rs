@@ -6,7 +6,7 @@ use proptest::prelude::*;
 use starris_channel::{ChannelError, Scenario};
 use starris_trajectory::{
     Exponents, GainModel, StepOutcome, TrajectoryError, TrajectorySettings, TrajectoryStatus,
-    optimise_trajectory, square_tangent, trajectory_violation,
+    square_tangent, trajectory_violation,
 };
 
 const EXPONENTS: Exponents = Exponents { uav_user: 3.0, uav_surface: 2.0 };
@@ -68,8 +68,10 @@ fn slopes_match_central_differences() {
 #[test]
 fn default_scenario_beats_the_straight_line() {
     let (s, model, line, decisions) = common::held_decisions(Scenario::paper());
-    let result =
-        optimise_trajectory(&model, &decisions, &line, &TrajectorySettings::default()).unwrap();
+    let result = TrajectorySettings::default()
+        .validate()
+        .and_then(|o| o.optimise_block(&model, &line, &decisions))
+        .unwrap();
     assert_ne!(result.status, TrajectoryStatus::IterationLimit, "{:?}", result.trace);
     assert!(trajectory_violation(&s, &result.trajectory_m).largest_m() <= 1e-6);
     let mut accepted = vec![result.initial_objective_bps_hz];
@@ -86,10 +88,15 @@ fn default_scenario_beats_the_straight_line() {
 fn mismatched_slot_counts() {
     let (_, model, line, decisions) = common::held_decisions(Scenario::paper());
     let s = TrajectorySettings::default();
-    let error = optimise_trajectory(&model, &decisions[1..], &line, &s).unwrap_err();
+    let error =
+        s.validate().and_then(|o| o.optimise_block(&model, &line, &decisions[1..])).unwrap_err();
     assert!(matches!(error, TrajectoryError::Length { field: "decisions", got: 29, expected: 30 }));
-    let error = optimise_trajectory(&model, &decisions, &line[1..], &s).unwrap_err();
-    assert!(matches!(error, TrajectoryError::Length { field: "start_m", got: 30, expected: 31 }));
+    let error =
+        s.validate().and_then(|o| o.optimise_block(&model, &line[1..], &decisions)).unwrap_err();
+    assert!(matches!(
+        error,
+        TrajectoryError::Length { field: "trajectory_m", got: 30, expected: 31 }
+    ));
 }
 
 #[test]
@@ -98,15 +105,15 @@ fn nan_and_infeasible_starts() {
     let s = TrajectorySettings::default();
     let mut bad = line.clone();
     bad[3][1] = f64::NAN;
-    let error = optimise_trajectory(&model, &decisions, &bad, &s).unwrap_err();
-    assert!(matches!(error, TrajectoryError::NotFinite { field: "start_m", index: 7, .. }));
+    let error = s.validate().and_then(|o| o.optimise_block(&model, &bad, &decisions)).unwrap_err();
+    assert!(matches!(error, TrajectoryError::NotFinite { field: "trajectory_m", index: 7, .. }));
     let mut bad = line.clone();
     bad[3][1] += 30.0; // a 47 m step next to a 25 m limit
-    let error = optimise_trajectory(&model, &decisions, &bad, &s).unwrap_err();
+    let error = s.validate().and_then(|o| o.optimise_block(&model, &bad, &decisions)).unwrap_err();
     assert!(matches!(error, TrajectoryError::InfeasibleStart { what: "step length (7c)", .. }));
     let mut bad = line.clone();
     bad[0][0] += 1.0;
-    let error = optimise_trajectory(&model, &decisions, &bad, &s).unwrap_err();
+    let error = s.validate().and_then(|o| o.optimise_block(&model, &bad, &decisions)).unwrap_err();
     assert!(matches!(error, TrajectoryError::InfeasibleStart { what: "endpoints (7b)", .. }));
 }
 
@@ -116,10 +123,10 @@ fn powers_or_orders_that_do_not_fit() {
     let s = TrajectorySettings::default();
     let reversed: Vec<usize> = decisions[4].order.as_slice().iter().rev().copied().collect();
     decisions[4].order = starris_channel::DecodingOrder::from_indices(reversed, 5).unwrap();
-    let error = optimise_trajectory(&model, &decisions, &line, &s).unwrap_err();
+    let error = s.validate().and_then(|o| o.optimise_block(&model, &line, &decisions)).unwrap_err();
     assert!(matches!(error, TrajectoryError::GainOrder { slot: 4, .. }), "{error}");
     decisions[4].powers_w[0] = f64::NAN;
-    let error = optimise_trajectory(&model, &decisions, &line, &s).unwrap_err();
+    let error = s.validate().and_then(|o| o.optimise_block(&model, &line, &decisions)).unwrap_err();
     assert!(matches!(error, TrajectoryError::Channel(_)), "{error}");
 }
 
@@ -157,7 +164,10 @@ fn invalid_settings() {
             "max_trust_radius_m",
         ),
     ] {
-        let error = optimise_trajectory(&model, &decisions, &line, &settings).unwrap_err();
+        let error = settings
+            .validate()
+            .and_then(|o| o.optimise_block(&model, &line, &decisions))
+            .unwrap_err();
         assert!(
             matches!(error, TrajectoryError::InvalidSetting { field: f, .. } if f == field),
             "{error}"

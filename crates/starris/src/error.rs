@@ -18,11 +18,19 @@ pub enum StarrisError {
         known: String,
     },
     /// A setting outside its range.
-    #[error("invalid setting `{field}`: {reason}")]
+    #[error("setting {field} = {value} is out of range: {reason}")]
     InvalidSetting {
         /// The setting.
         field: &'static str,
-        /// Why it is refused.
+        /// The value given.
+        value: f64,
+        /// What is accepted.
+        reason: &'static str,
+    },
+    /// No hand-made solution for this scheme or scenario.
+    #[error("no hand-made solution: {reason}")]
+    NoHandMade {
+        /// Why not.
         reason: &'static str,
     },
     /// A result file that cannot be read as `starris-result/1`.
@@ -52,22 +60,20 @@ pub enum StarrisError {
     /// The trajectory block refused its input.
     #[error("trajectory block: {0}")]
     Trajectory(TrajectoryError),
-    /// The power block refused its settings.
-    #[error("power settings: {0}")]
-    PowerSettings(PowerError),
-    /// The power block refused the input of one slot.
-    #[error("power block, slot {slot}: {error}")]
-    Power {
-        /// The slot (from 0).
-        slot: usize,
-        /// The refusal.
-        error: PowerError,
-    },
+    /// The power block refused its settings or input.
+    #[error("power block: {0}")]
+    Power(PowerError),
 }
 
 impl From<SrocrError> for StarrisError {
     fn from(error: SrocrError) -> StarrisError {
         StarrisError::Beamforming(error)
+    }
+}
+
+impl From<PowerError> for StarrisError {
+    fn from(error: PowerError) -> StarrisError {
+        StarrisError::Power(error)
     }
 }
 

@@ -37,9 +37,9 @@ pub fn fly_hover_leave(
     let arrive = (arrive_m / step).ceil() as usize;
     let leave = (leave_m / step).ceil() as usize;
     if arrive + leave > slots {
-        return Err(StarrisError::InvalidSetting {
-            field: "uav.slots",
-            reason: "too few slots to fly to the surface and on to the end at the largest step",
+        return Err(StarrisError::NoHandMade {
+            reason: "too few slots (uav.slots) to fly to the surface and on to the end at the \
+                     largest step",
         });
     }
     let mut points = Vec::with_capacity(slots + 1);
@@ -118,10 +118,8 @@ fn best_slot(
             }
         }
     }
-    best.map(|(_, d)| d).ok_or(StarrisError::InvalidSetting {
-        field: "scheme",
-        reason: "the hand-made solution needs a surface to co-phase",
-    })
+    best.map(|(_, d)| d)
+        .ok_or(StarrisError::NoHandMade { reason: "it needs a surface to co-phase" })
 }
 
 /// The hand-made solution of `scheme` (energy splitting, mode selection or the conventional
@@ -133,10 +131,8 @@ pub fn hand_made(scenario: &ValidScenario, scheme: Scheme) -> Result<HandMade, S
             scheme.surface()
         }
         Scheme::NoSurface | Scheme::RandomPhase | Scheme::StraightLine => {
-            return Err(StarrisError::InvalidSetting {
-                field: "scheme",
-                reason: "the hand-made solution exists for energy splitting, mode selection and \
-                         the conventional pair",
+            return Err(StarrisError::NoHandMade {
+                reason: "it exists for energy splitting, mode selection and the conventional pair",
             });
         }
     };

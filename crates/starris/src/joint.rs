@@ -5,9 +5,9 @@ use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
 use starris_channel::{ChannelModel, SlotDecision, ValidScenario, evaluate_rates};
-use starris_power::{SlotProblem, SlotStatus, optimise_slots};
-use starris_srocr::{Beamformer, SrocrStatus};
-use starris_trajectory::{TrajectoryStatus, optimise_trajectory};
+use starris_power::PowerOptimiser;
+use starris_srocr::Beamformer;
+use starris_trajectory::{TrajectoryOptimiser, TrajectorySettings};
 
 use crate::error::StarrisError;
 use crate::initial::initial_point;
@@ -22,25 +22,30 @@ impl JointSettings {
         if !(self.relative_tolerance.is_finite() && self.relative_tolerance > 0.0) {
             return Err(StarrisError::InvalidSetting {
                 field: "relative_tolerance",
+                value: self.relative_tolerance,
                 reason: "must be finite and positive",
             });
         }
         if self.max_outer_iterations == 0 {
             return Err(StarrisError::InvalidSetting {
                 field: "max_outer_iterations",
+                value: self.max_outer_iterations as f64,
                 reason: "must be at least 1",
             });
         }
         if self.threads == 0 || self.threads > MAX_THREADS {
             return Err(StarrisError::InvalidSetting {
                 field: "threads",
+                value: self.threads as f64,
                 reason: "must be at least 1 and at most 1024",
             });
         }
         let beamformer = self.beamforming.validate()?;
-        self.trajectory.validate()?;
-        self.power.validate().map_err(StarrisError::PowerSettings)?;
-        Ok(JointOptimiser { settings: self, beamformer })
+        let trajectory = self.trajectory.validate()?;
+        let held = TrajectorySettings { coefficients_follow_uav: false, ..self.trajectory };
+        let trajectory_held = held.validate()?;
+        let power = self.power.validate()?;
+        Ok(JointOptimiser { settings: self, beamformer, trajectory, trajectory_held, power })
     }
 }
 
@@ -49,6 +54,10 @@ impl JointSettings {
 pub struct JointOptimiser {
     settings: JointSettings,
     beamformer: Beamformer,
+    trajectory: TrajectoryOptimiser,
+    /// The trajectory block with the coefficients held, for schemes that do not optimise them.
+    trajectory_held: TrajectoryOptimiser,
+    power: PowerOptimiser,
 }
 
 /// Σ_n Σ_k R_kn of a configuration.
@@ -60,9 +69,13 @@ fn objective(
     Ok(evaluate_rates(model, trajectory_m, decisions)?.objective_bps_hz)
 }
 
-/// A status name in the trace's counts.
-fn count(counts: &mut BTreeMap<String, usize>, name: &str) {
-    *counts.entry(name.to_owned()).or_default() += 1;
+/// Status names counted, for a block's record.
+fn counted<'a>(names: impl IntoIterator<Item = &'a str>) -> BTreeMap<String, usize> {
+    let mut counts = BTreeMap::new();
+    for name in names {
+        *counts.entry(name.to_owned()).or_default() += 1;
+    }
+    counts
 }
 
 /// The current point of the outer loop.
@@ -205,31 +218,17 @@ impl JointOptimiser {
     }
 
     fn beamforming(&self, model: &ChannelModel, point: &Point) -> Result<Proposal, StarrisError> {
-        let slots = self.beamformer.optimise_slots(
+        let block = self.beamformer.optimise_block(
             model,
             &point.trajectory_m,
             &point.decisions,
             self.settings.threads,
         )?;
-        let mut status = BTreeMap::new();
-        for slot in &slots {
-            count(
-                &mut status,
-                match slot.status {
-                    SrocrStatus::Converged => "converged",
-                    SrocrStatus::DeltaFloor => "delta-floor",
-                    SrocrStatus::IterationLimit => "iteration-limit",
-                    SrocrStatus::SolverTrouble(_) => "solver-trouble",
-                    SrocrStatus::NothingToOptimise => "nothing-to-optimise",
-                },
-            );
-            if slot.fell_back {
-                count(&mut status, "fell-back");
-            }
-        }
+        let fell_back = block.slots.iter().filter(|slot| slot.fell_back).map(|_| "fell-back");
+        let status = counted(block.slots.iter().map(|slot| slot.status.name()).chain(fell_back));
         Ok(Proposal {
             trajectory_m: point.trajectory_m.clone(),
-            decisions: slots.into_iter().map(|slot| slot.decision).collect(),
+            decisions: block.slots.into_iter().map(|slot| slot.decision).collect(),
             status,
         })
     }
@@ -242,54 +241,24 @@ impl JointOptimiser {
     ) -> Result<Proposal, StarrisError> {
         // A scheme that does not optimise the surface (random phases) keeps its coefficients
         // as drawn: turning them with the UAV would be an optimisation of its own.
-        let mut settings = self.settings.trajectory;
-        settings.coefficients_follow_uav &= scheme.optimises_coefficients();
-        let result = optimise_trajectory(model, &point.decisions, &point.trajectory_m, &settings)?;
-        let mut status = BTreeMap::new();
-        count(
-            &mut status,
-            match result.status {
-                TrajectoryStatus::Converged => "converged",
-                TrajectoryStatus::TrustRegionFloor => "trust-region-floor",
-                TrajectoryStatus::IterationLimit => "iteration-limit",
-            },
-        );
-        status.insert("steps".to_owned(), result.trace.len());
-        Ok(Proposal { trajectory_m: result.trajectory_m, decisions: result.decisions, status })
+        let optimiser =
+            if scheme.optimises_coefficients() { &self.trajectory } else { &self.trajectory_held };
+        let block = optimiser.optimise_block(model, &point.trajectory_m, &point.decisions)?;
+        let mut status = counted([block.status.name()]);
+        status.insert("steps".to_owned(), block.trace.len());
+        Ok(Proposal { trajectory_m: block.trajectory_m, decisions: block.decisions, status })
     }
 
     fn power(&self, model: &ChannelModel, point: &Point) -> Result<Proposal, StarrisError> {
-        let gains = point
-            .decisions
-            .iter()
-            .enumerate()
-            .map(|(n, d)| Ok(model.slot(n, point.trajectory_m[n])?.gains(&d.coefficients)?))
-            .collect::<Result<Vec<_>, StarrisError>>()?;
-        let problems: Vec<SlotProblem<'_>> = point
-            .decisions
-            .iter()
-            .zip(&gains)
-            .map(|(d, g)| SlotProblem { gains: g, order: &d.order, start_w: &d.powers_w })
-            .collect();
-        let solved = optimise_slots(
-            &problems,
-            model.scenario().max_power_w(),
-            model.noise_power(),
-            &self.settings.power,
-        )
-        .map_err(|(slot, error)| StarrisError::Power { slot, error })?;
-        let mut status = BTreeMap::new();
+        let block = self.power.optimise_block(
+            model,
+            &point.trajectory_m,
+            &point.decisions,
+            self.settings.threads,
+        )?;
+        let status = counted(block.slots.iter().map(|slot| slot.status.name()));
         let mut decisions = point.decisions.clone();
-        for (decision, slot) in decisions.iter_mut().zip(solved) {
-            count(
-                &mut status,
-                match slot.status {
-                    SlotStatus::Optimal => "optimal",
-                    SlotStatus::Converged => "converged",
-                    SlotStatus::IterationLimit => "iteration-limit",
-                    SlotStatus::SolverTrouble(_) => "solver-trouble",
-                },
-            );
+        for (decision, slot) in decisions.iter_mut().zip(block.slots) {
             decision.powers_w = slot.powers_w;
         }
         Ok(Proposal { trajectory_m: point.trajectory_m.clone(), decisions, status })

@@ -300,10 +300,7 @@ pub fn result_is_case(result: &RunResult, id: &str) -> bool {
 /// `index`, so that shards are balanced over the grid.
 pub fn shard(cases: Vec<Case>, index: usize, count: usize) -> Result<Vec<Case>, StarrisError> {
     if count == 0 || index >= count {
-        return Err(StarrisError::InvalidSetting {
-            field: "shard",
-            reason: "needs I/N with N ≥ 1 and 0 ≤ I < N",
-        });
+        return Err(StarrisError::sweep("shard", "needs I/N with N ≥ 1 and 0 ≤ I < N"));
     }
     Ok(cases.into_iter().enumerate().filter(|(i, _)| i % count == index).map(|(_, c)| c).collect())
 }
