@@ -15,8 +15,9 @@ use crate::model::{Affine, Constraint, Domain, MatrixKind, MatrixTerm, Model, Se
 use crate::settings::{Backend, Settings};
 use crate::solution::{Solution, Status};
 
+/// Where a scalar variable sits in the LP block: x = x⁺ − x⁻ at two positions, or one.
 #[derive(Clone, Copy)]
-enum Slot {
+enum LpPosition {
     Free(usize, usize),
     NonNegative(usize),
 }
@@ -34,14 +35,20 @@ impl Row {
     }
 
     /// Adds `scale · (the expression without its constant)`.
-    fn expression(&mut self, e: &Affine, scale: f64, slots: &[Slot], matrix_block: &[usize]) {
+    fn expression(
+        &mut self,
+        e: &Affine,
+        scale: f64,
+        positions: &[LpPosition],
+        matrix_block: &[usize],
+    ) {
         for &(j, a) in &e.terms {
-            match slots[j] {
-                Slot::Free(plus, minus) => {
+            match positions[j] {
+                LpPosition::Free(plus, minus) => {
                     self.entry(0, plus, plus, c64::new(scale * a, 0.0));
                     self.entry(0, minus, minus, c64::new(-scale * a, 0.0));
                 }
-                Slot::NonNegative(p) => self.entry(0, p, p, c64::new(scale * a, 0.0)),
+                LpPosition::NonNegative(p) => self.entry(0, p, p, c64::new(scale * a, 0.0)),
             }
         }
         for term in &e.matrix_terms {
@@ -92,23 +99,79 @@ pub(crate) fn solve(model: &Model, settings: &Settings) -> Result<Solution, Coni
             });
         }
     }
-    // The LP block: split free scalars, non-negative scalars, one slack per inequality.
-    // Position 0 is a scalar fixed to 1 (its own equality) so that the block is never empty.
+    let compiled = compile(model)?;
+    let sdp_settings = starris_sdp::Settings {
+        tolerance_gap: settings.tolerance_gap,
+        tolerance_feasibility: settings.tolerance_feasibility,
+        max_iterations: settings.max_iterations as usize,
+        ..starris_sdp::Settings::default()
+    };
+    let solver = sdp_settings.validate().map_err(backend_error)?;
+    let result = solver.solve(&compiled.problem);
+    read_solution(model, &compiled, &result)
+}
+
+fn backend_error(e: starris_sdp::SdpError) -> ConicError {
+    ConicError::Backend { backend: "starris-sdp", message: e.to_string() }
+}
+
+/// A model in starris-sdp's standard form, and where its variables are.
+struct Compiled {
+    problem: starris_sdp::Problem,
+    /// Each scalar variable's place in the LP block.
+    positions: Vec<LpPosition>,
+    /// Each matrix variable's block.
+    matrix_block: Vec<usize>,
+    /// −1 for a maximised objective (the SDP minimises), 1 otherwise.
+    sign: f64,
+}
+
+/// The LP block's positions of the scalar variables (free scalars split); position 0 is a
+/// scalar fixed to 1 (its own equality) so that the block is never empty. Returns the positions
+/// and the block's size so far.
+fn lp_positions(model: &Model) -> (Vec<LpPosition>, usize) {
     let mut lp = 1;
-    let slots: Vec<Slot> = model
+    let positions = model
         .variables
         .iter()
         .map(|(_, domain)| match domain {
             Domain::Free => {
                 lp += 2;
-                Slot::Free(lp - 2, lp - 1)
+                LpPosition::Free(lp - 2, lp - 1)
             }
             Domain::NonNegative => {
                 lp += 1;
-                Slot::NonNegative(lp - 1)
+                LpPosition::NonNegative(lp - 1)
             }
         })
         .collect();
+    (positions, lp)
+}
+
+/// The matrix of expressions a cone's block must equal.
+fn cone_matrix<'a>(constraint: &'a Constraint, zero: &'a Affine) -> Vec<Vec<&'a Affine>> {
+    match constraint {
+        Constraint::SecondOrder(es) => {
+            arrow(&es[0], &es[0], &es[1..].iter().collect::<Vec<_>>(), zero)
+        }
+        Constraint::Hyperbolic(x, y, z) if z.is_empty() => vec![vec![x, zero], vec![zero, y]],
+        Constraint::Hyperbolic(x, y, z) => arrow(x, y, &z.iter().collect::<Vec<_>>(), zero),
+        Constraint::Psd(m) => m.iter().map(|row| row.iter().collect()).collect(),
+        Constraint::Zero(_) | Constraint::NonNegative(_) | Constraint::BelowLog(..) => {
+            unreachable!("not a cone written as a matrix")
+        }
+    }
+}
+
+/// The blocks and the equality rows (rhs, row) of the model's constraints: one LP block (its
+/// size known only at the end: a slack per inequality), a block per matrix variable, then a
+/// block per cone in the order met.
+fn constraint_rows(
+    model: &Model,
+    positions: &[LpPosition],
+    lp_start: usize,
+) -> (Vec<Block>, Vec<usize>, Vec<(f64, Row)>) {
+    let mut lp = lp_start;
     let mut blocks = vec![Block::diagonal(0)];
     let matrix_block: Vec<usize> = model
         .matrices
@@ -121,8 +184,6 @@ pub(crate) fn solve(model: &Model, settings: &Settings) -> Result<Solution, Coni
             blocks.len() - 1
         })
         .collect();
-    // Rows: (rhs, Row). Built before the blocks of cones are known, so the cone blocks are
-    // appended as they are met.
     let mut rows: Vec<(f64, Row)> = Vec::new();
     let mut fixed = Row::default();
     fixed.entry(0, 0, 0, c64::new(1.0, 0.0));
@@ -130,7 +191,7 @@ pub(crate) fn solve(model: &Model, settings: &Settings) -> Result<Solution, Coni
     let equal =
         |rows: &mut Vec<(f64, Row)>, e: &Affine, extra: Option<(usize, usize, usize, f64)>| {
             let mut row = Row::default();
-            row.expression(e, 1.0, &slots, &matrix_block);
+            row.expression(e, 1.0, positions, &matrix_block);
             if let Some((block, r, c, v)) = extra {
                 row.entry(block, r, c, c64::new(v, 0.0));
             }
@@ -140,7 +201,7 @@ pub(crate) fn solve(model: &Model, settings: &Settings) -> Result<Solution, Coni
     let matrix_entry =
         |rows: &mut Vec<(f64, Row)>, block: usize, r: usize, c: usize, e: &Affine| {
             let mut row = Row::default();
-            row.expression(e, -1.0, &slots, &matrix_block);
+            row.expression(e, -1.0, positions, &matrix_block);
             row.entry(block, r, c, c64::new(if r == c { 1.0 } else { 0.5 }, 0.0));
             rows.push((e.constant, row));
         };
@@ -155,20 +216,7 @@ pub(crate) fn solve(model: &Model, settings: &Settings) -> Result<Solution, Coni
                 }
             }
             Constraint::SecondOrder(_) | Constraint::Hyperbolic(..) | Constraint::Psd(..) => {
-                // The matrix of expressions the cone block must equal.
-                let matrix: Vec<Vec<&Affine>> = match constraint {
-                    Constraint::SecondOrder(es) => {
-                        arrow(&es[0], &es[0], &es[1..].iter().collect::<Vec<_>>(), &zero)
-                    }
-                    Constraint::Hyperbolic(x, y, z) if z.is_empty() => {
-                        vec![vec![x, &zero], vec![&zero, y]]
-                    }
-                    Constraint::Hyperbolic(x, y, z) => {
-                        arrow(x, y, &z.iter().collect::<Vec<_>>(), &zero)
-                    }
-                    Constraint::Psd(m) => m.iter().map(|row| row.iter().collect()).collect(),
-                    _ => unreachable!("matched above"),
-                };
+                let matrix = cone_matrix(constraint, &zero);
                 blocks.push(Block::symmetric(matrix.len()));
                 let block = blocks.len() - 1;
                 for c in 0..matrix.len() {
@@ -177,16 +225,23 @@ pub(crate) fn solve(model: &Model, settings: &Settings) -> Result<Solution, Coni
                     }
                 }
             }
-            Constraint::BelowLog(..) => unreachable!("refused above"),
+            Constraint::BelowLog(..) => unreachable!("refused by solve"),
         }
     }
     blocks[0] = Block::diagonal(lp);
+    (blocks, matrix_block, rows)
+}
 
+/// The model in standard form: the constraints' rows and the objective (negated when it is
+/// maximised).
+fn compile(model: &Model) -> Result<Compiled, ConicError> {
+    let (positions, lp) = lp_positions(model);
+    let (blocks, matrix_block, rows) = constraint_rows(model, &positions, lp);
     let (sense, objective) = &model.objective;
     let sign = if *sense == Sense::Maximise { -1.0 } else { 1.0 };
     let mut builder = ProblemBuilder::new(blocks);
     let mut c = Row::default();
-    c.expression(objective, sign, &slots, &matrix_block);
+    c.expression(objective, sign, &positions, &matrix_block);
     for ((block, r, col), v) in c.entries {
         if v != c64::new(0.0, 0.0) {
             builder.objective_entry(block, r, col, v);
@@ -199,32 +254,31 @@ pub(crate) fn solve(model: &Model, settings: &Settings) -> Result<Solution, Coni
         let id = builder.add_constraint(rhs);
         row.add_to(&mut builder, id);
     }
-    let problem = builder
-        .build()
-        .map_err(|e| ConicError::Backend { backend: "starris-sdp", message: e.to_string() })?;
-    let sdp_settings = starris_sdp::Settings {
-        tolerance_gap: settings.tolerance_gap,
-        tolerance_feasibility: settings.tolerance_feasibility,
-        max_iterations: settings.max_iterations as usize,
-        ..starris_sdp::Settings::default()
-    };
-    let solver = sdp_settings
-        .validate()
-        .map_err(|e| ConicError::Backend { backend: "starris-sdp", message: e.to_string() })?;
-    let result = solver.solve(&problem);
+    let problem = builder.build().map_err(backend_error)?;
+    Ok(Compiled { problem, positions, matrix_block, sign })
+}
+
+/// The model's values and objectives from the SDP's solution.
+fn read_solution(
+    model: &Model,
+    compiled: &Compiled,
+    result: &starris_sdp::Solution,
+) -> Result<Solution, ConicError> {
     let status = map_status(result.status);
     let lp_values = match &result.x[0] {
         BlockValue::Diagonal(d) => d.clone(),
         BlockValue::Matrix(_) => unreachable!("block 0 is diagonal"),
     };
-    let values = slots
+    let values = compiled
+        .positions
         .iter()
-        .map(|slot| match *slot {
-            Slot::Free(plus, minus) => lp_values[plus] - lp_values[minus],
-            Slot::NonNegative(p) => lp_values[p],
+        .map(|position| match *position {
+            LpPosition::Free(plus, minus) => lp_values[plus] - lp_values[minus],
+            LpPosition::NonNegative(p) => lp_values[p],
         })
         .collect();
-    let matrix_values: Vec<Mat<c64>> = matrix_block
+    let matrix_values: Vec<Mat<c64>> = compiled
+        .matrix_block
         .iter()
         .map(|&b| match &result.x[b] {
             BlockValue::Matrix(m) => m.clone(),
@@ -243,8 +297,9 @@ pub(crate) fn solve(model: &Model, settings: &Settings) -> Result<Solution, Coni
         solve_time: result.solve_time,
     };
     if !matches!(status, Status::Infeasible | Status::Unbounded) {
+        let objective = &model.objective.1;
         solution.objective = solution.evaluate(objective)?;
-        solution.dual_objective = sign * result.dual_objective + objective.constant;
+        solution.dual_objective = compiled.sign * result.dual_objective + objective.constant;
     }
     Ok(solution)
 }
