@@ -376,56 +376,20 @@ impl Beamformer {
     ) -> Result<Run, SrocrError> {
         // The order and powers in force at the start (the caller's unless the start breaks it).
         let (_, in_force) = exact(input, start)?;
-        let (order, powers_w) = (&in_force.order, &in_force.powers_w[..]);
+        let order = &in_force.order;
         let s = &self.settings;
-        let users = order.len();
-        let sides: Vec<usize> = input.channel.sides.iter().map(|&p| side_index(p)).collect();
-        // Without a direct link on a side, t would decouple from its elements and keep
-        // λ_max/Tr ≤ M/(M + 1), so SROCR could never reach rank one: the side has no t.
-        let auxiliary = [0, 1]
-            .map(|p| (0..users).any(|k| sides[k] == p && input.channel.direct[k].norm_sqr() > 0.0));
-        let sizes = [0, 1].map(|p| {
-            if layout.active[p].is_empty() && (layout.diagonal == Diagonal::Unit || !auxiliary[p]) {
-                0
-            } else {
-                layout.active[p].len() + usize::from(auxiliary[p])
-            }
-        });
-        // The users' lifted rows restricted to the active elements, and the interference.
-        let position: Vec<usize> = {
-            let mut pos = vec![0; users];
-            for (i, &k) in order.as_slice().iter().enumerate() {
-                pos[k] = i;
-            }
-            pos
-        };
-        let p3_users: Vec<P3User> = (0..users)
-            .map(|k| {
-                let p = sides[k];
-                let lifted = input.channel.lifted(k);
-                let mut w: Vec<c64> = layout.active[p].iter().map(|&m| lifted[m].conj()).collect();
-                w.push(lifted[lifted.len() - 1].conj());
-                let interference_w =
-                    order.as_slice()[position[k] + 1..].iter().map(|&u| powers_w[u]).sum();
-                P3User { side: p, w, power_w: powers_w[k], interference_w }
-            })
-            .collect();
+        let Lifting { auxiliary, sizes, users: p3_users } = lifting(input, layout, &in_force);
         // Users on a side without a matrix see only their direct link (constant in P3).
         let mut taylor: Vec<f64> = input.channel.gains(start)?;
         let mut best = start.clone();
         let mut best_rate = floor;
         let mut improved = false;
-        let mut alpha = [0.0, 0.0];
-        let mut delta = [f64::NAN; 2];
-        let mut e_max: [Vec<c64>; 2] = [Vec::new(), Vec::new()];
-        let mut ratio = [f64::NAN; 2];
+        let mut rule = SrocrRule::new(sizes);
         let mut sdp_objective = f64::NAN;
         let mut previous_objective = f64::NAN;
         let mut trace = Vec::new();
         let mut status = SrocrStatus::IterationLimit;
         'steps: for iteration in 0..s.max_iterations {
-            let srocr = [0, 1]
-                .map(|p| (sizes[p] > 0 && alpha[p] > 0.0).then(|| (alpha[p], e_max[p].as_slice())));
             let outcome = solve(&P3Input {
                 sizes,
                 auxiliary,
@@ -433,10 +397,10 @@ impl Beamformer {
                 users: &p3_users,
                 order: order.as_slice(),
                 taylor_gains: &taylor,
-                srocr,
+                srocr: rule.constraints(),
                 tolerance: s.solver_tolerance,
             })?;
-            let used_alpha = [0, 1].map(|p| if sizes[p] > 0 { alpha[p] } else { f64::NAN });
+            let used_alpha = rule.alpha_used();
             let solution = match outcome {
                 P3::Solved(solution) => solution,
                 P3::Unsolved(conic_status) => {
@@ -448,20 +412,11 @@ impl Beamformer {
                         exact_bps_hz: f64::NAN,
                     });
                     // Without an SROCR constraint to loosen, a failed step is the solver's.
-                    if iteration == 0 || alpha.iter().all(|&a| a == 0.0) {
+                    if iteration == 0 || rule.alpha.iter().all(|&a| a == 0.0) {
                         status = SrocrStatus::SolverTrouble(conic_status);
                         break;
                     }
-                    // Keep the previous E, halve Δ (MODEL.md §3).
-                    let mut floor_hit = false;
-                    for p in 0..2 {
-                        if sizes[p] > 0 && alpha[p] > 0.0 {
-                            delta[p] *= 0.5;
-                            floor_hit |= delta[p] < s.delta_floor;
-                            alpha[p] = (ratio[p] + delta[p]).min(1.0);
-                        }
-                    }
-                    if floor_hit {
+                    if rule.loosen(s.delta_floor) {
                         status = SrocrStatus::DeltaFloor;
                         break;
                     }
@@ -477,8 +432,8 @@ impl Beamformer {
                     status = SrocrStatus::SolverTrouble(starris_conic::Status::NumericalError);
                     break 'steps;
                 };
-                ratio[p] = found.rank_ratio;
-                e_max[p] = found.unit;
+                rule.ratio[p] = found.rank_ratio;
+                rule.e_max[p] = found.unit;
                 u_sides[p] =
                     if auxiliary[p] { coefficients_from(&found.vector) } else { found.vector };
             }
@@ -491,7 +446,7 @@ impl Beamformer {
                 alpha: used_alpha,
                 status: solution.status,
                 sdp_objective_bps_hz: solution.objective_bps_hz,
-                rank_ratio: [0, 1].map(|p| if sizes[p] > 0 { ratio[p] } else { f64::NAN }),
+                rank_ratio: [0, 1].map(|p| if sizes[p] > 0 { rule.ratio[p] } else { f64::NAN }),
                 exact_bps_hz: rate,
             });
             sdp_objective = solution.objective_bps_hz;
@@ -501,24 +456,7 @@ impl Beamformer {
                     taylor[k] = gain.max(f64::MIN_POSITIVE);
                 }
             }
-            // SROCR only where the solution is not yet rank one: a side whose solution already
-            // has λ_max/Tr ≥ 1 − υ gets no constraint in the next step (α = 0). With α → 1 the
-            // constraint pins E to the previous e_max and the Taylor-point SCA can only creep
-            // (seen on small cases: +1e-4 bit/s/Hz per step, ending 4 to 6% below a search).
-            for p in 0..2 {
-                if sizes[p] == 0 {
-                    continue;
-                }
-                if 1.0 - ratio[p] <= s.rank_tolerance {
-                    alpha[p] = 0.0;
-                    continue;
-                }
-                if delta[p].is_nan() {
-                    delta[p] = s.initial_delta.unwrap_or(0.5 * (1.0 - ratio[p])).max(s.delta_floor);
-                }
-                alpha[p] = (ratio[p] + delta[p]).min(1.0);
-            }
-            let rank_one = (0..2).all(|p| sizes[p] == 0 || 1.0 - ratio[p] <= s.rank_tolerance);
+            let rank_one = rule.tighten(s);
             let settled = (sdp_objective - previous_objective).abs()
                 <= s.objective_tolerance * sdp_objective.abs().max(1.0);
             previous_objective = sdp_objective;
@@ -527,6 +465,7 @@ impl Beamformer {
                 break;
             }
         }
+        let SrocrRule { alpha, ratio, .. } = rule;
         Ok(Run { best, improved, sdp_objective, alpha, rank_ratio: ratio, status, trace })
     }
 
@@ -584,6 +523,115 @@ impl Beamformer {
                 .collect::<Result<Vec<_>, _>>()
         })?;
         Ok(BeamformingBlock { slots })
+    }
+}
+
+/// P3's lifting of one slot: which sides have the auxiliary coordinate t, each side's matrix
+/// size (0: no matrix), and the users' lifted rows over the active elements.
+struct Lifting {
+    auxiliary: [bool; 2],
+    sizes: [usize; 2],
+    users: Vec<P3User>,
+}
+
+fn lifting(input: &SlotInput<'_>, layout: &Layout, in_force: &SlotDecision) -> Lifting {
+    let (order, powers_w) = (&in_force.order, &in_force.powers_w[..]);
+    let users = order.len();
+    let sides: Vec<usize> = input.channel.sides.iter().map(|&p| side_index(p)).collect();
+    // Without a direct link on a side, t would decouple from its elements and keep
+    // λ_max/Tr ≤ M/(M + 1), so SROCR could never reach rank one: the side has no t.
+    let auxiliary = [0, 1]
+        .map(|p| (0..users).any(|k| sides[k] == p && input.channel.direct[k].norm_sqr() > 0.0));
+    let sizes = [0, 1].map(|p| {
+        if layout.active[p].is_empty() && (layout.diagonal == Diagonal::Unit || !auxiliary[p]) {
+            0
+        } else {
+            layout.active[p].len() + usize::from(auxiliary[p])
+        }
+    });
+    let mut position = vec![0; users];
+    for (i, &k) in order.as_slice().iter().enumerate() {
+        position[k] = i;
+    }
+    let users = (0..users)
+        .map(|k| {
+            let p = sides[k];
+            let lifted = input.channel.lifted(k);
+            let mut w: Vec<c64> = layout.active[p].iter().map(|&m| lifted[m].conj()).collect();
+            w.push(lifted[lifted.len() - 1].conj());
+            let interference_w =
+                order.as_slice()[position[k] + 1..].iter().map(|&u| powers_w[u]).sum();
+            P3User { side: p, w, power_w: powers_w[k], interference_w }
+        })
+        .collect();
+    Lifting { auxiliary, sizes, users }
+}
+
+/// The SROCR constraint per side (MODEL.md §3): α, its step Δ, the last principal direction
+/// and rank ratio.
+struct SrocrRule {
+    sizes: [usize; 2],
+    alpha: [f64; 2],
+    delta: [f64; 2],
+    e_max: [Vec<c64>; 2],
+    ratio: [f64; 2],
+}
+
+impl SrocrRule {
+    fn new(sizes: [usize; 2]) -> SrocrRule {
+        SrocrRule {
+            sizes,
+            alpha: [0.0, 0.0],
+            delta: [f64::NAN; 2],
+            e_max: [Vec::new(), Vec::new()],
+            ratio: [f64::NAN; 2],
+        }
+    }
+
+    /// The constraint of each side with a matrix and α > 0.
+    fn constraints(&self) -> [Option<(f64, &[c64])>; 2] {
+        [0, 1].map(|p| {
+            (self.sizes[p] > 0 && self.alpha[p] > 0.0).then(|| (self.alpha[p], &self.e_max[p][..]))
+        })
+    }
+
+    /// α as the trace records it (NaN for a side without a matrix).
+    fn alpha_used(&self) -> [f64; 2] {
+        [0, 1].map(|p| if self.sizes[p] > 0 { self.alpha[p] } else { f64::NAN })
+    }
+
+    /// After an infeasible step: keep the previous E, halve Δ; true when Δ fell below `floor`.
+    fn loosen(&mut self, floor: f64) -> bool {
+        let mut floor_hit = false;
+        for p in 0..2 {
+            if self.sizes[p] > 0 && self.alpha[p] > 0.0 {
+                self.delta[p] *= 0.5;
+                floor_hit |= self.delta[p] < floor;
+                self.alpha[p] = (self.ratio[p] + self.delta[p]).min(1.0);
+            }
+        }
+        floor_hit
+    }
+
+    /// After a solved step: SROCR only where the solution is not yet rank one (a rank-one side
+    /// gets α = 0: with α → 1 the constraint pins E to the previous e_max and the Taylor-point
+    /// SCA only creeps). Returns whether every side is rank one.
+    fn tighten(&mut self, s: &BeamformingSettings) -> bool {
+        for p in 0..2 {
+            if self.sizes[p] == 0 {
+                continue;
+            }
+            if 1.0 - self.ratio[p] <= s.rank_tolerance {
+                self.alpha[p] = 0.0;
+                continue;
+            }
+            if self.delta[p].is_nan() {
+                self.delta[p] =
+                    s.initial_delta.unwrap_or(0.5 * (1.0 - self.ratio[p])).max(s.delta_floor);
+            }
+            self.alpha[p] = (self.ratio[p] + self.delta[p]).min(1.0);
+        }
+        (0..2).all(|p| self.sizes[p] == 0 || 1.0 - self.ratio[p] <= s.rank_tolerance)
     }
 }
 
