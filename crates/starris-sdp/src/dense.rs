@@ -21,9 +21,8 @@ use faer::traits::math_utils::{is_finite, real, zero};
 use faer::traits::{ComplexField, Conjugate};
 use faer::{Accum, Mat, MatRef, Par, c64};
 
-/// Dense blocks no longer needed, kept for reuse. An iteration forms and drops a few dozen
-/// n × n matrices; fresh allocations come back cold and had to be zeroed (6% of a P3 solve in
-/// `memset` alone), recycled ones are warm and are written over.
+/// Dense blocks no longer needed, kept for reuse: an iteration forms and drops a few dozen
+/// n × n matrices, and recycled ones are warm and need no zeroing.
 #[derive(Debug, Default)]
 pub(crate) struct Pool {
     free: Vec<Mat<c64>>,

@@ -42,17 +42,14 @@
 //! X to a face of the cone. By default such constraints are removed first by facial reduction
 //! (`facial.rs`, [`Settings::facial_reduction`]): the method runs on the face, where the
 //! problem can have the interior it lacked, and the solution is lifted back, with the removed
-//! multipliers chosen so that Z ⪰ 0 ([`Solution::removed_constraints`]). SDPLIB's gpp100
-//! (⟨J, X⟩ = 0 next to diag X = 1) is then solved in 12 iterations to a certified optimum;
-//! without the reduction its last iterations ran with ‖Z⁻¹‖ about 1e9, and whether it ended
-//! [`Status::Optimal`] at 1e-8 depended on rounding. When the original dual has no optimal
-//! solution, the removed multiplier grows like 1/μ and Z's rounding with it; the lifted
-//! accuracy then decides the status ([`Trouble::Lifting`]). Problems that are ill-posed in
-//! other ways (hinf1: no strictly complementary solution) still end with the Newton systems
-//! losing their digits; the solver refines each of them against the operator itself, to 1e-3
-//! of the primal residual, and reports a stall ([`Trouble::Stalled`]: near optimal when the
-//! best iterate is within `tolerance_near`, a numerical failure otherwise; hinf1 lands on
-//! either side of 1e-5, by rounding).
+//! multipliers chosen so that Z ⪰ 0 ([`Solution::removed_constraints`]). When the original
+//! dual has no optimal solution, the removed multiplier grows like 1/μ and Z's rounding with
+//! it; the lifted accuracy then decides the status ([`Trouble::Lifting`]). Problems that are
+//! ill-posed in other ways (no strictly complementary solution) can still end with the Newton
+//! systems losing their digits; the solver refines each of them against the operator itself,
+//! to 1e-3 of the primal residual, and reports a stall ([`Trouble::Stalled`]: near optimal when
+//! the best iterate is within `tolerance_near`, a numerical failure otherwise). The project's
+//! `docs/performance.md` has what SDPLIB's gpp100 and hinf1 showed.
 //!
 //! Input is checked when a [`Problem`] is built ([`ProblemBuilder::build`]) or read
 //! ([`sdpa::read`]); settings when validated ([`Settings::validate`]). A solve never fails:

@@ -444,11 +444,8 @@ impl Solver {
             let x_rd_zinv = product(&x, &r_d, &factors.z_inv, &mut pool, par);
             let predictor_k = combine(&mut pool, &[(-1.0, &x), (-1.0, &x_rd_zinv)]);
             let predictor = newton.direction(predictor_k, &mut pool);
-            // Its steps feed Mehrotra's σ = (μ_aff/μ)³ and the adaptive step fraction. (A coarse
-            // step from a few Cholesky tests was tried: it saved 10% on P3 but cost gpp100 and
-            // hinf1 their accuracy.) μ_aff uses each side's own step (one common step here cost
-            // gpp100 its accuracy). Cheaper estimates of these steps were tried and cost gpp100
-            // its accuracy too: a few Cholesky tests, and Lanczos (also slower at n = 41).
+            // Its steps feed Mehrotra's σ = (μ_aff/μ)³ and the adaptive step fraction; μ_aff uses
+            // each side's own exact step (cheaper estimates cost accuracy: docs/performance.md).
             let (alpha_p, alpha_d) = match max_steps(
                 [(&x, &factors.lx_inv, &predictor.dx), (&z, &factors.lz_inv, &predictor.dz)],
                 &mut step_work,
@@ -951,10 +948,7 @@ const STALL_MERIT: f64 = 1e-3;
 const REFINEMENTS: usize = 6;
 
 /// Refinement stops once ‖r_p − 𝒜(ΔX)‖ ≤ REFINED ‖r_p‖: enough for the primal residual to fall
-/// with the step. (It was 1e-10 while SDPLIB's gpp100 was solved without facial reduction,
-/// where the refinement's result was a matter of rounding anyway; with 1e-3, P3 at M = 40 takes
-/// 4 refinement steps per solve instead of 24, in the same iterations, and every SDPLIB problem
-/// the same iterations and status.)
+/// with the step.
 const REFINED: f64 = 1e-3;
 
 /// A W Z⁻¹ blockwise (elementwise on diagonal blocks), in matrices from `pool`.
@@ -1010,10 +1004,7 @@ impl StepWorkspace {
 type Side<'a> = (&'a BlockDiagonal, &'a [Option<Mat<c64>>], &'a BlockDiagonal);
 
 /// Same-size blocks from this many on have their λ_min reduced together, a SIMD vector's width
-/// at a time ([`hermitian_min_eigenvalue_bounds`]). Fewer leave lanes idle. Measured on this
-/// project's machine (AVX2 lanes, four matrices a vector; best of five runs of 2000 calls):
-/// four matrices of n = 41 took 0.64 to 0.82× as long batched as one after the other, two of
-/// n = 41 1.0 to 1.7×, two of n = 100 1.45 to 1.9×.
+/// at a time ([`hermitian_min_eigenvalue_bounds`]); fewer leave too many lanes idle.
 const BATCH_FROM: usize = 3;
 
 /// The largest α_p with X + α_p ΔX ⪰ 0 and α_d with Z + α_d ΔZ ⪰ 0 over all blocks (∞ when a

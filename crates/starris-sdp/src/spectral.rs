@@ -12,9 +12,8 @@
 
 use faer::{MatRef, c64};
 
-/// The bracket is settled at this fraction of the spectral scale. A looser stop (1e-7 relative
-/// to λ_min) was tried and cost SDPLIB's gpp100 its last digits, where the steps are decided by
-/// tiny eigenvalues.
+/// The bracket is settled at this fraction of the spectral scale (steps can be decided by tiny
+/// eigenvalues).
 const RELATIVE_WIDTH: f64 = 1e-12;
 
 /// A Hermitian matrix split into real and imaginary parts (lower triangle, column-major) and
