@@ -19,9 +19,9 @@ pub(crate) enum Dense {
 
 pub(crate) type BlockDiagonal = Vec<Dense>;
 
-/// Per block, X V and Z⁻¹ V for the block's pool V of low-rank vectors (`None` for diagonal
-/// blocks); see [`Compiled::pool_products`].
-pub(crate) type PoolProducts = Vec<Option<(Mat<c64>, Mat<c64>)>>;
+/// Per block, X V and Z⁻¹ V for the block's low-rank vectors V (`None` for diagonal
+/// blocks); see [`Compiled::low_rank_products`].
+pub(crate) type LowRankProducts = Vec<Option<(Mat<c64>, Mat<c64>)>>;
 
 impl Pool {
     /// Keeps the dense blocks of `blocks` for reuse.
@@ -40,7 +40,7 @@ pub(crate) struct Part {
     pub(crate) constraint: usize,
     /// Entries of both triangles: (row, col, value) with A[row, col] = value.
     pub(crate) full_entries: Vec<(usize, usize, c64)>,
-    /// (weight, column of the block's low-rank pool).
+    /// (weight, column of the block's low-rank vectors).
     pub(crate) low_rank: Vec<(f64, usize)>,
     /// Whether the Schur rows of this part go through a dense G = Z⁻¹ A X.
     pub(crate) heavy: bool,
@@ -54,7 +54,7 @@ pub(crate) struct CompiledBlock {
     /// The objective C in this block.
     pub(crate) objective: Dense,
     /// All low-rank vectors of this block's constraints, as columns.
-    pub(crate) pool: Mat<c64>,
+    pub(crate) low_rank_vectors: Mat<c64>,
     /// Constraint parts, sorted by constraint.
     pub(crate) parts: Vec<Part>,
 }
@@ -87,10 +87,10 @@ fn add_rank_one(m: &mut Mat<c64>, v: &[c64], scale: f64) {
     }
 }
 
-/// c with 𝒜*(y)'s low-rank part in `block` = V diag(c) Vᴴ: each pool vector's weight times its
+/// c with 𝒜*(y)'s low-rank part in `block` = V diag(c) Vᴴ: each low-rank vector's weight times its
 /// constraint's y, summed.
 fn low_rank_weights(block: &CompiledBlock, y: &[f64]) -> Vec<f64> {
-    let mut weights = vec![0.0; block.pool.ncols()];
+    let mut weights = vec![0.0; block.low_rank_vectors.ncols()];
     for part in &block.parts {
         for &(w, column) in &part.low_rank {
             weights[column] += w * y[part.constraint];
@@ -154,23 +154,23 @@ impl Compiled {
                 kind: b.kind,
                 size: b.size,
                 objective: zeros_like(b.kind, b.size),
-                pool: Mat::zeros(b.size, 0),
+                low_rank_vectors: Mat::zeros(b.size, 0),
                 parts: Vec::new(),
             })
             .collect();
         for (block, data) in &problem.objective {
             add_scaled(&mut blocks[*block].objective, data, 1.0);
         }
-        let mut pools: Vec<Vec<Vec<c64>>> = vec![Vec::new(); blocks.len()];
+        let mut vectors: Vec<Vec<Vec<c64>>> = vec![Vec::new(); blocks.len()];
         for (i, matrix) in problem.constraints.iter().enumerate() {
             for (block, data) in matrix {
-                let pool = &mut pools[*block];
+                let columns = &mut vectors[*block];
                 let low_rank = data
                     .low_rank
                     .iter()
                     .map(|(w, v)| {
-                        pool.push(v.clone());
-                        (*w, pool.len() - 1)
+                        columns.push(v.clone());
+                        (*w, columns.len() - 1)
                     })
                     .collect();
                 let full = full_entries(data);
@@ -185,8 +185,8 @@ impl Compiled {
                 });
             }
         }
-        for (block, pool) in blocks.iter_mut().zip(pools) {
-            block.pool = Mat::from_fn(block.size, pool.len(), |i, j| pool[j][i]);
+        for (block, columns) in blocks.iter_mut().zip(vectors) {
+            block.low_rank_vectors = Mat::from_fn(block.size, columns.len(), |i, j| columns[j][i]);
         }
         Compiled { blocks, rhs: problem.rhs.clone() }
     }
@@ -203,7 +203,7 @@ impl Compiled {
             m[(r, c)] += v;
         }
         for &(w, column) in &part.low_rank {
-            add_rank_one(&mut m, block.pool.col_as_slice(column), w);
+            add_rank_one(&mut m, block.low_rank_vectors.col_as_slice(column), w);
         }
         m
     }
@@ -214,12 +214,12 @@ impl Compiled {
         for (block, wb) in self.blocks.iter().zip(w) {
             match wb {
                 Dense::Full(wm) => {
-                    // vᴴ W v for every pool vector.
-                    let wv = mul(wm.as_ref(), block.pool.as_ref(), Par::Seq);
+                    // vᴴ W v for every low-rank vector.
+                    let wv = mul(wm.as_ref(), block.low_rank_vectors.as_ref(), Par::Seq);
                     for part in &block.parts {
                         let mut total = re_trace_with_entries(&part.full_entries, wm);
                         for &(weight, column) in &part.low_rank {
-                            let v = block.pool.col(column);
+                            let v = block.low_rank_vectors.col(column);
                             let mut q = c64::new(0.0, 0.0);
                             for i in 0..block.size {
                                 q += v[i].conj() * wv[(i, column)];
@@ -261,9 +261,15 @@ impl Compiled {
                         let weights = low_rank_weights(block, y);
                         if !weights.is_empty() {
                             let weighted = Mat::from_fn(block.size, weights.len(), |i, j| {
-                                block.pool[(i, j)] * weights[j]
+                                block.low_rank_vectors[(i, j)] * weights[j]
                             });
-                            mul_into(m, weighted.as_ref(), block.pool.adjoint(), true, Par::Seq);
+                            mul_into(
+                                m,
+                                weighted.as_ref(),
+                                block.low_rank_vectors.adjoint(),
+                                true,
+                                Par::Seq,
+                            );
                         }
                     }
                     Dense::Diagonal(d) => {
@@ -279,22 +285,22 @@ impl Compiled {
             .collect()
     }
 
-    /// X V and Z⁻¹ V for each full block's pool V of low-rank vectors (`None` for diagonal
+    /// X V and Z⁻¹ V for each full block's low-rank vectors V (`None` for diagonal
     /// blocks): the Schur complement and every X 𝒜*(y) Z⁻¹ of one iteration use them.
-    pub(crate) fn pool_products(
+    pub(crate) fn low_rank_products(
         &self,
         x: &BlockDiagonal,
         z_inv: &BlockDiagonal,
         par: Par,
-    ) -> PoolProducts {
+    ) -> LowRankProducts {
         self.blocks
             .iter()
             .zip(x)
             .zip(z_inv)
             .map(|((block, xb), zb)| match (xb, zb) {
                 (Dense::Full(xm), Dense::Full(zm)) => Some((
-                    mul(xm.as_ref(), block.pool.as_ref(), par),
-                    mul(zm.as_ref(), block.pool.as_ref(), par),
+                    mul(xm.as_ref(), block.low_rank_vectors.as_ref(), par),
+                    mul(zm.as_ref(), block.low_rank_vectors.as_ref(), par),
                 )),
                 _ => None,
             })
@@ -308,13 +314,13 @@ impl Compiled {
         &self,
         x: &BlockDiagonal,
         z_inv: &BlockDiagonal,
-        pools: &PoolProducts,
+        low_rank: &LowRankProducts,
         y: &[f64],
         pool: &mut Pool,
         par: Par,
     ) -> BlockDiagonal {
         let mut out = Vec::with_capacity(self.blocks.len());
-        for (((block, xb), zb), products) in self.blocks.iter().zip(x).zip(z_inv).zip(pools) {
+        for (((block, xb), zb), products) in self.blocks.iter().zip(x).zip(z_inv).zip(low_rank) {
             out.push(match (xb, zb, products) {
                 (Dense::Full(xm), Dense::Full(zm), Some((xv, zv))) => {
                     Dense::Full(self.x_adjoint_z_inv_full(block, (xm, zm), (xv, zv), y, pool, par))
@@ -328,7 +334,7 @@ impl Compiled {
                     }
                     Dense::Diagonal((0..block.size).map(|i| xd[i] * adjoint[i] * zd[i]).collect())
                 }
-                _ => unreachable!("X, Z⁻¹ and the pool products share the block structure"),
+                _ => unreachable!("X, Z⁻¹ and the low-rank products share the block structure"),
             });
         }
         out
@@ -391,12 +397,12 @@ impl Compiled {
         &self,
         x: &BlockDiagonal,
         z_inv: &BlockDiagonal,
-        pools: &PoolProducts,
+        low_rank: &LowRankProducts,
         par: Par,
     ) -> Mat<f64> {
         let m = self.constraints();
         let mut schur = Mat::<f64>::zeros(m, m);
-        for (((block, xb), zb), products) in self.blocks.iter().zip(x).zip(z_inv).zip(pools) {
+        for (((block, xb), zb), products) in self.blocks.iter().zip(x).zip(z_inv).zip(low_rank) {
             match (xb, zb, products) {
                 (Dense::Full(xm), Dense::Full(zm), Some((xv, zv))) => {
                     self.schur_full(block, xm, zm, (xv, zv), &mut schur, par)
@@ -435,8 +441,8 @@ impl Compiled {
         schur: &mut Mat<f64>,
         par: Par,
     ) {
-        let lx = mul(block.pool.adjoint(), xv.as_ref(), par); // Vᴴ X V
-        let lz = mul(block.pool.adjoint(), zv.as_ref(), par); // Vᴴ Z⁻¹ V
+        let lx = mul(block.low_rank_vectors.adjoint(), xv.as_ref(), par); // Vᴴ X V
+        let lz = mul(block.low_rank_vectors.adjoint(), zv.as_ref(), par); // Vᴴ Z⁻¹ V
         // Buffers of the heavy route (not allocated for blocks without heavy parts).
         let heavy = block.parts.iter().any(|part| part.heavy);
         let dense_size = if heavy { block.size } else { 0 };
@@ -452,7 +458,8 @@ impl Compiled {
                 for other in &block.parts[a..] {
                     let mut total = re_trace_with_entries(&other.full_entries, &g);
                     for &(w, column) in &other.low_rank {
-                        total += w * quadratic_form(block.pool.col_as_slice(column), &g).re;
+                        total +=
+                            w * quadratic_form(block.low_rank_vectors.col_as_slice(column), &g).re;
                     }
                     add_symmetric(schur, i, other.constraint, total);
                 }
@@ -563,9 +570,9 @@ mod tests {
         let z_inv = vec![Dense::Full(hermitian_positive(2)), Dense::Diagonal(vec![2.0, 0.4])];
         let y = [0.9, -1.7, 0.25, 0.6];
         let y = &y[..data.constraints()];
-        let pools = data.pool_products(&x, &z_inv, Par::Seq);
+        let low_rank = data.low_rank_products(&x, &z_inv, Par::Seq);
         let mut pool = Pool::default();
-        let structured = data.x_adjoint_z_inv(&x, &z_inv, &pools, y, &mut pool, Par::Seq);
+        let structured = data.x_adjoint_z_inv(&x, &z_inv, &low_rank, y, &mut pool, Par::Seq);
         let adjoint = data.adjoint(y, &mut pool);
         match (&structured[0], &x[0], &adjoint[0], &z_inv[0]) {
             (Dense::Full(s), Dense::Full(xm), Dense::Full(am), Dense::Full(zm)) => {

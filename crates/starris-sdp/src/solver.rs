@@ -12,7 +12,7 @@ use crate::dense::{
 use crate::error::SdpError;
 use crate::facial;
 use crate::factor::{FactorBatch, inverse_cholesky_factors};
-use crate::operators::{BlockDiagonal, Compiled, Dense, PoolProducts, dot_all};
+use crate::operators::{BlockDiagonal, Compiled, Dense, LowRankProducts, dot_all};
 use crate::problem::{BlockKind, Problem};
 use crate::spectral::{
     BatchWorkspace, SpectralWorkspace, hermitian_min_eigenvalue_bound,
@@ -424,8 +424,8 @@ impl Solver {
                     None => break stop(Trouble::IterateNotPositiveDefinite),
                 },
             };
-            let pools = data.pool_products(&x, &factors.z_inv, par);
-            let schur = data.schur(&x, &factors.z_inv, &pools, par);
+            let low_rank = data.low_rank_products(&x, &factors.z_inv, par);
+            let schur = data.schur(&x, &factors.z_inv, &low_rank, par);
             let Some(schur_factor) = factor_schur(schur.as_ref(), par) else {
                 break stop(Trouble::SchurNotPositiveDefinite);
             };
@@ -434,7 +434,7 @@ impl Solver {
                 schur_factor: &schur_factor,
                 x: &x,
                 factors: &factors,
-                pools: &pools,
+                low_rank: &low_rank,
                 r_p: &r_p,
                 r_d: &r_d,
                 par,
@@ -876,7 +876,7 @@ struct Newton<'a> {
     schur_factor: &'a Mat<f64>,
     x: &'a BlockDiagonal,
     factors: &'a Factors,
-    pools: &'a PoolProducts,
+    low_rank: &'a LowRankProducts,
     r_p: &'a [f64],
     r_d: &'a BlockDiagonal,
     par: Par,
@@ -895,7 +895,7 @@ impl Newton<'_> {
         pool.recycle(adjoint);
         let z_inv = &self.factors.z_inv;
         let mut dx = k;
-        let correction = data.x_adjoint_z_inv(self.x, z_inv, self.pools, &dy, pool, par);
+        let correction = data.x_adjoint_z_inv(self.x, z_inv, self.low_rank, &dy, pool, par);
         add_in_place(&mut dx, 1.0, &correction);
         pool.recycle(correction);
         // Iterative refinement against the operator itself: ΔX depends on Δy through
@@ -925,7 +925,7 @@ impl Newton<'_> {
             let adjoint = data.adjoint(&delta, pool);
             add_in_place(&mut dz, -1.0, &adjoint);
             pool.recycle(adjoint);
-            let correction = data.x_adjoint_z_inv(self.x, z_inv, self.pools, &delta, pool, par);
+            let correction = data.x_adjoint_z_inv(self.x, z_inv, self.low_rank, &delta, pool, par);
             add_in_place(&mut dx, 1.0, &correction);
             pool.recycle(correction);
         }
