@@ -341,7 +341,7 @@ impl Solver {
         // The best iterate by max(gap, residuals), returned when the method stops short: its
         // merit and index, and the iterate itself once the method has moved on from it
         // (moved, not copied, when the step is taken).
-        let mut best: Option<(f64, usize)> = None;
+        let mut best: Option<Best> = None;
         let mut best_iterate: Option<(BlockDiagonal, Vec<f64>, BlockDiagonal)> = None;
         // Cholesky factors of the current iterate, when the last step already computed them.
         let mut carried: Option<Factors> = None;
@@ -368,11 +368,11 @@ impl Solver {
                 .relative_gap
                 .max(accuracy.primal_infeasibility)
                 .max(accuracy.dual_infeasibility);
-            if merit.is_finite() && best.is_none_or(|b| merit < b.0) {
-                best = Some((merit, iteration));
+            if merit.is_finite() && best.is_none_or(|b| merit < b.merit) {
+                best = Some(Best { merit, iteration });
                 best_iterate = None;
             }
-            let best_accuracy = best.map_or(accuracy, |b| trace[b.1].accuracy);
+            let best_accuracy = best.map_or(accuracy, |b| trace[b.iteration].accuracy);
             let stop = |trouble: Trouble| stopped(best_accuracy, trouble, s.tolerance_near);
             let stalled = iteration > STALL_WINDOW && {
                 let merit_of = |i: &Iteration| {
@@ -495,7 +495,7 @@ impl Solver {
             }
             // Take the step; if rounding put an iterate outside the cone (its Cholesky fails),
             // halve it, a few times at most. The factors found carry to the next iteration.
-            let Some((new_x, new_z, new_factors, taken)) =
+            let Some(Stepped { x: new_x, z: new_z, factors: new_factors, alpha: taken }) =
                 backtrack(&x, &z, &corrector, step, &kinds, (&mut pool, &mut factor_batch), par)
             else {
                 break stop(Trouble::IterateNotPositiveDefinite);
@@ -514,7 +514,7 @@ impl Solver {
             pool.recycle(corrector.dx);
             pool.recycle(corrector.dz);
             pool.recycle(r_d);
-            if best.is_some_and(|b| b.1 == iteration) {
+            if best.is_some_and(|b| b.iteration == iteration) {
                 best_iterate = Some((old_x, old_y, old_z));
             } else {
                 pool.recycle(old_x);
@@ -529,7 +529,7 @@ impl Solver {
                 _,
             )
             | (_, None) => trace.len() - 1,
-            (_, Some((_, index))) => {
+            (_, Some(Best { iteration: index, .. })) => {
                 // The best iterate is the current one unless the method moved on from it.
                 if let Some((bx, by, bz)) = best_iterate {
                     (x, y, z) = (bx, by, bz);
@@ -539,6 +539,13 @@ impl Solver {
         };
         Run { status, x, y, z, trace, returned }
     }
+}
+
+/// The best iterate so far by its merit max(gap, residuals), and its index in the trace.
+#[derive(Clone, Copy)]
+struct Best {
+    merit: f64,
+    iteration: usize,
 }
 
 /// What [`Solver::iterate`] ends with: the status, the returned iterate and its index in the trace.
@@ -735,6 +742,15 @@ fn starting_point(data: &Compiled) -> (BlockDiagonal, BlockDiagonal) {
     (x, z)
 }
 
+/// The iterate after a step, with its factors.
+struct Stepped {
+    x: BlockDiagonal,
+    z: BlockDiagonal,
+    factors: Factors,
+    /// The step length α taken.
+    alpha: f64,
+}
+
 /// (X, Z) + α(ΔX, ΔZ) for the largest α ∈ {step, step/2, …} (five tries) at which every block
 /// passes Cholesky, with the factors of the new iterate.
 fn backtrack(
@@ -745,7 +761,7 @@ fn backtrack(
     kinds: &[BlockKind],
     (pool, batch): (&mut Pool, &mut FactorBatch),
     par: Par,
-) -> Option<(BlockDiagonal, BlockDiagonal, Factors, f64)> {
+) -> Option<Stepped> {
     let mut alpha = step;
     for _ in 0..5 {
         let mut new_x = combine(pool, &[(1.0, x), (alpha, &direction.dx)]);
@@ -753,7 +769,7 @@ fn backtrack(
         project(&mut new_x, kinds);
         project(&mut new_z, kinds);
         if let Some(factors) = factorise(&new_x, &new_z, (&mut *pool, &mut *batch), par) {
-            return Some((new_x, new_z, factors, alpha));
+            return Some(Stepped { x: new_x, z: new_z, factors, alpha });
         }
         pool.recycle(new_x);
         pool.recycle(new_z);
