@@ -446,8 +446,7 @@ impl PowerOptimiser {
         &self.settings
     }
 
-    /// Solves P7 for one slot by Algorithm 3 from the feasible `input.start_w` (see
-    /// [`PowerOptimiser`]'s additions to the letter below).
+    /// Solves P7 for one slot by Algorithm 3 from the feasible `input.start_w`.
     ///
     /// Three additions to the letter, none of which changes the fixed point:
     /// - *Extrapolation.* The plain iteration advances ψ_{k+1} by at most σ²(1/g_k − 1/g_{k+1})

@@ -177,3 +177,54 @@ fn far_start_takes_sca_steps() {
         assert!((p - 1.0 / 3.0).abs() <= 1e-6 / 3.0);
     }
 }
+
+/// The block on the default scenario along the straight line (M = 40, β = 1/2, θ = 0), from all
+/// power on each slot's weakest user: every slot ends at the equal split with a KKT
+/// certificate, on one thread and on two alike; malformed blocks are refused, a bad slot by
+/// its index.
+#[test]
+fn the_block_certifies_every_slot_and_names_a_bad_one() {
+    use starris_channel::{
+        ChannelModel, Scenario, SlotCoefficients, SurfaceKind, decisions_along,
+        geometry::straight_line_m,
+    };
+    let s = Scenario::paper().validate().unwrap();
+    let model = ChannelModel::for_scenario(&s, SurfaceKind::EnergySplitting).unwrap();
+    let line = straight_line_m(&s);
+    let coefficients =
+        SlotCoefficients::initial(SurfaceKind::EnergySplitting, model.elements_per_side());
+    let equal = equal_split(s.users(), s.max_power_w());
+    let mut decisions = decisions_along(&model, &line, &coefficients, &equal).unwrap();
+    for d in &mut decisions {
+        d.powers_w = vec![0.0; s.users()];
+        d.powers_w[d.order.as_slice()[0]] = s.max_power_w();
+    }
+    let optimiser = PowerSettings::default().validate().unwrap();
+    let one = optimiser.optimise_block(&model, &line, &decisions, 1).unwrap();
+    let two = optimiser.optimise_block(&model, &line, &decisions, 2).unwrap();
+    assert_eq!(one, two);
+    assert_eq!(one.slots.len(), s.slots());
+    for slot in &one.slots {
+        assert_eq!(slot.status, PowerStatus::Optimal);
+        assert_eq!(slot.status.name(), "optimal");
+        for (p, q) in slot.powers_w.iter().zip(&equal) {
+            assert!((p - q).abs() <= 1e-6 * q, "{:?}", slot.powers_w);
+        }
+    }
+    assert!(matches!(
+        optimiser.optimise_block(&model, &line[1..], &decisions, 1),
+        Err(PowerError::Length { field: "trajectory_m", got: 30, expected: 31 })
+    ));
+    assert!(matches!(
+        optimiser.optimise_block(&model, &line, &decisions[1..], 1),
+        Err(PowerError::Length { field: "decisions", got: 29, expected: 30 })
+    ));
+    assert!(matches!(
+        optimiser.optimise_block(&model, &line, &decisions, 0),
+        Err(PowerError::Threads { threads: 0, .. })
+    ));
+    decisions[7].powers_w[0] = f64::NAN;
+    let error = optimiser.optimise_block(&model, &line, &decisions, 2).unwrap_err();
+    assert!(matches!(&error, PowerError::Slot { slot: 7, .. }), "{error}");
+    assert!(error.to_string().starts_with("slot 7: "), "{error}");
+}
