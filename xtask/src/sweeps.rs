@@ -7,7 +7,7 @@ use std::process::Command;
 
 use anyhow::{Context, bail};
 use serde::Serialize;
-use starris::{RunResult, Scenario, Scheme, SweepManifest};
+use starris::{RunResult, Scenario, Scheme, SweepManifest, SweepSummary};
 
 use crate::write_atomically;
 
@@ -52,6 +52,8 @@ pub(crate) struct Sweeper {
     threads: usize,
     /// The name of the task writing the sweep files (`reproduce-paper`).
     task: &'static str,
+    /// Where `starris sweep --summary` writes what each sweep did (inside the target folder).
+    summary_path: PathBuf,
     /// Cases computed so far (the others came from the cache).
     pub(crate) computed: usize,
 }
@@ -72,24 +74,24 @@ impl Sweeper {
             .map_or_else(|| root.join("target"), |d| root.join(PathBuf::from(d)));
         let binary =
             target.join("release").join(format!("starris{}", std::env::consts::EXE_SUFFIX));
-        Ok(Sweeper { binary, threads, task, computed: 0 })
+        let summary_path = target.join(format!("xtask-{task}-sweep-summary.json"));
+        Ok(Sweeper { binary, threads, task, summary_path, computed: 0 })
     }
 
     /// Runs the binary with inherited standard error (its progress display), passes its
-    /// standard output on, fails on a non-zero exit, and returns that output.
-    fn starris(&self, args: &[&str]) -> anyhow::Result<String> {
+    /// standard output on and fails on a non-zero exit.
+    fn starris(&self, args: &[&str]) -> anyhow::Result<()> {
         let output = Command::new(&self.binary)
             .args(args)
             .stderr(std::process::Stdio::inherit())
             .output()
             .with_context(|| format!("running {}", self.binary.display()))?;
-        let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
         use std::io::Write;
-        std::io::stdout().write_all(stdout.as_bytes()).context("writing to standard output")?;
+        std::io::stdout().write_all(&output.stdout).context("writing to standard output")?;
         if !output.status.success() {
             bail!("starris {} failed ({})", args.join(" "), output.status);
         }
-        Ok(stdout)
+        Ok(())
     }
 
     /// Writes the sweep file, runs and merges the sweep (every result re-evaluated), and
@@ -118,8 +120,13 @@ impl Sweeper {
         write_atomically(&sweep_path, text.as_bytes())?;
         let runs = dir.join("runs");
         let (sweep_arg, runs_arg) = (sweep_path.to_string_lossy(), runs.to_string_lossy());
-        let summary = self.starris(&["sweep", &sweep_arg, "--out", &runs_arg])?;
-        self.computed += cases_run(&summary);
+        let summary_path = self.summary_path.to_string_lossy();
+        self.starris(&["sweep", &sweep_arg, "--out", &runs_arg, "--summary", &summary_path])?;
+        let summary: SweepSummary = serde_json::from_str(
+            &std::fs::read_to_string(&self.summary_path)
+                .with_context(|| format!("reading {summary_path}"))?,
+        )?;
+        self.computed += summary.run;
         self.starris(&["merge", &runs_arg])?;
         let manifest: SweepManifest =
             serde_json::from_str(&std::fs::read_to_string(runs.join("sweep.json"))?)?;
@@ -133,27 +140,5 @@ impl Sweeper {
                 Ok(RunResult::from_json(&text)?)
             })
             .collect()
-    }
-}
-
-/// The number of cases a `starris sweep` summary says it ran (`…: R run, F already finished`).
-fn cases_run(summary: &str) -> usize {
-    summary
-        .split_once(" run, ")
-        .and_then(|(head, _)| head.rsplit(' ').next())
-        .and_then(|n| n.parse().ok())
-        .unwrap_or(0)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::cases_run;
-
-    #[test]
-    fn the_sweep_summary_says_how_many_cases_ran() {
-        let line = "sweep: 16 cases, shard 0/1 has 16: 6 run, 10 already finished\nresults in x\n";
-        assert_eq!(cases_run(line), 6);
-        assert_eq!(cases_run("sweep: 2 cases, shard 1/2 has 1: 0 run, 1 already finished"), 0);
-        assert_eq!(cases_run("something else"), 0);
     }
 }

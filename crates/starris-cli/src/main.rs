@@ -94,6 +94,9 @@ enum Command {
         /// No progress display.
         #[arg(long)]
         quiet: bool,
+        /// Also write what this invocation did as JSON (`starris-sweep-summary/1`) to FILE.
+        #[arg(long, value_name = "FILE")]
+        summary: Option<PathBuf>,
     },
     /// Gather a sweep's results into DIR/merged.csv and DIR/merged.json, re-evaluating each.
     /// Exits non-zero when a case is missing (unless --allow-missing) or fails evaluation.
@@ -154,15 +157,19 @@ fn run(cli: Cli) -> anyhow::Result<Outcome> {
             output::stdout(&run::run(&args, &scenario, scheme)?)?;
             Ok(Outcome::Passed)
         }
-        Command::Sweep { sweep, out, shard, threads, quiet } => {
-            let summary = sweep::sweep(sweep::SweepRequest {
+        Command::Sweep { sweep, out, shard, threads, quiet, summary } => {
+            let done = sweep::sweep(sweep::SweepRequest {
                 spec_path: sweep,
                 out,
                 shard: sweep::parse_shard(&shard)?,
                 threads,
                 quiet,
             })?;
-            output::stdout(&summary)?;
+            if let Some(path) = summary {
+                let json = serde_json::to_string_pretty(&done.summary)? + "\n";
+                output::write_atomically(&path, json.as_bytes())?;
+            }
+            output::stdout(&done.text)?;
             Ok(Outcome::Passed)
         }
         Command::Merge { dir, allow_missing } => {

@@ -77,8 +77,14 @@ pub(crate) fn parse_shard(text: &str) -> anyhow::Result<(usize, usize)> {
     Ok((i.trim().parse().context("--shard I")?, n.trim().parse().context("--shard N")?))
 }
 
+/// What a sweep did: the summary as data and as the text `starris sweep` prints.
+pub(crate) struct SweepDone {
+    pub(crate) summary: starris::SweepSummary,
+    pub(crate) text: String,
+}
+
 /// Runs this shard's unfinished cases; returns the summary.
-pub(crate) fn sweep(request: SweepRequest) -> anyhow::Result<String> {
+pub(crate) fn sweep(request: SweepRequest) -> anyhow::Result<SweepDone> {
     let text = output::read_text(&request.spec_path, "sweep")?;
     let folder = request.spec_path.parent().unwrap_or(Path::new("."));
     let mut spec = SweepSpec::from_toml(&text, folder)
@@ -169,10 +175,20 @@ pub(crate) fn sweep(request: SweepRequest) -> anyhow::Result<String> {
         mine.len(),
         request.out.join("cases").display()
     );
-    for file in recomputed {
+    for file in &recomputed {
         summary += &format!("recomputed a damaged case file: {file}\n");
     }
-    Ok(summary)
+    let data = starris::SweepSummary {
+        format: starris::SWEEP_SUMMARY_FORMAT.to_owned(),
+        cases: total,
+        shard: [request.shard.0, request.shard.1],
+        in_shard: mine.len(),
+        run: ran,
+        already_finished: skipped,
+        relabelled: reused,
+        recomputed_damaged: recomputed,
+    };
+    Ok(SweepDone { summary: data, text: summary })
 }
 
 /// One row of the merged table.

@@ -220,7 +220,16 @@ fn identical_computations_run_once() {
     std::fs::write(dir.join("sweep.toml"), sweep).unwrap();
     let out = dir.join("out");
     let (sweep, out_str) = (dir.join("sweep.toml"), out.to_string_lossy().into_owned());
-    let run = starris(&["sweep", &sweep.to_string_lossy(), "--out", &out_str, "--quiet"]);
+    let summary_path = dir.join("summary.json");
+    let run = starris(&[
+        "sweep",
+        &sweep.to_string_lossy(),
+        "--out",
+        &out_str,
+        "--quiet",
+        "--summary",
+        &summary_path.to_string_lossy(),
+    ]);
     assert!(run.status.success(), "{}", text(&run.stderr));
     // Energy splitting: one run for its four cases; random phases depend on the seed: two runs,
     // each relabelled for the other coherence.
@@ -228,6 +237,22 @@ fn identical_computations_run_once() {
     assert!(
         summary.contains("3 run, 0 already finished, 5 the run of an identical computation"),
         "{summary}"
+    );
+    // The same as data.
+    let data: starris::SweepSummary =
+        serde_json::from_str(&std::fs::read_to_string(&summary_path).unwrap()).unwrap();
+    assert_eq!(
+        data,
+        starris::SweepSummary {
+            format: starris::SWEEP_SUMMARY_FORMAT.to_owned(),
+            cases: 8,
+            shard: [0, 1],
+            in_shard: 8,
+            run: 3,
+            already_finished: 0,
+            relabelled: 5,
+            recomputed_damaged: Vec::new(),
+        }
     );
     assert_eq!(case_files(&out).len(), 8);
     let merge = starris(&["merge", &out_str]);

@@ -59,6 +59,6 @@ pub use starris_power::PowerSettings;
 pub use starris_srocr::BeamformingSettings;
 pub use starris_trajectory::TrajectorySettings;
 pub use sweep::{
-    Case, CaseLabel, SWEEP_FORMAT, SweepManifest, SweepSpec, case_id, computation_key,
-    result_is_case, shard,
+    Case, CaseLabel, SWEEP_FORMAT, SWEEP_SUMMARY_FORMAT, SweepManifest, SweepSpec, SweepSummary,
+    case_id, computation_key, result_is_case, shard,
 };

@@ -84,6 +84,32 @@ pub struct SweepManifest {
     pub cases: Vec<CaseLabel>,
 }
 
+/// The `format` of a sweep summary.
+pub const SWEEP_SUMMARY_FORMAT: &str = "starris-sweep-summary/1";
+
+/// What one invocation of a sweep did to its shard (`starris sweep --summary FILE`), for tools
+/// that drive sweeps.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSummary {
+    /// Always [`SWEEP_SUMMARY_FORMAT`].
+    pub format: String,
+    /// Cases of the whole sweep.
+    pub cases: usize,
+    /// The shard (index, count).
+    pub shard: [usize; 2],
+    /// Cases in the shard.
+    pub in_shard: usize,
+    /// Cases optimised by this invocation.
+    pub run: usize,
+    /// Cases whose finished file was already there.
+    pub already_finished: usize,
+    /// Cases written as the relabelled run of an identical computation.
+    pub relabelled: usize,
+    /// Damaged case files that were recomputed, with the reason.
+    pub recomputed_damaged: Vec<String>,
+}
+
 /// 64-bit FNV-1a: a small stable hash (the same on every machine and build) for case ids.
 fn fnv1a(bytes: &[u8]) -> u64 {
     bytes
