@@ -88,7 +88,7 @@ enum Command {
         /// Run only shard I of N (0 ≤ I < N): cases whose position modulo N is I.
         #[arg(long, default_value = "0/1")]
         shard: String,
-        /// Threads of the beamforming block [default: the sweep's settings, else 1].
+        /// Threads of the beamforming and power blocks [default: the sweep's settings, else 1].
         #[arg(long)]
         threads: Option<usize>,
         /// No progress display.

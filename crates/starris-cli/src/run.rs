@@ -27,7 +27,7 @@ pub(crate) struct RunArgs {
     /// defaults of docs/results.md]. The flags below override it.
     #[arg(long)]
     pub(crate) settings: Option<PathBuf>,
-    /// Threads of the beamforming block [default: the settings file's (1 when it has none),
+    /// Threads of the beamforming and power blocks [default: the settings file's (1 when it has none),
     /// or the machine's cores without a file].
     #[arg(long)]
     pub(crate) threads: Option<usize>,

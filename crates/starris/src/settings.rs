@@ -11,7 +11,7 @@ use starris_trajectory::TrajectorySettings;
 /// |---|---|---|
 /// | `relative_tolerance` | 1e-3 | stop when an outer iteration gains less than this fraction (MODEL.md §6's δ'') |
 /// | `max_outer_iterations` | 20 | cap on outer iterations |
-/// | `threads` | 1 | threads of the beamforming block (its slots are independent) |
+/// | `threads` | 1 | threads of the beamforming and power blocks (their slots are independent) |
 /// | `beamforming`, `trajectory`, `power` | each crate's defaults | the blocks' own settings |
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -20,7 +20,7 @@ pub struct JointSettings {
     pub relative_tolerance: f64,
     /// Cap on outer iterations.
     pub max_outer_iterations: usize,
-    /// Threads of the beamforming block. Results do not depend on it.
+    /// Threads of the beamforming and power blocks. Results do not depend on it.
     pub threads: usize,
     /// Algorithm 1's settings.
     pub beamforming: BeamformingSettings,
