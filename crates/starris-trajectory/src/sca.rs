@@ -470,6 +470,14 @@ impl TrajectoryOptimiser {
         &self.settings
     }
 
+    /// The same optimiser with the coefficients held while the UAV moves
+    /// ([`TrajectorySettings::coefficients_follow_uav`] off; every other setting stays valid).
+    pub fn holding_coefficients(self) -> TrajectoryOptimiser {
+        TrajectoryOptimiser {
+            settings: TrajectorySettings { coefficients_follow_uav: false, ..self.settings },
+        }
+    }
+
     /// The trajectory block of Algorithm 4: Algorithm 2 from the feasible `trajectory_m` (N + 1
     /// points) with every slot's coefficients, powers and decoding order held (`decisions`, one
     /// per slot), on a noise-normalised or raw `model` alike. It solves one P6 at a time, so it

@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 use starris_channel::{ChannelModel, SlotDecision, ValidScenario, evaluate_rates};
 use starris_power::PowerOptimiser;
 use starris_srocr::Beamformer;
-use starris_trajectory::{TrajectoryOptimiser, TrajectorySettings};
+use starris_trajectory::TrajectoryOptimiser;
 
 use crate::error::StarrisError;
 use crate::initial::initial_point;
@@ -42,10 +42,8 @@ impl JointSettings {
         }
         let beamformer = self.beamforming.validate()?;
         let trajectory = self.trajectory.validate()?;
-        let held = TrajectorySettings { coefficients_follow_uav: false, ..self.trajectory };
-        let trajectory_held = held.validate()?;
         let power = self.power.validate()?;
-        Ok(JointOptimiser { settings: self, beamformer, trajectory, trajectory_held, power })
+        Ok(JointOptimiser { settings: self, beamformer, trajectory, power })
     }
 }
 
@@ -55,8 +53,6 @@ pub struct JointOptimiser {
     settings: JointSettings,
     beamformer: Beamformer,
     trajectory: TrajectoryOptimiser,
-    /// The trajectory block with the coefficients held, for schemes that do not optimise them.
-    trajectory_held: TrajectoryOptimiser,
     power: PowerOptimiser,
 }
 
@@ -241,8 +237,11 @@ impl JointOptimiser {
     ) -> Result<Proposal, StarrisError> {
         // A scheme that does not optimise the surface (random phases) keeps its coefficients
         // as drawn: turning them with the UAV would be an optimisation of its own.
-        let optimiser =
-            if scheme.optimises_coefficients() { &self.trajectory } else { &self.trajectory_held };
+        let optimiser = if scheme.optimises_coefficients() {
+            self.trajectory
+        } else {
+            self.trajectory.holding_coefficients()
+        };
         let block = optimiser.optimise_block(model, &point.trajectory_m, &point.decisions)?;
         let mut status = counted([block.status.name()]);
         status.insert("steps".to_owned(), block.trace.len());
