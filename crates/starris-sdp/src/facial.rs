@@ -30,8 +30,9 @@
 
 use faer::{Mat, MatRef, Par, c64};
 
+use crate::block_diagonal::{BlockDiagonal, Dense, Iterate};
 use crate::dense::{frobenius, hermitian_eigen, hermitian_part_in_place, mul, self_adjoint_eigen};
-use crate::operators::{BlockDiagonal, Compiled, Dense};
+use crate::operators::Compiled;
 use crate::problem::{Block, BlockData, BlockKind, BlockMatrix, Problem, ProblemBuilder, Term};
 
 /// A chain of reductions and the innermost problem, the one solved.
@@ -91,28 +92,17 @@ impl Reduction {
     }
 
     /// The reduced problem's (X, y, Z) as the original's; `mu` is the final ⟨X, Z⟩ / ν.
-    pub(crate) fn lift(
-        &self,
-        mut x: BlockDiagonal,
-        mut y: Vec<f64>,
-        mut z: BlockDiagonal,
-        mu: f64,
-    ) -> (BlockDiagonal, Vec<f64>, BlockDiagonal) {
+    pub(crate) fn lift(&self, mut point: Iterate, mu: f64) -> Iterate {
         for stage in self.stages.iter().rev() {
-            (x, y, z) = stage.lift(x, y, z, mu);
+            point = stage.lift(point, mu);
         }
-        (x, y, z)
+        point
     }
 }
 
 impl Stage {
-    fn lift(
-        &self,
-        x: BlockDiagonal,
-        y_inner: Vec<f64>,
-        z: BlockDiagonal,
-        mu: f64,
-    ) -> (BlockDiagonal, Vec<f64>, BlockDiagonal) {
+    fn lift(&self, point: Iterate, mu: f64) -> Iterate {
+        let Iterate { x, y: y_inner, z } = point;
         let data = Compiled::new(&self.outer);
         let mut y = vec![0.0; self.outer.constraints()];
         for (inner, &outer) in self.kept.iter().enumerate() {
@@ -157,8 +147,8 @@ impl Stage {
         let t = tau - margin.max(mu) / lambda_max.max(f64::MIN_POSITIVE);
         y[self.dropped] = self.sign * t;
 
-        let mut x_outer = Vec::with_capacity(x.len());
-        let mut z_outer = Vec::with_capacity(z.len());
+        let mut x_outer = BlockDiagonal::with_capacity(x.len());
+        let mut z_outer = BlockDiagonal::with_capacity(z.len());
         for (index, ((xb, zb), face)) in x.into_iter().zip(z).zip(&self.faces).enumerate() {
             let (Some(face), Dense::Full(y_block), Dense::Full(z_y), Some(s)) =
                 (face, &xb, &zb, &slacks[index])
@@ -189,7 +179,7 @@ impl Stage {
             x_outer.push(Dense::Full(lifted_x));
             z_outer.push(Dense::Full(lifted_z));
         }
-        (x_outer, y, z_outer)
+        Iterate { x: x_outer, y, z: z_outer }
     }
 }
 

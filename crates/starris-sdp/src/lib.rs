@@ -60,16 +60,24 @@
 #[doc = include_str!("../README.md")]
 pub struct ReadmeExamples;
 
+mod block_diagonal;
 mod dense;
 mod error;
 mod facial;
 mod factor;
+mod factors;
 pub mod json;
+mod newton;
 mod operators;
 mod problem;
+mod residuals;
 pub mod sdpa;
+mod settings;
+mod solution;
 mod solver;
 mod spectral;
+mod step;
+mod termination;
 
 pub use dense::hermitian_eigen;
 pub use error::{JsonReason, Location, SdpError, SdpaReason};
@@ -78,4 +86,5 @@ pub use problem::{
     Block, BlockData, BlockKind, BlockMatrix, ConstraintId, DEFAULT_MEMORY_LIMIT_BYTES, Problem,
     ProblemBuilder,
 };
-pub use solver::{Accuracy, BlockValue, Iteration, Settings, Solution, Solver, Status, Trouble};
+pub use settings::{Settings, Solver};
+pub use solution::{Accuracy, BlockValue, Iteration, Solution, Status, Trouble};

@@ -5,34 +5,13 @@
 
 use faer::{Mat, Par, c64};
 
-use crate::dense::{Pool, inner, mul, mul_into};
+use crate::block_diagonal::{BlockDiagonal, Dense, dot};
+use crate::dense::{Pool, mul, mul_into};
 use crate::problem::{BlockData, BlockKind, Problem};
-
-/// A block-diagonal dense matrix: one dense block or one diagonal per block.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) enum Dense {
-    /// A Hermitian or real symmetric block.
-    Full(Mat<c64>),
-    /// A diagonal block.
-    Diagonal(Vec<f64>),
-}
-
-pub(crate) type BlockDiagonal = Vec<Dense>;
 
 /// Per block, X V and Z⁻¹ V for the block's low-rank vectors V (`None` for diagonal
 /// blocks); see [`Compiled::low_rank_products`].
 pub(crate) type LowRankProducts = Vec<Option<(Mat<c64>, Mat<c64>)>>;
-
-impl Pool {
-    /// Keeps the dense blocks of `blocks` for reuse.
-    pub(crate) fn recycle(&mut self, blocks: BlockDiagonal) {
-        for block in blocks {
-            if let Dense::Full(m) = block {
-                self.give(m);
-            }
-        }
-    }
-}
 
 /// One constraint's data in one block, in the forms the Schur complement uses.
 #[derive(Debug, Clone)]
@@ -319,7 +298,7 @@ impl Compiled {
         pool: &mut Pool,
         par: Par,
     ) -> BlockDiagonal {
-        let mut out = Vec::with_capacity(self.blocks.len());
+        let mut out = BlockDiagonal::with_capacity(self.blocks.len());
         for (((block, xb), zb), products) in self.blocks.iter().zip(x).zip(z_inv).zip(low_rank) {
             out.push(match (xb, zb, products) {
                 (Dense::Full(xm), Dense::Full(zm), Some((xv, zv))) => {
@@ -501,20 +480,6 @@ fn add_symmetric(schur: &mut Mat<f64>, i: usize, j: usize, value: f64) {
     }
 }
 
-/// ⟨A, B⟩ = Re Tr(Aᴴ B) for one block.
-pub(crate) fn dot(a: &Dense, b: &Dense) -> f64 {
-    match (a, b) {
-        (Dense::Full(a), Dense::Full(b)) => inner(a.as_ref(), b.as_ref()),
-        (Dense::Diagonal(a), Dense::Diagonal(b)) => a.iter().zip(b).map(|(x, y)| x * y).sum(),
-        _ => unreachable!("blocks of one structure"),
-    }
-}
-
-/// ⟨A, B⟩ over all blocks.
-pub(crate) fn dot_all(a: &BlockDiagonal, b: &BlockDiagonal) -> f64 {
-    a.iter().zip(b).map(|(x, y)| dot(x, y)).sum()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -566,8 +531,14 @@ mod tests {
             }
             m
         };
-        let x = vec![Dense::Full(hermitian_positive(1)), Dense::Diagonal(vec![0.7, 1.3])];
-        let z_inv = vec![Dense::Full(hermitian_positive(2)), Dense::Diagonal(vec![2.0, 0.4])];
+        let x: BlockDiagonal =
+            [Dense::Full(hermitian_positive(1)), Dense::Diagonal(vec![0.7, 1.3])]
+                .into_iter()
+                .collect();
+        let z_inv: BlockDiagonal =
+            [Dense::Full(hermitian_positive(2)), Dense::Diagonal(vec![2.0, 0.4])]
+                .into_iter()
+                .collect();
         let y = [0.9, -1.7, 0.25, 0.6];
         let y = &y[..data.constraints()];
         let low_rank = data.low_rank_products(&x, &z_inv, Par::Seq);

@@ -17,7 +17,7 @@ use faer::c64;
 
 use crate::error::{Location, SdpError, SdpaReason};
 use crate::problem::{Block, BlockData, BlockKind, Problem, ProblemBuilder};
-use crate::solver::Solution;
+use crate::solution::Solution;
 
 /// SDPA's objectives (cᵀx of its (P), ⟨F_0, Y⟩ of its (D)) of a solution of a problem read
 /// with [`read`].

@@ -1,0 +1,141 @@
+//! Step lengths: how far X and Z can move along a direction and stay positive definite, and
+//! the step itself.
+
+use faer::{Mat, MatRef, Par, c64};
+
+use crate::block_diagonal::{BlockDiagonal, Dense};
+use crate::dense::{Pool, congruence_into};
+use crate::factor::FactorBatch;
+use crate::factors::{BATCH_FROM, Factors, factorise};
+use crate::newton::Direction;
+use crate::problem::BlockKind;
+use crate::spectral::{
+    BatchWorkspace, SpectralWorkspace, hermitian_min_eigenvalue_bound,
+    hermitian_min_eigenvalue_bounds,
+};
+
+/// The iterate after a step, with its factors.
+pub(crate) struct Stepped {
+    pub(crate) x: BlockDiagonal,
+    pub(crate) z: BlockDiagonal,
+    pub(crate) factors: Factors,
+    /// The step length α taken.
+    pub(crate) alpha: f64,
+}
+
+/// (X, Z) + α(ΔX, ΔZ) for the largest α ∈ {step, step/2, …} (five tries) at which every block
+/// passes Cholesky, with the factors of the new iterate.
+pub(crate) fn backtrack(
+    x: &BlockDiagonal,
+    z: &BlockDiagonal,
+    direction: &Direction,
+    step: f64,
+    kinds: &[BlockKind],
+    (pool, batch): (&mut Pool, &mut FactorBatch),
+    par: Par,
+) -> Option<Stepped> {
+    let mut alpha = step;
+    for _ in 0..5 {
+        let mut new_x = BlockDiagonal::combination(pool, &[(1.0, x), (alpha, &direction.dx)]);
+        let mut new_z = BlockDiagonal::combination(pool, &[(1.0, z), (alpha, &direction.dz)]);
+        new_x.project(kinds);
+        new_z.project(kinds);
+        if let Some(factors) = factorise(&new_x, &new_z, (&mut *pool, &mut *batch), par) {
+            return Some(Stepped { x: new_x, z: new_z, factors, alpha });
+        }
+        pool.recycle(new_x);
+        pool.recycle(new_z);
+        alpha *= 0.5;
+    }
+    None
+}
+
+/// The largest steps α_p, α_d along a direction that keep X and Z positive semidefinite.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct StepLengths {
+    pub(crate) primal: f64,
+    pub(crate) dual: f64,
+}
+
+/// Scratch space of the step lengths ([`StepWorkspace::max_steps`]), kept across iterations.
+pub(crate) struct StepWorkspace {
+    spectral: SpectralWorkspace,
+    batch: BatchWorkspace,
+    /// Per side and block, L⁻¹ ΔV L⁻ᴴ and L⁻¹ ΔV (one pair each, so that blocks of different
+    /// sizes do not resize and refill a shared pair at every call).
+    products: Vec<(Mat<c64>, Mat<c64>)>,
+}
+
+impl StepWorkspace {
+    pub(crate) fn new() -> Self {
+        StepWorkspace {
+            spectral: SpectralWorkspace::default(),
+            batch: BatchWorkspace::default(),
+            products: Vec::new(),
+        }
+    }
+
+    /// The largest α_p with X + α_p ΔX ⪰ 0 and α_d with Z + α_d ΔZ ⪰ 0 over all blocks (∞ when
+    /// a side allows any α), from λ_min(L⁻¹ ΔV L⁻ᴴ) of every full block (with the `factors` of
+    /// (X, Z)) and the entries of the diagonal ones; `None` if a value is not finite.
+    pub(crate) fn max_steps(
+        &mut self,
+        (x, z): (&BlockDiagonal, &BlockDiagonal),
+        factors: &Factors,
+        direction: &Direction,
+        par: Par,
+    ) -> Option<StepLengths> {
+        // Per side (X's first): the iterate V, the inverse factors of its full blocks and ΔV.
+        let sides = [(x, &factors.lx_inv, &direction.dx), (z, &factors.lz_inv, &direction.dz)];
+        let mut alpha = [f64::INFINITY; 2];
+        let blocks = sides[0].0.len();
+        let StepWorkspace { spectral, batch, products } = self;
+        products.resize_with(2 * blocks, || (Mat::new(), Mat::new()));
+        // (side, index into `products`) of every full block's congruence.
+        let mut full: Vec<(usize, usize)> = Vec::with_capacity(2 * blocks);
+        for (side, (v, inverse_factors, dv)) in sides.iter().enumerate() {
+            for (block, ((vb, lb), db)) in
+                v.iter().zip(inverse_factors.iter()).zip(dv.iter()).enumerate()
+            {
+                match (vb, lb, db) {
+                    (Dense::Full(_), Some(l_inv), Dense::Full(d)) => {
+                        let index = side * blocks + block;
+                        let (scaled, half) = &mut products[index];
+                        congruence_into(scaled, half, l_inv.as_ref(), d.as_ref(), par);
+                        full.push((side, index));
+                    }
+                    (Dense::Diagonal(vd), None, Dense::Diagonal(d)) => {
+                        for (value, delta) in vd.iter().zip(d) {
+                            if *delta < 0.0 {
+                                alpha[side] = alpha[side].min(-value / delta);
+                            }
+                        }
+                    }
+                    _ => return None,
+                }
+            }
+        }
+        // Group by size (the sort is stable: the order within a group is the blocks' order).
+        full.sort_by_key(|&(_, index)| products[index].0.nrows());
+        for group in full.chunk_by(|a, b| products[a.1].0.nrows() == products[b.1].0.nrows()) {
+            let matrices: Vec<MatRef<'_, c64>> =
+                group.iter().map(|&(_, index)| products[index].0.as_ref()).collect();
+            let bounds = if matrices.len() >= BATCH_FROM {
+                hermitian_min_eigenvalue_bounds(&matrices, batch)
+            } else {
+                matrices.iter().map(|m| hermitian_min_eigenvalue_bound(*m, spectral)).collect()
+            };
+            for (&(side, _), bound) in group.iter().zip(bounds) {
+                let lambda_min = bound?;
+                if lambda_min < 0.0 {
+                    alpha[side] = alpha[side].min(-1.0 / lambda_min);
+                }
+            }
+        }
+        if alpha.iter().any(|a| a.is_nan()) {
+            None
+        } else {
+            Some(StepLengths { primal: alpha[0], dual: alpha[1] })
+        }
+    }
+}
