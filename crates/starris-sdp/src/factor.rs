@@ -3,7 +3,7 @@
 //! Each iteration needs L⁻¹ for X = L Lᴴ and Z = L Lᴴ of every full block (the step lengths'
 //! congruences and Z⁻¹ = L⁻ᴴ L⁻¹). At n ≈ 40 blocked factorisations spend most of their time
 //! in recursion and dispatch. Here the blocks of one size are interleaved as in
-//! `spectral::BatchWorkspace` (lane ℓ of every vector is matrix ℓ) and factored by the plain
+//! `spectral::SpectralWorkspace` (lane ℓ of every vector is matrix ℓ) and factored by the plain
 //! right-looking Cholesky recurrence, then inverted column by column by forward substitution,
 //! every operation a full vector operation. Each matrix's arithmetic is its own: its factor
 //! does not depend on what else is in the batch.

@@ -27,7 +27,8 @@ impl Factors {
 }
 
 /// Same-size blocks from this many on have their λ_min reduced together, a SIMD vector's width
-/// at a time ([`hermitian_min_eigenvalue_bounds`]); fewer leave too many lanes idle.
+/// at a time ([`hermitian_min_eigenvalue_bounds`](crate::spectral::hermitian_min_eigenvalue_bounds));
+/// fewer leave too many lanes idle.
 pub(crate) const BATCH_FROM: usize = 3;
 
 /// The inverse Cholesky factors of X's and Z's full blocks and Z⁻¹, or `None` if a block is not

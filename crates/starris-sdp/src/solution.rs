@@ -141,7 +141,8 @@ pub struct Solution {
     pub iterations: usize,
     /// One entry per iterate (of the reduced problem when constraints were removed).
     pub trace: Vec<Iteration>,
-    /// Constraints removed by facial reduction (see [`Settings::facial_reduction`]), in
+    /// Constraints removed by facial reduction (see
+    /// [`Settings::facial_reduction`](crate::Settings::facial_reduction)), in
     /// increasing order: the method ran on the problem without them, restricted to their face,
     /// and their multipliers in `y` were recovered afterwards so that Z ⪰ 0. X, y, Z, the
     /// objectives and `accuracy` are the original problem's.

@@ -8,7 +8,9 @@
 //! time), and then Laguerre's iteration from below, safeguarded by Sturm counts, on the real
 //! tridiagonal matrix. Several matrices of one size (the blocks of X and Z in one step length)
 //! can be reduced together, one per SIMD lane ([`hermitian_min_eigenvalue_bounds`]), which
-//! turns every column operation into full-width vector arithmetic.
+//! turns every column operation into full-width vector arithmetic. The reduction is written
+//! once ([`SpectralWorkspace::tridiagonalise`]); a [`Layout`] says how its column operations
+//! meet the vectors (along one matrix's columns, or across the interleaved matrices).
 
 use faer::{MatRef, c64};
 
@@ -16,8 +18,9 @@ use faer::{MatRef, c64};
 /// eigenvalues).
 const RELATIVE_WIDTH: f64 = 1e-12;
 
-/// A Hermitian matrix split into real and imaginary parts (lower triangle, column-major) and
-/// the vectors of its reduction.
+/// Hermitian matrices of one size split into real and imaginary parts (lower triangles,
+/// column-major), `lanes` of them interleaved (entry (i, j) of every matrix at (j n + i) · lanes,
+/// one matrix when `lanes` is 1), and the vectors of their reduction.
 #[derive(Debug, Default)]
 pub(crate) struct SpectralWorkspace {
     re: Vec<f64>,
@@ -26,8 +29,14 @@ pub(crate) struct SpectralWorkspace {
     u_im: Vec<f64>,
     p_re: Vec<f64>,
     p_im: Vec<f64>,
+    /// Per step, τ of each lane.
+    tau: Vec<f64>,
+    /// Diagonal and squared off-diagonal of the tridiagonal matrices, interleaved.
     diagonal: Vec<f64>,
     off_squared: Vec<f64>,
+    /// One lane's diagonal and squared off-diagonal, for the eigenvalue iteration.
+    lane_diagonal: Vec<f64>,
+    lane_off_squared: Vec<f64>,
 }
 
 /// A lower bound on the smallest eigenvalue of the Hermitian `a` (its lower triangle is read),
@@ -40,139 +49,433 @@ pub(crate) fn hermitian_min_eigenvalue_bound(
     if n == 0 {
         return Some(f64::INFINITY);
     }
-    work.load(a);
-    pulp::Arch::new().dispatch(SmallestEigenvalue(work))
+    pulp::Arch::new().dispatch(SmallestEigenvalue { work, a })
 }
 
-/// The reduction and the eigenvalue iteration as one operation compiled for each instruction set.
-struct SmallestEigenvalue<'a>(&'a mut SpectralWorkspace);
+/// The reduction of one matrix (SIMD along its columns) and the eigenvalue iteration as one
+/// operation compiled for each instruction set.
+struct SmallestEigenvalue<'a, 'm> {
+    work: &'a mut SpectralWorkspace,
+    a: MatRef<'m, c64>,
+}
 
-impl pulp::WithSimd for SmallestEigenvalue<'_> {
+impl pulp::WithSimd for SmallestEigenvalue<'_, '_> {
     type Output = Option<f64>;
 
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, simd: S) -> Option<f64> {
-        let work = self.0;
-        work.tridiagonalise(simd);
-        tridiagonal_min_eigenvalue_bound(&work.diagonal, &work.off_squared)
+        let work = self.work;
+        let n = self.a.nrows();
+        work.load(&[self.a], 1);
+        work.tridiagonalise(Columns(simd));
+        tridiagonal_min_eigenvalue_bound(&work.diagonal, &work.off_squared[..n - 1])
+    }
+}
+
+/// [`hermitian_min_eigenvalue_bound`] of each of `matrices` (square, all of one size; lower
+/// triangles read), reduced a SIMD vector's width at a time, one matrix per lane: every
+/// operation is then a full vector operation, without the per-column remainders and
+/// horizontal sums that dominate a single reduction at n ≈ 40. The arithmetic of each matrix
+/// is its own, whatever the others are: the bounds do not depend on how the matrices are
+/// batched.
+pub(crate) fn hermitian_min_eigenvalue_bounds(
+    matrices: &[MatRef<'_, c64>],
+    work: &mut SpectralWorkspace,
+) -> Vec<Option<f64>> {
+    if matrices.first().is_none_or(|m| m.nrows() == 0) {
+        return vec![Some(f64::INFINITY); matrices.len()];
+    }
+    pulp::Arch::new().dispatch(BatchedSmallestEigenvalues { work, matrices })
+}
+
+struct BatchedSmallestEigenvalues<'a, 'm> {
+    work: &'a mut SpectralWorkspace,
+    matrices: &'a [MatRef<'m, c64>],
+}
+
+impl pulp::WithSimd for BatchedSmallestEigenvalues<'_, '_> {
+    type Output = Vec<Option<f64>>;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) -> Vec<Option<f64>> {
+        let lanes = S::F64_LANES;
+        let mut bounds = Vec::with_capacity(self.matrices.len());
+        for batch in self.matrices.chunks(lanes) {
+            self.work.load(batch, lanes);
+            self.work.tridiagonalise(Interleaved(simd));
+            let n = batch[0].nrows();
+            let work = &mut *self.work;
+            for lane in 0..batch.len() {
+                work.lane_diagonal.clear();
+                work.lane_diagonal.extend((0..n).map(|k| work.diagonal[k * lanes + lane]));
+                work.lane_off_squared.clear();
+                work.lane_off_squared
+                    .extend((0..n - 1).map(|k| work.off_squared[k * lanes + lane]));
+                bounds.push(tridiagonal_min_eigenvalue_bound(
+                    &work.lane_diagonal,
+                    &work.lane_off_squared,
+                ));
+            }
+        }
+        bounds
     }
 }
 
 impl SpectralWorkspace {
-    /// Copies the lower triangle of `a` into the split parts.
-    fn load(&mut self, a: MatRef<'_, c64>) {
-        let n = a.nrows();
-        // Every entry read later (the lower triangle) is written here: no clearing.
+    /// Interleaves the lower triangles of `batch` (at most `lanes` matrices of one size); lanes
+    /// past the batch hold zero matrices, whose reduction is the identity.
+    fn load(&mut self, batch: &[MatRef<'_, c64>], lanes: usize) {
+        let n = batch[0].nrows();
+        // Every entry read later (the lower triangle, but for the imaginary parts of the
+        // diagonal, which are never read) is written here, for every lane: no clearing.
         for buffer in [&mut self.re, &mut self.im] {
-            buffer.resize(n * n, 0.0);
+            buffer.resize(n * n * lanes, 0.0);
         }
         for j in 0..n {
-            self.re[j * n + j] = a[(j, j)].re;
-            self.im[j * n + j] = 0.0;
-            for i in j + 1..n {
-                let value = a[(i, j)];
-                self.re[j * n + i] = value.re;
-                self.im[j * n + i] = value.im;
+            for i in j..n {
+                let at = (j * n + i) * lanes;
+                let (re, im) = (&mut self.re[at..at + lanes], &mut self.im[at..at + lanes]);
+                for lane in 0..lanes {
+                    let value = batch.get(lane).map_or(c64::new(0.0, 0.0), |a| a[(i, j)]);
+                    re[lane] = value.re;
+                    im[lane] = value.im;
+                }
             }
         }
         for buffer in [&mut self.u_re, &mut self.u_im, &mut self.p_re, &mut self.p_im] {
             buffer.clear();
-            buffer.resize(n, 0.0);
+            buffer.resize(n * lanes, 0.0);
         }
+        self.tau.clear();
+        self.tau.resize(lanes, 0.0);
         self.diagonal.clear();
+        self.diagonal.resize(n * lanes, 0.0);
         self.off_squared.clear();
+        self.off_squared.resize(n * lanes, 0.0);
     }
 
-    /// Reduces the loaded matrix to a real tridiagonal one with the same eigenvalues, leaving its
-    /// diagonal and squared off-diagonal in `diagonal` and `off_squared`.
+    /// Reduces the loaded matrices to real tridiagonal ones with the same eigenvalues, leaving
+    /// their diagonals and squared off-diagonals in `diagonal` and `off_squared`.
     ///
     /// Step k takes the column x below the diagonal and the Hermitian reflector
     /// H = I − τ u uᴴ with u = x + e^{i arg x₀} ‖x‖ e₁, τ = 2 / uᴴu, which maps x to a multiple
     /// of e₁ of modulus ‖x‖ (so the off-diagonal's square is ‖x‖², and a diagonal phase makes it
     /// real). The trailing block A becomes H A H = A − u wᴴ − w uᴴ with p = τ A u and
-    /// w = p − (τ/2)(uᴴp) u.
+    /// w = p − (τ/2)(uᴴp) u. The reflector of each lane is set up in scalars (a lane whose
+    /// column is already a multiple of e₁ gets τ = 0, the identity); the column operations run
+    /// in `layout`'s vectors.
     #[inline(always)]
-    fn tridiagonalise<S: pulp::Simd>(&mut self, simd: S) {
-        let n = self.u_re.len();
-        let Self { re, im, u_re, u_im, p_re, p_im, diagonal, off_squared } = self;
+    fn tridiagonalise<L: Layout>(&mut self, layout: L) {
+        let lanes = layout.lanes();
+        let n = self.u_re.len() / lanes;
+        let Self { re, im, u_re, u_im, p_re, p_im, tau, diagonal, off_squared, .. } = self;
         for k in 0..n {
-            diagonal.push(re[k * n + k]);
+            diagonal[k * lanes..(k + 1) * lanes]
+                .copy_from_slice(&re[(k * n + k) * lanes..(k * n + k + 1) * lanes]);
             if k + 1 == n {
                 break;
             }
             let first = k + 1;
             let m = n - first;
-            let column = k * n + first..k * n + n;
+            let column = (k * n + first) * lanes..(k * n + n) * lanes;
             let (x_re, x_im) = (&re[column.clone()], &im[column]);
-            let alpha_squared = x_re[0] * x_re[0] + x_im[0] * x_im[0];
-            let tail_squared: f64 =
-                x_re[1..].iter().zip(&x_im[1..]).map(|(r, i)| r * r + i * i).sum();
-            off_squared.push(alpha_squared + tail_squared);
-            if tail_squared == 0.0 {
-                continue; // x is already a multiple of e₁.
+            let norm_squared = layout.squared_norm(layout.values(x_re), layout.values(x_im));
+            layout.values_mut(&mut off_squared[k * lanes..(k + 1) * lanes])[0] = norm_squared;
+            u_re[..m * lanes].copy_from_slice(x_re);
+            u_im[..m * lanes].copy_from_slice(x_im);
+            let mut reflects = false;
+            for lane in 0..lanes {
+                let (a_re, a_im) = (x_re[lane], x_im[lane]);
+                let alpha_squared = a_re * a_re + a_im * a_im;
+                let norm_squared = off_squared[k * lanes + lane];
+                if norm_squared - alpha_squared <= 0.0 || !norm_squared.is_finite() {
+                    // Already a multiple of e₁ (or not finite, caught by the iteration): H = I.
+                    tau[lane] = if norm_squared.is_finite() { 0.0 } else { f64::NAN };
+                    reflects |= tau[lane].is_nan();
+                    continue;
+                }
+                let norm = norm_squared.sqrt();
+                let alpha_modulus = alpha_squared.sqrt();
+                let (phase_re, phase_im) = if alpha_modulus > 0.0 {
+                    (a_re / alpha_modulus, a_im / alpha_modulus)
+                } else {
+                    (1.0, 0.0)
+                };
+                u_re[lane] += phase_re * norm;
+                u_im[lane] += phase_im * norm;
+                tau[lane] = 1.0 / (norm * (norm + alpha_modulus)); // 2 / uᴴu
+                reflects = true;
             }
-            let norm = (alpha_squared + tail_squared).sqrt();
-            let alpha_modulus = alpha_squared.sqrt();
-            let (phase_re, phase_im) = if alpha_modulus > 0.0 {
-                (x_re[0] / alpha_modulus, x_im[0] / alpha_modulus)
-            } else {
-                (1.0, 0.0)
-            };
-            let (u_re, u_im) = (&mut u_re[..m], &mut u_im[..m]);
-            u_re.copy_from_slice(x_re);
-            u_im.copy_from_slice(x_im);
-            u_re[0] += phase_re * norm;
-            u_im[0] += phase_im * norm;
-            let tau = 1.0 / (norm * (norm + alpha_modulus)); // 2 / uᴴu
+            if !reflects {
+                continue; // every lane's H is the identity
+            }
+            let tau = layout.values(tau)[0];
+            let (u_re, u_im) =
+                (layout.values(&u_re[..m * lanes]), layout.values(&u_im[..m * lanes]));
+            let (p_re, p_im) = (
+                layout.values_mut(&mut p_re[..m * lanes]),
+                layout.values_mut(&mut p_im[..m * lanes]),
+            );
+            p_re.fill(layout.splat(0.0));
+            p_im.fill(layout.splat(0.0));
             // p = τ A u over the trailing block from its lower triangle: column j gives
             // p[i] += A_ij τu_j below the diagonal and p[j] += Σ_i conj(A_ij) τu_i.
-            let (p_re, p_im) = (&mut p_re[..m], &mut p_im[..m]);
-            p_re.fill(0.0);
-            p_im.fill(0.0);
+            let (a_re_all, a_im_all) = (layout.values(re), layout.values(im));
             for j in 0..m {
                 let start = (first + j) * n + first + j;
-                let (a_re, a_im) = (&re[start..start + m - j], &im[start..start + m - j]);
-                let (uj_re, uj_im) = (tau * u_re[j], tau * u_im[j]);
+                let (a_re, a_im) =
+                    (&a_re_all[start..start + m - j], &a_im_all[start..start + m - j]);
+                let (uj_re, uj_im) = (layout.mul(tau, u_re[j]), layout.mul(tau, u_im[j]));
                 // The diagonal entry is real.
-                p_re[j] += a_re[0] * uj_re;
-                p_im[j] += a_re[0] * uj_im;
-                let (dot_re, dot_im) = axpy_and_conjugate_dot(
-                    simd,
+                p_re[j] = layout.mul_add(a_re[0], uj_re, p_re[j]);
+                p_im[j] = layout.mul_add(a_re[0], uj_im, p_im[j]);
+                let (dot_re, dot_im) = layout.axpy_and_conjugate_dot(
                     (&a_re[1..], &a_im[1..]),
                     (uj_re, uj_im),
                     (&mut p_re[j + 1..], &mut p_im[j + 1..]),
                     (&u_re[j + 1..], &u_im[j + 1..]),
                 );
-                p_re[j] += tau * dot_re;
-                p_im[j] += tau * dot_im;
+                p_re[j] = layout.mul_add(tau, dot_re, p_re[j]);
+                p_im[j] = layout.mul_add(tau, dot_im, p_im[j]);
             }
             // w = p − (τ/2) Re(uᴴp) u, in place of p.
-            let u_dot_p: f64 = u_re
-                .iter()
-                .zip(u_im.iter())
-                .zip(p_re.iter().zip(p_im.iter()))
-                .fold(0.0, |total, ((ur, ui), (pr, pi))| total + ur * pr + ui * pi);
-            let half = 0.5 * tau * u_dot_p;
-            for i in 0..m {
-                p_re[i] -= half * u_re[i];
-                p_im[i] -= half * u_im[i];
-            }
+            let u_dot_p = layout.real_dot((u_re, u_im), (p_re, p_im));
+            let neg_half = layout.mul(layout.splat(-0.5), layout.mul(tau, u_dot_p));
+            layout.axpy(neg_half, u_re, p_re);
+            layout.axpy(neg_half, u_im, p_im);
             // A ← A − u wᴴ − w uᴴ on the lower triangle.
+            let (a_re_all, a_im_all) = (layout.values_mut(re), layout.values_mut(im));
             for j in 0..m {
                 let start = (first + j) * n + first + j;
-                let (a_re, a_im) = (&mut re[start..start + m - j], &mut im[start..start + m - j]);
-                // Conjugates of w_j and u_j.
-                let (cw_re, cw_im) = (p_re[j], -p_im[j]);
-                let (cu_re, cu_im) = (u_re[j], -u_im[j]);
-                subtract_rank_two(
-                    simd,
-                    (a_re, a_im),
+                layout.subtract_rank_two(
+                    (&mut a_re_all[start..start + m - j], &mut a_im_all[start..start + m - j]),
                     (&u_re[j..], &u_im[j..]),
-                    (cw_re, cw_im),
+                    (p_re[j], p_im[j]),
                     (&p_re[j..], &p_im[j..]),
-                    (cu_re, cu_im),
+                    (u_re[j], u_im[j]),
                 );
             }
+        }
+    }
+}
+
+/// How a reduction's numbers meet the SIMD vectors: one matrix with each column's operations
+/// vectorised along the column ([`Columns`]), or one matrix per lane with every operation on
+/// whole vectors ([`Interleaved`]). A `Value` is one entry of every lane.
+trait Layout: Copy {
+    type Value: Copy;
+    /// Matrices reduced together.
+    fn lanes(self) -> usize;
+    /// A buffer of `lanes`-interleaved entries as values.
+    fn values(self, entries: &[f64]) -> &[Self::Value];
+    fn values_mut(self, entries: &mut [f64]) -> &mut [Self::Value];
+    fn splat(self, value: f64) -> Self::Value;
+    fn mul(self, a: Self::Value, b: Self::Value) -> Self::Value;
+    /// a b + c.
+    fn mul_add(self, a: Self::Value, b: Self::Value, c: Self::Value) -> Self::Value;
+    /// Σ |x_i|² over a split complex column.
+    fn squared_norm(self, re: &[Self::Value], im: &[Self::Value]) -> Self::Value;
+    /// `y += a s` over split complex columns, returning Σ conj(a_i) v_i.
+    fn axpy_and_conjugate_dot(
+        self,
+        a: (&[Self::Value], &[Self::Value]),
+        s: (Self::Value, Self::Value),
+        y: (&mut [Self::Value], &mut [Self::Value]),
+        v: (&[Self::Value], &[Self::Value]),
+    ) -> (Self::Value, Self::Value);
+    /// Re(uᴴp) over split complex columns.
+    fn real_dot(
+        self,
+        u: (&[Self::Value], &[Self::Value]),
+        p: (&[Self::Value], &[Self::Value]),
+    ) -> Self::Value;
+    /// `p += c u` over a real column.
+    fn axpy(self, c: Self::Value, u: &[Self::Value], p: &mut [Self::Value]);
+    /// `a −= u conj(w_j) + w conj(u_j)` over split complex columns.
+    fn subtract_rank_two(
+        self,
+        a: (&mut [Self::Value], &mut [Self::Value]),
+        u: (&[Self::Value], &[Self::Value]),
+        w_j: (Self::Value, Self::Value),
+        w: (&[Self::Value], &[Self::Value]),
+        u_j: (Self::Value, Self::Value),
+    );
+}
+
+/// One matrix, each column operation vectorised along the column.
+#[derive(Clone, Copy)]
+struct Columns<S>(S);
+
+impl<S: pulp::Simd> Layout for Columns<S> {
+    type Value = f64;
+
+    #[inline(always)]
+    fn lanes(self) -> usize {
+        1
+    }
+    #[inline(always)]
+    fn values(self, entries: &[f64]) -> &[f64] {
+        entries
+    }
+    #[inline(always)]
+    fn values_mut(self, entries: &mut [f64]) -> &mut [f64] {
+        entries
+    }
+    #[inline(always)]
+    fn splat(self, value: f64) -> f64 {
+        value
+    }
+    #[inline(always)]
+    fn mul(self, a: f64, b: f64) -> f64 {
+        a * b
+    }
+    #[inline(always)]
+    fn mul_add(self, a: f64, b: f64, c: f64) -> f64 {
+        a * b + c
+    }
+    #[inline(always)]
+    fn squared_norm(self, re: &[f64], im: &[f64]) -> f64 {
+        let tail: f64 = re[1..].iter().zip(&im[1..]).map(|(r, i)| r * r + i * i).sum();
+        re[0] * re[0] + im[0] * im[0] + tail
+    }
+    #[inline(always)]
+    fn axpy_and_conjugate_dot(
+        self,
+        a: (&[f64], &[f64]),
+        s: (f64, f64),
+        y: (&mut [f64], &mut [f64]),
+        v: (&[f64], &[f64]),
+    ) -> (f64, f64) {
+        axpy_and_conjugate_dot(self.0, a, s, y, v)
+    }
+    #[inline(always)]
+    fn real_dot(self, (u_re, u_im): (&[f64], &[f64]), (p_re, p_im): (&[f64], &[f64])) -> f64 {
+        u_re.iter()
+            .zip(u_im)
+            .zip(p_re.iter().zip(p_im))
+            .fold(0.0, |total, ((ur, ui), (pr, pi))| total + ur * pr + ui * pi)
+    }
+    #[inline(always)]
+    fn axpy(self, c: f64, u: &[f64], p: &mut [f64]) {
+        for (p, u) in p.iter_mut().zip(u) {
+            *p += c * u;
+        }
+    }
+    #[inline(always)]
+    fn subtract_rank_two(
+        self,
+        a: (&mut [f64], &mut [f64]),
+        u: (&[f64], &[f64]),
+        (w_j_re, w_j_im): (f64, f64),
+        w: (&[f64], &[f64]),
+        (u_j_re, u_j_im): (f64, f64),
+    ) {
+        subtract_rank_two(self.0, a, u, (w_j_re, -w_j_im), w, (u_j_re, -u_j_im));
+    }
+}
+
+/// One matrix per SIMD lane: a column operation is a loop of vector operations.
+#[derive(Clone, Copy)]
+struct Interleaved<S>(S);
+
+impl<S: pulp::Simd> Layout for Interleaved<S> {
+    type Value = S::f64s;
+
+    #[inline(always)]
+    fn lanes(self) -> usize {
+        S::F64_LANES
+    }
+    #[inline(always)]
+    fn values(self, entries: &[f64]) -> &[S::f64s] {
+        S::as_simd_f64s(entries).0
+    }
+    #[inline(always)]
+    fn values_mut(self, entries: &mut [f64]) -> &mut [S::f64s] {
+        S::as_mut_simd_f64s(entries).0
+    }
+    #[inline(always)]
+    fn splat(self, value: f64) -> S::f64s {
+        self.0.splat_f64s(value)
+    }
+    #[inline(always)]
+    fn mul(self, a: S::f64s, b: S::f64s) -> S::f64s {
+        self.0.mul_f64s(a, b)
+    }
+    #[inline(always)]
+    fn mul_add(self, a: S::f64s, b: S::f64s, c: S::f64s) -> S::f64s {
+        self.0.mul_add_e_f64s(a, b, c)
+    }
+    #[inline(always)]
+    fn squared_norm(self, re: &[S::f64s], im: &[S::f64s]) -> S::f64s {
+        let simd = self.0;
+        re.iter().zip(im).fold(simd.splat_f64s(0.0), |total, (r, i)| {
+            simd.mul_add_e_f64s(*r, *r, simd.mul_add_e_f64s(*i, *i, total))
+        })
+    }
+    #[inline(always)]
+    fn axpy_and_conjugate_dot(
+        self,
+        (a_re, a_im): (&[S::f64s], &[S::f64s]),
+        (s_re, s_im): (S::f64s, S::f64s),
+        (y_re, y_im): (&mut [S::f64s], &mut [S::f64s]),
+        (v_re, v_im): (&[S::f64s], &[S::f64s]),
+    ) -> (S::f64s, S::f64s) {
+        let simd = self.0;
+        let neg_s_im = simd.neg_f64s(s_im);
+        // conj(a) v = (ar vr + ai vi) + i (ar vi − ai vr), in four sums that do not wait on
+        // each other (one chain of dependent fused multiply-adds would set the pace at its
+        // latency).
+        let mut dots = [simd.splat_f64s(0.0); 4];
+        for i in 0..a_re.len() {
+            let (ar, ai, vr, vi) = (a_re[i], a_im[i], v_re[i], v_im[i]);
+            y_re[i] = simd.mul_add_e_f64s(ar, s_re, simd.mul_add_e_f64s(ai, neg_s_im, y_re[i]));
+            y_im[i] = simd.mul_add_e_f64s(ar, s_im, simd.mul_add_e_f64s(ai, s_re, y_im[i]));
+            dots[0] = simd.mul_add_e_f64s(ar, vr, dots[0]);
+            dots[1] = simd.mul_add_e_f64s(ai, vi, dots[1]);
+            dots[2] = simd.mul_add_e_f64s(ar, vi, dots[2]);
+            dots[3] = simd.mul_add_e_f64s(ai, vr, dots[3]);
+        }
+        (simd.add_f64s(dots[0], dots[1]), simd.sub_f64s(dots[2], dots[3]))
+    }
+    #[inline(always)]
+    fn real_dot(
+        self,
+        (u_re, u_im): (&[S::f64s], &[S::f64s]),
+        (p_re, p_im): (&[S::f64s], &[S::f64s]),
+    ) -> S::f64s {
+        let simd = self.0;
+        let (mut real_part, mut imaginary_part) = (simd.splat_f64s(0.0), simd.splat_f64s(0.0));
+        for i in 0..u_re.len() {
+            real_part = simd.mul_add_e_f64s(u_re[i], p_re[i], real_part);
+            imaginary_part = simd.mul_add_e_f64s(u_im[i], p_im[i], imaginary_part);
+        }
+        simd.add_f64s(real_part, imaginary_part)
+    }
+    #[inline(always)]
+    fn axpy(self, c: S::f64s, u: &[S::f64s], p: &mut [S::f64s]) {
+        for (p, u) in p.iter_mut().zip(u) {
+            *p = self.0.mul_add_e_f64s(c, *u, *p);
+        }
+    }
+    #[inline(always)]
+    fn subtract_rank_two(
+        self,
+        (a_re, a_im): (&mut [S::f64s], &mut [S::f64s]),
+        (u_re, u_im): (&[S::f64s], &[S::f64s]),
+        (w_j_re, w_j_im): (S::f64s, S::f64s),
+        (w_re, w_im): (&[S::f64s], &[S::f64s]),
+        (u_j_re, u_j_im): (S::f64s, S::f64s),
+    ) {
+        let simd = self.0;
+        // conj(w_j) and conj(u_j), with negated parts.
+        let (ncw_re, cw_im) = (simd.neg_f64s(w_j_re), simd.neg_f64s(w_j_im));
+        let (ncu_re, cu_im) = (simd.neg_f64s(u_j_re), simd.neg_f64s(u_j_im));
+        let (ncw_im, ncu_im) = (simd.neg_f64s(cw_im), simd.neg_f64s(cu_im));
+        let fma = |a, b, c| simd.mul_add_e_f64s(a, b, c);
+        for i in 0..a_re.len() {
+            let (ur, ui, wr, wi) = (u_re[i], u_im[i], w_re[i], w_im[i]);
+            a_re[i] = fma(ur, ncw_re, fma(ui, cw_im, fma(wr, ncu_re, fma(wi, cu_im, a_re[i]))));
+            a_im[i] = fma(ur, ncw_im, fma(ui, ncw_re, fma(wr, ncu_im, fma(wi, ncu_re, a_im[i]))));
         }
     }
 }
@@ -255,246 +558,6 @@ fn subtract_rank_two<S: pulp::Simd>(
         let (ur, ui, wr, wi) = (u_re_tail[i], u_im_tail[i], w_re_tail[i], w_im_tail[i]);
         a_re_tail[i] -= ur * cw_re - ui * cw_im + wr * cu_re - wi * cu_im;
         a_im_tail[i] -= ur * cw_im + ui * cw_re + wr * cu_im + wi * cu_re;
-    }
-}
-
-/// Several Hermitian matrices of one size, interleaved so that one SIMD vector holds the same
-/// entry of each (lane ℓ is matrix ℓ): the reduction of [`SpectralWorkspace`] then runs on all
-/// of them at once with every operation a full vector operation, without the per-column
-/// remainders and horizontal sums that dominate a single reduction at n ≈ 40.
-#[derive(Debug, Default)]
-pub(crate) struct BatchWorkspace {
-    re: Vec<f64>,
-    im: Vec<f64>,
-    u_re: Vec<f64>,
-    u_im: Vec<f64>,
-    p_re: Vec<f64>,
-    p_im: Vec<f64>,
-    /// Per step, τ of each lane.
-    tau: Vec<f64>,
-    /// Diagonal and squared off-diagonal of the tridiagonal matrices, interleaved.
-    diagonal: Vec<f64>,
-    off_squared: Vec<f64>,
-    /// One lane's diagonal and squared off-diagonal, for the eigenvalue iteration.
-    lane_diagonal: Vec<f64>,
-    lane_off_squared: Vec<f64>,
-}
-
-/// [`hermitian_min_eigenvalue_bound`] of each of `matrices` (square, all of one size; lower
-/// triangles read), reduced a SIMD vector's width at a time. The arithmetic of each matrix is
-/// its own, whatever the others are: the bounds do not depend on how the matrices are batched.
-pub(crate) fn hermitian_min_eigenvalue_bounds(
-    matrices: &[MatRef<'_, c64>],
-    work: &mut BatchWorkspace,
-) -> Vec<Option<f64>> {
-    if matrices.first().is_none_or(|m| m.nrows() == 0) {
-        return vec![Some(f64::INFINITY); matrices.len()];
-    }
-    pulp::Arch::new().dispatch(BatchedSmallestEigenvalues { work, matrices })
-}
-
-struct BatchedSmallestEigenvalues<'a, 'm> {
-    work: &'a mut BatchWorkspace,
-    matrices: &'a [MatRef<'m, c64>],
-}
-
-impl pulp::WithSimd for BatchedSmallestEigenvalues<'_, '_> {
-    type Output = Vec<Option<f64>>;
-
-    #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, simd: S) -> Vec<Option<f64>> {
-        let lanes = S::F64_LANES;
-        let mut bounds = Vec::with_capacity(self.matrices.len());
-        for batch in self.matrices.chunks(lanes) {
-            self.work.load(batch, lanes);
-            self.work.tridiagonalise(simd);
-            let n = batch[0].nrows();
-            let work = &mut *self.work;
-            for lane in 0..batch.len() {
-                work.lane_diagonal.clear();
-                work.lane_diagonal.extend((0..n).map(|k| work.diagonal[k * lanes + lane]));
-                work.lane_off_squared.clear();
-                work.lane_off_squared
-                    .extend((0..n - 1).map(|k| work.off_squared[k * lanes + lane]));
-                bounds.push(tridiagonal_min_eigenvalue_bound(
-                    &work.lane_diagonal,
-                    &work.lane_off_squared,
-                ));
-            }
-        }
-        bounds
-    }
-}
-
-impl BatchWorkspace {
-    /// Interleaves the lower triangles of `batch` (at most `lanes` matrices of one size); lanes
-    /// past the batch hold zero matrices, whose reduction is the identity.
-    fn load(&mut self, batch: &[MatRef<'_, c64>], lanes: usize) {
-        let n = batch[0].nrows();
-        // Every entry read later (the lower triangle, but for the imaginary parts of the
-        // diagonal, which are never read) is written here, for every lane: no clearing.
-        for buffer in [&mut self.re, &mut self.im] {
-            buffer.resize(n * n * lanes, 0.0);
-        }
-        for j in 0..n {
-            for i in j..n {
-                let at = (j * n + i) * lanes;
-                let (re, im) = (&mut self.re[at..at + lanes], &mut self.im[at..at + lanes]);
-                for lane in 0..lanes {
-                    let value = batch.get(lane).map_or(c64::new(0.0, 0.0), |a| a[(i, j)]);
-                    re[lane] = value.re;
-                    im[lane] = value.im;
-                }
-            }
-        }
-        for buffer in [&mut self.u_re, &mut self.u_im, &mut self.p_re, &mut self.p_im] {
-            buffer.clear();
-            buffer.resize(n * lanes, 0.0);
-        }
-        self.tau.clear();
-        self.tau.resize(lanes, 0.0);
-        self.diagonal.clear();
-        self.diagonal.resize(n * lanes, 0.0);
-        self.off_squared.clear();
-        self.off_squared.resize(n * lanes, 0.0);
-    }
-
-    /// [`SpectralWorkspace::tridiagonalise`] lane by lane, in vector operations: the reflector of
-    /// each lane is set up in scalars (a lane whose column is already a multiple of e₁ gets
-    /// τ = 0, the identity), then p = τ A u, w = p − (τ/2)(uᴴp) u and A ← A − u wᴴ − w uᴴ run
-    /// on whole vectors.
-    #[inline(always)]
-    fn tridiagonalise<S: pulp::Simd>(&mut self, simd: S) {
-        let lanes = S::F64_LANES;
-        let n = self.u_re.len() / lanes;
-        let Self { re, im, u_re, u_im, p_re, p_im, tau, diagonal, off_squared, .. } = self;
-        for k in 0..n {
-            diagonal[k * lanes..(k + 1) * lanes]
-                .copy_from_slice(&re[(k * n + k) * lanes..(k * n + k + 1) * lanes]);
-            if k + 1 == n {
-                break;
-            }
-            let first = k + 1;
-            let m = n - first;
-            let column = (k * n + first) * lanes..(k * n + n) * lanes;
-            // The squared norm of each lane's column below the diagonal.
-            let (x_re, x_im) = (&re[column.clone()], &im[column]);
-            {
-                let (xr, _) = S::as_simd_f64s(x_re);
-                let (xi, _) = S::as_simd_f64s(x_im);
-                let mut total = simd.splat_f64s(0.0);
-                for (r, i) in xr.iter().zip(xi) {
-                    total = simd.mul_add_e_f64s(*r, *r, simd.mul_add_e_f64s(*i, *i, total));
-                }
-                let (out, _) = S::as_mut_simd_f64s(&mut off_squared[k * lanes..(k + 1) * lanes]);
-                out[0] = total;
-            }
-            u_re[..m * lanes].copy_from_slice(x_re);
-            u_im[..m * lanes].copy_from_slice(x_im);
-            for lane in 0..lanes {
-                let (a_re, a_im) = (x_re[lane], x_im[lane]);
-                let alpha_squared = a_re * a_re + a_im * a_im;
-                let norm_squared = off_squared[k * lanes + lane];
-                if norm_squared - alpha_squared <= 0.0 || !norm_squared.is_finite() {
-                    // Already a multiple of e₁ (or not finite, caught by the iteration): H = I.
-                    tau[lane] = if norm_squared.is_finite() { 0.0 } else { f64::NAN };
-                    continue;
-                }
-                let norm = norm_squared.sqrt();
-                let alpha_modulus = alpha_squared.sqrt();
-                let (phase_re, phase_im) = if alpha_modulus > 0.0 {
-                    (a_re / alpha_modulus, a_im / alpha_modulus)
-                } else {
-                    (1.0, 0.0)
-                };
-                u_re[lane] += phase_re * norm;
-                u_im[lane] += phase_im * norm;
-                tau[lane] = 1.0 / (norm * (norm + alpha_modulus));
-            }
-            let (tau_v, _) = S::as_simd_f64s(tau);
-            let tau_v = tau_v[0];
-            let (u_re_v, _) = S::as_simd_f64s(&u_re[..m * lanes]);
-            let (u_im_v, _) = S::as_simd_f64s(&u_im[..m * lanes]);
-            let (p_re_v, _) = S::as_mut_simd_f64s(&mut p_re[..m * lanes]);
-            let (p_im_v, _) = S::as_mut_simd_f64s(&mut p_im[..m * lanes]);
-            let zero = simd.splat_f64s(0.0);
-            p_re_v.fill(zero);
-            p_im_v.fill(zero);
-            // p = τ A u from the lower triangle (as in the single reduction).
-            {
-                let (a_re_all, _) = S::as_simd_f64s(re);
-                let (a_im_all, _) = S::as_simd_f64s(im);
-                for j in 0..m {
-                    let start = (first + j) * n + first + j;
-                    let (a_re, a_im) =
-                        (&a_re_all[start..start + m - j], &a_im_all[start..start + m - j]);
-                    let uj_re = simd.mul_f64s(tau_v, u_re_v[j]);
-                    let uj_im = simd.mul_f64s(tau_v, u_im_v[j]);
-                    p_re_v[j] = simd.mul_add_e_f64s(a_re[0], uj_re, p_re_v[j]);
-                    p_im_v[j] = simd.mul_add_e_f64s(a_re[0], uj_im, p_im_v[j]);
-                    let neg_uj_im = simd.neg_f64s(uj_im);
-                    // conj(a) v = (ar vr + ai vi) + i (ar vi − ai vr), in four sums that do not
-                    // wait on each other (one chain of dependent fused multiply-adds would set
-                    // the pace at its latency).
-                    let mut dots = [zero; 4];
-                    for i in 1..m - j {
-                        let (ar, ai) = (a_re[i], a_im[i]);
-                        let (vr, vi) = (u_re_v[j + i], u_im_v[j + i]);
-                        p_re_v[j + i] = simd.mul_add_e_f64s(
-                            ar,
-                            uj_re,
-                            simd.mul_add_e_f64s(ai, neg_uj_im, p_re_v[j + i]),
-                        );
-                        p_im_v[j + i] = simd.mul_add_e_f64s(
-                            ar,
-                            uj_im,
-                            simd.mul_add_e_f64s(ai, uj_re, p_im_v[j + i]),
-                        );
-                        dots[0] = simd.mul_add_e_f64s(ar, vr, dots[0]);
-                        dots[1] = simd.mul_add_e_f64s(ai, vi, dots[1]);
-                        dots[2] = simd.mul_add_e_f64s(ar, vi, dots[2]);
-                        dots[3] = simd.mul_add_e_f64s(ai, vr, dots[3]);
-                    }
-                    let dot_re = simd.add_f64s(dots[0], dots[1]);
-                    let dot_im = simd.sub_f64s(dots[2], dots[3]);
-                    p_re_v[j] = simd.mul_add_e_f64s(tau_v, dot_re, p_re_v[j]);
-                    p_im_v[j] = simd.mul_add_e_f64s(tau_v, dot_im, p_im_v[j]);
-                }
-            }
-            // w = p − (τ/2) Re(uᴴp) u, in place of p.
-            let (mut real_part, mut imaginary_part) = (zero, zero);
-            for i in 0..m {
-                real_part = simd.mul_add_e_f64s(u_re_v[i], p_re_v[i], real_part);
-                imaginary_part = simd.mul_add_e_f64s(u_im_v[i], p_im_v[i], imaginary_part);
-            }
-            let u_dot_p = simd.add_f64s(real_part, imaginary_part);
-            let neg_half = simd.mul_f64s(simd.splat_f64s(-0.5), simd.mul_f64s(tau_v, u_dot_p));
-            for i in 0..m {
-                p_re_v[i] = simd.mul_add_e_f64s(neg_half, u_re_v[i], p_re_v[i]);
-                p_im_v[i] = simd.mul_add_e_f64s(neg_half, u_im_v[i], p_im_v[i]);
-            }
-            // A ← A − u wᴴ − w uᴴ on the lower triangle.
-            let (a_re_all, _) = S::as_mut_simd_f64s(re);
-            let (a_im_all, _) = S::as_mut_simd_f64s(im);
-            for j in 0..m {
-                let start = (first + j) * n + first + j;
-                let (a_re, a_im) =
-                    (&mut a_re_all[start..start + m - j], &mut a_im_all[start..start + m - j]);
-                // conj(w_j) and conj(u_j), with negated parts.
-                let (ncw_re, cw_im) = (simd.neg_f64s(p_re_v[j]), simd.neg_f64s(p_im_v[j]));
-                let (ncu_re, cu_im) = (simd.neg_f64s(u_re_v[j]), simd.neg_f64s(u_im_v[j]));
-                let (ncw_im, ncu_im) = (simd.neg_f64s(cw_im), simd.neg_f64s(cu_im));
-                for i in 0..m - j {
-                    let (ur, ui, wr, wi) =
-                        (u_re_v[j + i], u_im_v[j + i], p_re_v[j + i], p_im_v[j + i]);
-                    let fma = |a, b, c| simd.mul_add_e_f64s(a, b, c);
-                    a_re[i] =
-                        fma(ur, ncw_re, fma(ui, cw_im, fma(wr, ncu_re, fma(wi, cu_im, a_re[i]))));
-                    a_im[i] =
-                        fma(ur, ncw_im, fma(ui, ncw_re, fma(wr, ncu_im, fma(wi, ncu_re, a_im[i]))));
-                }
-            }
-        }
     }
 }
 
@@ -702,7 +765,7 @@ mod tests {
     #[test]
     fn batched_bounds_match_single_ones_and_do_not_depend_on_the_batch() {
         let mut single = SpectralWorkspace::default();
-        let mut batch = BatchWorkspace::default();
+        let mut batch = SpectralWorkspace::default();
         for (n, count) in [(1, 1), (2, 3), (5, 6), (41, 4), (41, 9), (100, 2)] {
             let matrices: Vec<Mat<c64>> =
                 (0..count).map(|s| random_hermitian(n, 100 * n as u64 + s as u64)).collect();

@@ -10,8 +10,7 @@ use crate::factors::{BATCH_FROM, Factors, factorise};
 use crate::newton::Direction;
 use crate::problem::BlockKind;
 use crate::spectral::{
-    BatchWorkspace, SpectralWorkspace, hermitian_min_eigenvalue_bound,
-    hermitian_min_eigenvalue_bounds,
+    SpectralWorkspace, hermitian_min_eigenvalue_bound, hermitian_min_eigenvalue_bounds,
 };
 
 /// The iterate after a step, with its factors.
@@ -60,7 +59,6 @@ pub(crate) struct StepLengths {
 /// Scratch space of the step lengths ([`StepWorkspace::max_steps`]), kept across iterations.
 pub(crate) struct StepWorkspace {
     spectral: SpectralWorkspace,
-    batch: BatchWorkspace,
     /// Per side and block, L⁻¹ ΔV L⁻ᴴ and L⁻¹ ΔV (one pair each, so that blocks of different
     /// sizes do not resize and refill a shared pair at every call).
     products: Vec<(Mat<c64>, Mat<c64>)>,
@@ -68,11 +66,7 @@ pub(crate) struct StepWorkspace {
 
 impl StepWorkspace {
     pub(crate) fn new() -> Self {
-        StepWorkspace {
-            spectral: SpectralWorkspace::default(),
-            batch: BatchWorkspace::default(),
-            products: Vec::new(),
-        }
+        StepWorkspace { spectral: SpectralWorkspace::default(), products: Vec::new() }
     }
 
     /// The largest α_p with X + α_p ΔX ⪰ 0 and α_d with Z + α_d ΔZ ⪰ 0 over all blocks (∞ when
@@ -89,7 +83,7 @@ impl StepWorkspace {
         let sides = [(x, &factors.lx_inv, &direction.dx), (z, &factors.lz_inv, &direction.dz)];
         let mut alpha = [f64::INFINITY; 2];
         let blocks = sides[0].0.len();
-        let StepWorkspace { spectral, batch, products } = self;
+        let StepWorkspace { spectral, products } = self;
         products.resize_with(2 * blocks, || (Mat::new(), Mat::new()));
         // (side, index into `products`) of every full block's congruence.
         let mut full: Vec<(usize, usize)> = Vec::with_capacity(2 * blocks);
@@ -121,7 +115,7 @@ impl StepWorkspace {
             let matrices: Vec<MatRef<'_, c64>> =
                 group.iter().map(|&(_, index)| products[index].0.as_ref()).collect();
             let bounds = if matrices.len() >= BATCH_FROM {
-                hermitian_min_eigenvalue_bounds(&matrices, batch)
+                hermitian_min_eigenvalue_bounds(&matrices, spectral)
             } else {
                 matrices.iter().map(|m| hermitian_min_eigenvalue_bound(*m, spectral)).collect()
             };
