@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
-use starris::{RunResult, SWEEP_FORMAT, Scenario, SweepManifest, SweepSpec, result_is_case};
+use starris::{
+    CaseLabel, RunResult, SWEEP_FORMAT, Scenario, SweepManifest, SweepSpec, result_is_case,
+};
 
 use crate::output;
 
@@ -83,6 +85,20 @@ pub(crate) struct SweepDone {
     pub(crate) text: String,
 }
 
+/// The sweep's progress bar on standard error over `cases` (hidden when `quiet`).
+fn progress_bar(quiet: bool, cases: usize) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(cases as u64), ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template("[{elapsed_precise}] {bar:30} {pos}/{len} cases  {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    bar
+}
+
 /// Runs this shard's unfinished cases; returns the summary.
 pub(crate) fn sweep(request: SweepRequest) -> anyhow::Result<SweepDone> {
     let text = output::read_text(&request.spec_path, "sweep")?;
@@ -102,18 +118,7 @@ pub(crate) fn sweep(request: SweepRequest) -> anyhow::Result<SweepDone> {
     let manifest_json = serde_json::to_string_pretty(&manifest)? + "\n";
     output::write_atomically(&request.out.join("sweep.json"), manifest_json.as_bytes())?;
 
-    let bar = if request.quiet {
-        ProgressBar::hidden()
-    } else {
-        let bar =
-            ProgressBar::with_draw_target(Some(mine.len() as u64), ProgressDrawTarget::stderr());
-        bar.set_style(
-            ProgressStyle::with_template("[{elapsed_precise}] {bar:30} {pos}/{len} cases  {msg}")
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-        bar.enable_steady_tick(std::time::Duration::from_millis(200));
-        bar
-    };
+    let bar = progress_bar(request.quiet, mine.len());
     let (mut skipped, mut ran, mut reused) = (0, 0, 0);
     let mut recomputed = Vec::new();
     // Finished case files by computation key: a case whose run another case already is (no
@@ -226,75 +231,54 @@ fn csv_field(text: &str) -> String {
     }
 }
 
-/// Gathers every finished case of the manifest in `dir`, re-evaluates each, and writes
-/// `merged.csv` and `merged.json`; fails on missing cases unless `allow_missing`, and on any
-/// failed evaluation.
-pub(crate) fn merge(dir: &Path, allow_missing: bool) -> anyhow::Result<String> {
-    let manifest_path = dir.join("sweep.json");
-    let text = output::read_text(&manifest_path, "sweep manifest")?;
-    let manifest: SweepManifest = serde_json::from_str(&text)
-        .with_context(|| format!("{} is not a sweep manifest", manifest_path.display()))?;
-    if manifest.format != SWEEP_FORMAT {
-        bail!("{} has format `{}`, not `{SWEEP_FORMAT}`", manifest_path.display(), manifest.format);
+/// The merged row of the case `label` from its file at `path`, re-evaluated, with the failed
+/// checks if it fails evaluation; `None` if the file is missing.
+fn merged_row(path: &Path, label: &CaseLabel) -> anyhow::Result<Option<(Row, Option<String>)>> {
+    let text = match std::fs::read(path) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => bail!("case file {}: {e}", path.display()),
+        Ok(bytes) => String::from_utf8(bytes)
+            .map_err(|e| anyhow::anyhow!("case file {} is not UTF-8 text: {e}", path.display()))?,
+    };
+    let result =
+        RunResult::from_json(&text).with_context(|| format!("case file {}", path.display()))?;
+    if !result_is_case(&result, &label.id) {
+        bail!("{} does not hold case {} (its inputs hash differently)", path.display(), label.id);
     }
-    let mut rows = Vec::new();
-    let mut missing = Vec::new();
-    let mut failures = Vec::new();
-    for label in &manifest.cases {
-        let path = case_path(dir, &label.id);
-        let text = match std::fs::read(&path) {
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-                missing.push(label.id.clone());
-                continue;
-            }
-            Err(e) => bail!("case file {}: {e}", path.display()),
-            Ok(bytes) => String::from_utf8(bytes).map_err(|e| {
-                anyhow::anyhow!("case file {} is not UTF-8 text: {e}", path.display())
-            })?,
-        };
-        let result =
-            RunResult::from_json(&text).with_context(|| format!("case file {}", path.display()))?;
-        if !result_is_case(&result, &label.id) {
-            bail!(
-                "{} does not hold case {} (its inputs hash differently)",
-                path.display(),
-                label.id
-            );
-        }
-        let scenario = Scenario::validate(result.scenario.clone())
-            .with_context(|| format!("the scenario stored in {}", path.display()))?;
-        let evaluation = starris::evaluate(&scenario, &result)?;
-        if !evaluation.passed {
-            failures.push(format!(
-                "case file {} fails evaluation: {}",
-                path.display(),
-                failed_checks(&evaluation)
-            ));
-        }
-        rows.push(Row {
-            id: label.id.clone(),
-            scheme: label.scheme.to_string(),
-            seed: label.seed,
-            overrides: label.overrides.clone(),
-            elements: scenario.elements(),
-            status: serde_json::to_value(result.status)?.as_str().unwrap_or_default().to_owned(),
-            outer_iterations: result.outer_iterations,
-            initial_objective_bps_hz: result.initial_objective_bps_hz,
-            objective_bps_hz: result.objective_bps_hz,
-            average_sum_rate_bps_hz: result.average_sum_rate_bps_hz,
-            total_s: result.timings.total_s,
-            evaluation_passed: evaluation.passed,
-        });
-    }
+    let scenario = Scenario::validate(result.scenario.clone())
+        .with_context(|| format!("the scenario stored in {}", path.display()))?;
+    let evaluation = starris::evaluate(&scenario, &result)?;
+    let failure = (!evaluation.passed).then(|| {
+        format!("case file {} fails evaluation: {}", path.display(), failed_checks(&evaluation))
+    });
+    let row = Row {
+        id: label.id.clone(),
+        scheme: label.scheme.to_string(),
+        seed: label.seed,
+        overrides: label.overrides.clone(),
+        elements: scenario.elements(),
+        status: serde_json::to_value(result.status)?.as_str().unwrap_or_default().to_owned(),
+        outer_iterations: result.outer_iterations,
+        initial_objective_bps_hz: result.initial_objective_bps_hz,
+        objective_bps_hz: result.objective_bps_hz,
+        average_sum_rate_bps_hz: result.average_sum_rate_bps_hz,
+        total_s: result.timings.total_s,
+        evaluation_passed: evaluation.passed,
+    };
+    Ok(Some((row, failure)))
+}
+
+/// The merged table as CSV, a column per `grid` path after the id, scheme and seed.
+fn merged_csv(grid: &[String], rows: &[Row]) -> String {
     let mut csv = String::from("id,scheme,seed");
-    for path in &manifest.grid {
+    for path in grid {
         csv += &format!(",{}", csv_field(path));
     }
     csv += ",elements,status,outer_iterations,initial_objective_bps_hz,objective_bps_hz,\
-            average_sum_rate_bps_hz,total_s,evaluation_passed\n";
-    for r in &rows {
+        average_sum_rate_bps_hz,total_s,evaluation_passed\n";
+    for r in rows {
         csv += &format!("{},{},{}", r.id, r.scheme, r.seed);
-        for path in &manifest.grid {
+        for path in grid {
             csv += &format!(
                 ",{}",
                 csv_field(&r.overrides.get(path).map_or(String::new(), |v| v.to_string()))
@@ -312,6 +296,33 @@ pub(crate) fn merge(dir: &Path, allow_missing: bool) -> anyhow::Result<String> {
             r.evaluation_passed
         );
     }
+    csv
+}
+
+/// Gathers every finished case of the manifest in `dir`, re-evaluates each, and writes
+/// `merged.csv` and `merged.json`; fails on missing cases unless `allow_missing`, and on any
+/// failed evaluation.
+pub(crate) fn merge(dir: &Path, allow_missing: bool) -> anyhow::Result<String> {
+    let manifest_path = dir.join("sweep.json");
+    let text = output::read_text(&manifest_path, "sweep manifest")?;
+    let manifest: SweepManifest = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not a sweep manifest", manifest_path.display()))?;
+    if manifest.format != SWEEP_FORMAT {
+        bail!("{} has format `{}`, not `{SWEEP_FORMAT}`", manifest_path.display(), manifest.format);
+    }
+    let mut rows = Vec::new();
+    let mut missing = Vec::new();
+    let mut failures = Vec::new();
+    for label in &manifest.cases {
+        let path = case_path(dir, &label.id);
+        let Some((row, failure)) = merged_row(&path, label)? else {
+            missing.push(label.id.clone());
+            continue;
+        };
+        failures.extend(failure);
+        rows.push(row);
+    }
+    let csv = merged_csv(&manifest.grid, &rows);
     let failed = rows.iter().filter(|r| !r.evaluation_passed).count();
     let merged = Merged { format: "starris-merged/1", grid: manifest.grid.clone(), missing, rows };
     output::write_atomically(&dir.join("merged.csv"), csv.as_bytes())?;

@@ -129,28 +129,7 @@ pub fn read_limited(text: &str, memory_limit_bytes: u64) -> Result<Problem, SdpE
         if fields.is_empty() || l.trim_start().starts_with('"') || l.trim_start().starts_with('*') {
             continue;
         }
-        if fields.len() != 5 {
-            return Err(fail(n, SdpaReason::EntryFields(fields.len())));
-        }
-        let matrix = integer(fields[0], n)?;
-        let block = integer(fields[1], n)?;
-        let (row, col) = (integer(fields[2], n)?, integer(fields[3], n)?);
-        let value = number(fields[4], n)?;
-        if matrix < 0 || matrix as usize > m {
-            return Err(fail(n, SdpaReason::MatrixOutOfRange));
-        }
-        if block < 1 || block as usize > nblocks {
-            return Err(fail(n, SdpaReason::BlockOutOfRange));
-        }
-        let spec = blocks[block as usize - 1];
-        if row < 1 || col < 1 || row as usize > spec.size || col as usize > spec.size {
-            return Err(fail(n, SdpaReason::IndexOutOfRange));
-        }
-        if spec.kind == BlockKind::Diagonal && row != col {
-            return Err(fail(n, SdpaReason::OffDiagonalInDiagonalBlock));
-        }
-        let (matrix, block) = (matrix as usize, block as usize - 1);
-        let (r, c) = (row.min(col) as usize - 1, row.max(col) as usize - 1);
+        let Entry { matrix, block, r, c, value } = entry(&fields, n, m, &blocks)?;
         if let Some(previous) = seen.insert((matrix, block, r, c), value) {
             if previous != value {
                 return Err(fail(n, SdpaReason::Duplicate));
@@ -167,6 +146,46 @@ pub fn read_limited(text: &str, memory_limit_bytes: u64) -> Result<Problem, SdpE
     // The checks above carry line numbers; the builder's own (none expected to fire after
     // them) keep their typed reason.
     builder.build()
+}
+
+/// One entry line: matrix (0 for C), block, upper-triangle position (0-based) and value.
+struct Entry {
+    matrix: usize,
+    block: usize,
+    r: usize,
+    c: usize,
+    value: f64,
+}
+
+/// Reads the five `fields` of entry line `n` against m constraints and the `blocks`.
+fn entry(fields: &[&str], n: usize, m: usize, blocks: &[Block]) -> Result<Entry, SdpError> {
+    if fields.len() != 5 {
+        return Err(fail(n, SdpaReason::EntryFields(fields.len())));
+    }
+    let matrix = integer(fields[0], n)?;
+    let block = integer(fields[1], n)?;
+    let (row, col) = (integer(fields[2], n)?, integer(fields[3], n)?);
+    let value = number(fields[4], n)?;
+    if matrix < 0 || matrix as usize > m {
+        return Err(fail(n, SdpaReason::MatrixOutOfRange));
+    }
+    if block < 1 || block as usize > blocks.len() {
+        return Err(fail(n, SdpaReason::BlockOutOfRange));
+    }
+    let spec = blocks[block as usize - 1];
+    if row < 1 || col < 1 || row as usize > spec.size || col as usize > spec.size {
+        return Err(fail(n, SdpaReason::IndexOutOfRange));
+    }
+    if spec.kind == BlockKind::Diagonal && row != col {
+        return Err(fail(n, SdpaReason::OffDiagonalInDiagonalBlock));
+    }
+    Ok(Entry {
+        matrix: matrix as usize,
+        block: block as usize - 1,
+        r: row.min(col) as usize - 1,
+        c: row.max(col) as usize - 1,
+        value,
+    })
 }
 
 /// Dense upper-triangle entries of one block's data, low-rank terms expanded.

@@ -11,7 +11,7 @@ use starris_conic::c64;
 
 use crate::error::SrocrError;
 use crate::extract::{coefficients_from, principal};
-use crate::p3::{Diagonal, P3, P3Input, P3User, solve};
+use crate::p3::{Diagonal, P3, P3Input, P3Solution, P3User, solve};
 
 /// Settings of Algorithm 1; [`BeamformingSettings::validate`] turns them into the
 /// [`Beamformer`] that runs it.
@@ -389,7 +389,7 @@ impl Beamformer {
         let mut previous_objective = f64::NAN;
         let mut trace = Vec::new();
         let mut status = SrocrStatus::IterationLimit;
-        'steps: for iteration in 0..s.max_iterations {
+        for iteration in 0..s.max_iterations {
             let outcome = solve(&P3Input {
                 sizes,
                 auxiliary,
@@ -423,21 +423,10 @@ impl Beamformer {
                     continue;
                 }
             };
-            let mut u_sides: [Vec<c64>; 2] = [Vec::new(), Vec::new()];
-            for p in 0..2 {
-                if sizes[p] == 0 {
-                    continue;
-                }
-                let Some(found) = principal(&solution.matrices[p]) else {
-                    status = SrocrStatus::SolverTrouble(starris_conic::Status::NumericalError);
-                    break 'steps;
-                };
-                rule.ratio[p] = found.rank_ratio;
-                rule.e_max[p] = found.unit;
-                u_sides[p] =
-                    if auxiliary[p] { coefficients_from(&found.vector) } else { found.vector };
-            }
-            let candidate = assemble(layout, &u_sides);
+            let Some(candidate) = extract(&solution, (sizes, auxiliary), layout, &mut rule) else {
+                status = SrocrStatus::SolverTrouble(starris_conic::Status::NumericalError);
+                break;
+            };
             let (rate, _) = exact(input, &candidate)?;
             if rate > best_rate {
                 (best, best_rate, improved) = (candidate, rate, true);
@@ -651,6 +640,28 @@ fn best_start(
         }
     }
     Ok(best)
+}
+
+/// The point SROCR extracts from a solved P3: each side's principal eigenvector, scaled back by
+/// the auxiliary coordinate where there is one ([`coefficients_from`]); its rank ratio and unit
+/// vector go to `rule`. `None` if an eigendecomposition fails.
+fn extract(
+    solution: &P3Solution,
+    (sizes, auxiliary): ([usize; 2], [bool; 2]),
+    layout: &Layout,
+    rule: &mut SrocrRule,
+) -> Option<SlotCoefficients> {
+    let mut u_sides: [Vec<c64>; 2] = [Vec::new(), Vec::new()];
+    for p in 0..2 {
+        if sizes[p] == 0 {
+            continue;
+        }
+        let found = principal(&solution.matrices[p])?;
+        rule.ratio[p] = found.rank_ratio;
+        rule.e_max[p] = found.unit;
+        u_sides[p] = if auxiliary[p] { coefficients_from(&found.vector) } else { found.vector };
+    }
+    Some(assemble(layout, &u_sides))
 }
 
 /// Coefficients from the extracted u per side: β clipped to [0, 1] and, for energy splitting,
