@@ -2,13 +2,14 @@
 
 use num_complex::Complex64;
 
-use crate::error::{ChannelError, Reason, Side};
+use crate::error::{ChannelError, Reason};
 use crate::fading::Fading;
 use crate::geometry::{
     cos_surface_user, cos_uav_surface, steering_vector, surface_user_distance_m,
     uav_surface_distance_m, uav_user_distance_m,
 };
 use crate::scenario::ValidScenario;
+use crate::side::Side;
 use crate::surface::{SlotCoefficients, SurfaceKind};
 
 /// Whether channels are in physical units or divided by σ (so that the noise power is 1).

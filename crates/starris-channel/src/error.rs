@@ -1,5 +1,7 @@
 //! The crate's one error type: why a scenario, a set of coefficients or a rate query was refused.
 
+use crate::side::Side;
+
 /// Why a value was refused. Small and `Copy`, carrying the offending numbers where they help.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum Reason {
@@ -127,25 +129,6 @@ pub enum Reason {
         /// The repeated index.
         index: usize,
     },
-}
-
-/// The user-side label, as it appears in scenario files.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Side {
-    /// The reflection space `x > x_R`, where the UAV flies.
-    Reflection,
-    /// The transmission space `x < x_R`, behind the surface.
-    Transmission,
-}
-
-impl std::fmt::Display for Side {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            Side::Reflection => "reflection",
-            Side::Transmission => "transmission",
-        })
-    }
 }
 
 /// Every failure of this crate.

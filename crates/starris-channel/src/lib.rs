@@ -34,12 +34,13 @@ mod fading;
 pub mod geometry;
 mod rates;
 mod scenario;
+mod side;
 mod surface;
 
 pub use budget::{coherent_cascade_snr_db, mean_direct_snr_db};
 pub use channel::{ChannelModel, Normalisation, SlotChannel};
 pub use constraints::{TrajectoryViolation, trajectory_violation};
-pub use error::{ChannelError, Reason, Side};
+pub use error::{ChannelError, Reason};
 pub use fading::Fading;
 pub use num_complex::Complex64;
 pub use rates::{
@@ -52,4 +53,5 @@ pub use scenario::{
     NOISE_RANGE_DBM, PAPER_SCENARIO_TOML, Propagation, REFERENCE_GAIN_RANGE_DB,
     SPACING_RANGE_WAVELENGTHS, Scenario, Surface, Uav, User, ValidScenario, distance,
 };
+pub use side::{PerSide, Side};
 pub use surface::{SlotCoefficients, SurfaceKind};

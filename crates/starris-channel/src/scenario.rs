@@ -2,7 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{ChannelError, Reason, Side};
+use crate::error::{ChannelError, Reason};
+use crate::side::Side;
 
 /// The default scenario of MODEL.md §1 as a commented TOML file (also `scenarios/paper.toml`).
 pub const PAPER_SCENARIO_TOML: &str = include_str!("paper.toml");

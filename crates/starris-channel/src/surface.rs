@@ -3,9 +3,10 @@
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{ChannelError, Reason, Side};
+use crate::error::{ChannelError, Reason};
 use crate::geometry::cos_uav_surface;
 use crate::scenario::ValidScenario;
+use crate::side::Side;
 
 /// What stands at ω_R, and so which coefficient vectors each side has.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]

@@ -30,8 +30,8 @@ fn main() {
             slot.exact_after_bps_hz,
             slot.sdp_objective_bps_hz,
             slot.iterations,
-            slot.rank_ratio[0],
-            slot.rank_ratio[1],
+            slot.rank_ratio.reflection,
+            slot.rank_ratio.transmission,
             slot.status,
             if slot.fell_back { " (fell back)" } else { "" },
             slot.time.as_secs_f64() * 1e3

@@ -4,8 +4,8 @@
 use std::time::{Duration, Instant};
 
 use starris_channel::{
-    ChannelModel, Complex64, DecodingOrder, SlotChannel, SlotCoefficients, SlotDecision,
-    SurfaceKind, sic_rates_bps_hz,
+    ChannelModel, Complex64, DecodingOrder, PerSide, Side, SlotChannel, SlotCoefficients,
+    SlotDecision, SurfaceKind, sic_rates_bps_hz,
 };
 use starris_conic::c64;
 
@@ -122,15 +122,15 @@ impl std::fmt::Display for SrocrStatus {
 /// One P3 solve of Algorithm 1.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SrocrStep {
-    /// α per side (reflection, transmission) used in this solve; 0 is the plain relaxation,
-    /// NaN for a side without a matrix.
-    pub alpha: [f64; 2],
+    /// α per side used in this solve; 0 is the plain relaxation, NaN for a side without a
+    /// matrix.
+    pub alpha: PerSide<f64>,
     /// The conic status.
     pub status: starris_conic::Status,
     /// The surrogate sum rate Σ R̄_k of the solution (NaN if unsolved).
     pub sdp_objective_bps_hz: f64,
     /// λ_max/Tr per side of the solution (NaN if unsolved).
-    pub rank_ratio: [f64; 2],
+    pub rank_ratio: PerSide<f64>,
     /// The exact sum rate of the extracted rank-one point (NaN if unsolved).
     pub exact_bps_hz: f64,
 }
@@ -150,9 +150,9 @@ pub struct SlotBeamforming {
     /// The last solved SDP objective (NaN if none).
     pub sdp_objective_bps_hz: f64,
     /// α per side at the end.
-    pub alpha: [f64; 2],
+    pub alpha: PerSide<f64>,
     /// λ_max/Tr per side of the last solved SDP.
-    pub rank_ratio: [f64; 2],
+    pub rank_ratio: PerSide<f64>,
     /// P3 solves.
     pub iterations: usize,
     /// How it ended.
@@ -214,14 +214,6 @@ pub struct Beamformer {
     settings: BeamformingSettings,
 }
 
-/// Side index of the lifted matrices.
-fn side_index(side: starris_channel::Side) -> usize {
-    match side {
-        starris_channel::Side::Reflection => 0,
-        starris_channel::Side::Transmission => 1,
-    }
-}
-
 /// The exact sum rate of coefficients (re-sorting the order if their gains break it).
 fn exact(
     input: &SlotInput<'_>,
@@ -242,7 +234,7 @@ fn exact(
 /// Which elements each side's matrix covers, and its diagonal rule.
 struct Layout {
     /// Active element indices per side (into the side's coefficient vector).
-    active: [Vec<usize>; 2],
+    active: PerSide<Vec<usize>>,
     diagonal: Diagonal,
     /// Element count per side.
     elements: usize,
@@ -253,8 +245,8 @@ struct Run {
     best: SlotCoefficients,
     improved: bool,
     sdp_objective: f64,
-    alpha: [f64; 2],
-    rank_ratio: [f64; 2],
+    alpha: PerSide<f64>,
+    rank_ratio: PerSide<f64>,
     status: SrocrStatus,
     trace: Vec<SrocrStep>,
 }
@@ -283,7 +275,7 @@ impl Beamformer {
         let elements = input.start.reflection.len();
         let all: Vec<usize> = (0..elements).collect();
         let every_element =
-            |diagonal| Layout { active: [all.clone(), all.clone()], diagonal, elements };
+            |diagonal| Layout { active: PerSide::both(all.clone()), diagonal, elements };
         let run = match input.kind {
             SurfaceKind::NoSurface => None,
             SurfaceKind::EnergySplitting => {
@@ -297,7 +289,7 @@ impl Beamformer {
                 let relaxed = self.run(input, &split, input.start, f64::NEG_INFINITY)?;
                 // Round by a threshold on β^r, keep the phases; every threshold is tried (the
                 // M + 1 prefixes of the elements sorted by β^r) and the best by exact rate kept.
-                let beta_r = relaxed.best.beta(starris_channel::Side::Reflection);
+                let beta_r = relaxed.best.beta(Side::Reflection);
                 let mut by_beta: Vec<usize> = (0..elements).collect();
                 by_beta.sort_by(|&a, &b| beta_r[b].total_cmp(&beta_r[a]));
                 let mut to_reflection = vec![false; elements];
@@ -313,10 +305,10 @@ impl Beamformer {
                         to_reflection.clone_from(&candidate);
                     }
                 }
-                let active = [
-                    (0..elements).filter(|&m| to_reflection[m]).collect(),
-                    (0..elements).filter(|&m| !to_reflection[m]).collect(),
-                ];
+                let active = PerSide {
+                    reflection: (0..elements).filter(|&m| to_reflection[m]).collect(),
+                    transmission: (0..elements).filter(|&m| !to_reflection[m]).collect(),
+                };
                 let layout = Layout { active, diagonal: Diagonal::Unit, elements };
                 let mut phases = self.run(input, &layout, &rounded, rounded_rate.max(before))?;
                 phases.trace.splice(0..0, relaxed.trace);
@@ -333,8 +325,8 @@ impl Beamformer {
                 exact_before_bps_hz: before,
                 exact_after_bps_hz: before,
                 sdp_objective_bps_hz: f64::NAN,
-                alpha: [f64::NAN; 2],
-                rank_ratio: [f64::NAN; 2],
+                alpha: PerSide::both(f64::NAN),
+                rank_ratio: PerSide::both(f64::NAN),
                 iterations: 0,
                 status: SrocrStatus::NothingToOptimise,
                 fell_back: false,
@@ -408,7 +400,7 @@ impl Beamformer {
                         alpha: used_alpha,
                         status: conic_status,
                         sdp_objective_bps_hz: f64::NAN,
-                        rank_ratio: [f64::NAN; 2],
+                        rank_ratio: PerSide::both(f64::NAN),
                         exact_bps_hz: f64::NAN,
                     });
                     // Without an SROCR constraint to loosen, a failed step is the solver's.
@@ -435,7 +427,9 @@ impl Beamformer {
                 alpha: used_alpha,
                 status: solution.status,
                 sdp_objective_bps_hz: solution.objective_bps_hz,
-                rank_ratio: [0, 1].map(|p| if sizes[p] > 0 { rule.ratio[p] } else { f64::NAN }),
+                rank_ratio: PerSide::from_fn(|side| {
+                    if sizes[side] > 0 { rule.ratio[side] } else { f64::NAN }
+                }),
                 exact_bps_hz: rate,
             });
             sdp_objective = solution.objective_bps_hz;
@@ -518,24 +512,26 @@ impl Beamformer {
 /// P3's lifting of one slot: which sides have the auxiliary coordinate t, each side's matrix
 /// size (0: no matrix), and the users' lifted rows over the active elements.
 struct Lifting {
-    auxiliary: [bool; 2],
-    sizes: [usize; 2],
+    auxiliary: PerSide<bool>,
+    sizes: PerSide<usize>,
     users: Vec<P3User>,
 }
 
 fn lifting(input: &SlotInput<'_>, layout: &Layout, in_force: &SlotDecision) -> Lifting {
     let (order, powers_w) = (&in_force.order, &in_force.powers_w[..]);
     let users = order.len();
-    let sides: Vec<usize> = input.channel.sides.iter().map(|&p| side_index(p)).collect();
+    let sides = &input.channel.sides;
     // Without a direct link on a side, t would decouple from its elements and keep
     // λ_max/Tr ≤ M/(M + 1), so SROCR could never reach rank one: the side has no t.
-    let auxiliary = [0, 1]
-        .map(|p| (0..users).any(|k| sides[k] == p && input.channel.direct[k].norm_sqr() > 0.0));
-    let sizes = [0, 1].map(|p| {
-        if layout.active[p].is_empty() && (layout.diagonal == Diagonal::Unit || !auxiliary[p]) {
+    let auxiliary = PerSide::from_fn(|side| {
+        (0..users).any(|k| sides[k] == side && input.channel.direct[k].norm_sqr() > 0.0)
+    });
+    let sizes = PerSide::from_fn(|side| {
+        let active = &layout.active[side];
+        if active.is_empty() && (layout.diagonal == Diagonal::Unit || !auxiliary[side]) {
             0
         } else {
-            layout.active[p].len() + usize::from(auxiliary[p])
+            active.len() + usize::from(auxiliary[side])
         }
     });
     let mut position = vec![0; users];
@@ -559,40 +555,41 @@ fn lifting(input: &SlotInput<'_>, layout: &Layout, in_force: &SlotDecision) -> L
 /// The SROCR constraint per side (MODEL.md §3): α, its step Δ, the last principal direction
 /// and rank ratio.
 struct SrocrRule {
-    sizes: [usize; 2],
-    alpha: [f64; 2],
-    delta: [f64; 2],
-    e_max: [Vec<c64>; 2],
-    ratio: [f64; 2],
+    sizes: PerSide<usize>,
+    alpha: PerSide<f64>,
+    delta: PerSide<f64>,
+    e_max: PerSide<Vec<c64>>,
+    ratio: PerSide<f64>,
 }
 
 impl SrocrRule {
-    fn new(sizes: [usize; 2]) -> SrocrRule {
+    fn new(sizes: PerSide<usize>) -> SrocrRule {
         SrocrRule {
             sizes,
-            alpha: [0.0, 0.0],
-            delta: [f64::NAN; 2],
-            e_max: [Vec::new(), Vec::new()],
-            ratio: [f64::NAN; 2],
+            alpha: PerSide::both(0.0),
+            delta: PerSide::both(f64::NAN),
+            e_max: PerSide::default(),
+            ratio: PerSide::both(f64::NAN),
         }
     }
 
     /// The constraint of each side with a matrix and α > 0.
-    fn constraints(&self) -> [Option<(f64, &[c64])>; 2] {
-        [0, 1].map(|p| {
-            (self.sizes[p] > 0 && self.alpha[p] > 0.0).then(|| (self.alpha[p], &self.e_max[p][..]))
+    fn constraints(&self) -> PerSide<Option<(f64, &[c64])>> {
+        PerSide::from_fn(|side| {
+            let on = self.sizes[side] > 0 && self.alpha[side] > 0.0;
+            on.then(|| (self.alpha[side], &self.e_max[side][..]))
         })
     }
 
     /// α as the trace records it (NaN for a side without a matrix).
-    fn alpha_used(&self) -> [f64; 2] {
-        [0, 1].map(|p| if self.sizes[p] > 0 { self.alpha[p] } else { f64::NAN })
+    fn alpha_used(&self) -> PerSide<f64> {
+        PerSide::from_fn(|side| if self.sizes[side] > 0 { self.alpha[side] } else { f64::NAN })
     }
 
     /// After an infeasible step: keep the previous E, halve Δ; true when Δ fell below `floor`.
     fn loosen(&mut self, floor: f64) -> bool {
         let mut floor_hit = false;
-        for p in 0..2 {
+        for p in Side::BOTH {
             if self.sizes[p] > 0 && self.alpha[p] > 0.0 {
                 self.delta[p] *= 0.5;
                 floor_hit |= self.delta[p] < floor;
@@ -606,7 +603,7 @@ impl SrocrRule {
     /// gets α = 0: with α → 1 the constraint pins E to the previous e_max and the Taylor-point
     /// SCA only creeps). Returns whether every side is rank one.
     fn tighten(&mut self, s: &BeamformingSettings) -> bool {
-        for p in 0..2 {
+        for p in Side::BOTH {
             if self.sizes[p] == 0 {
                 continue;
             }
@@ -620,7 +617,9 @@ impl SrocrRule {
             }
             self.alpha[p] = (self.ratio[p] + self.delta[p]).min(1.0);
         }
-        (0..2).all(|p| self.sizes[p] == 0 || 1.0 - self.ratio[p] <= s.rank_tolerance)
+        Side::BOTH
+            .into_iter()
+            .all(|p| self.sizes[p] == 0 || 1.0 - self.ratio[p] <= s.rank_tolerance)
     }
 }
 
@@ -647,12 +646,12 @@ fn best_start(
 /// vector go to `rule`. `None` if an eigendecomposition fails.
 fn extract(
     solution: &P3Solution,
-    (sizes, auxiliary): ([usize; 2], [bool; 2]),
+    (sizes, auxiliary): (PerSide<usize>, PerSide<bool>),
     layout: &Layout,
     rule: &mut SrocrRule,
 ) -> Option<SlotCoefficients> {
-    let mut u_sides: [Vec<c64>; 2] = [Vec::new(), Vec::new()];
-    for p in 0..2 {
+    let mut u_sides: PerSide<Vec<c64>> = PerSide::default();
+    for p in Side::BOTH {
         if sizes[p] == 0 {
             continue;
         }
@@ -666,32 +665,28 @@ fn extract(
 
 /// Coefficients from the extracted u per side: β clipped to [0, 1] and, for energy splitting,
 /// renormalised so that β^r + β^t = 1; unit modulus on active elements and 0 elsewhere otherwise.
-fn assemble(layout: &Layout, u_sides: &[Vec<c64>; 2]) -> SlotCoefficients {
-    let mut sides = [
-        vec![Complex64::new(0.0, 0.0); layout.elements],
-        vec![Complex64::new(0.0, 0.0); layout.elements],
-    ];
+fn assemble(layout: &Layout, u_sides: &PerSide<Vec<c64>>) -> SlotCoefficients {
+    let mut sides = PerSide::both(vec![Complex64::new(0.0, 0.0); layout.elements]);
     match layout.diagonal {
         Diagonal::Coupled => {
             for m in 0..layout.elements {
-                let (ur, ut) = (u_sides[0][m], u_sides[1][m]);
+                let (ur, ut) = (u_sides.reflection[m], u_sides.transmission[m]);
                 let (br, bt) = (ur.norm_sqr().min(1.0), ut.norm_sqr().min(1.0));
                 let total = br + bt;
                 let (br, bt) = if total > 0.0 { (br / total, bt / total) } else { (0.5, 0.5) };
-                sides[0][m] = Complex64::from_polar(br.sqrt(), ur.arg());
-                sides[1][m] = Complex64::from_polar(bt.sqrt(), ut.arg());
+                sides.reflection[m] = Complex64::from_polar(br.sqrt(), ur.arg());
+                sides.transmission[m] = Complex64::from_polar(bt.sqrt(), ut.arg());
             }
         }
         Diagonal::Unit => {
-            for p in 0..2 {
+            for p in Side::BOTH {
                 for (i, &m) in layout.active[p].iter().enumerate() {
                     sides[p][m] = Complex64::from_polar(1.0, u_sides[p][i].arg());
                 }
             }
         }
     }
-    let [reflection, transmission] = sides;
-    SlotCoefficients { reflection, transmission }
+    SlotCoefficients { reflection: sides.reflection, transmission: sides.transmission }
 }
 
 /// Mode selection from energy-splitting coefficients: each element wholly to one side, with the

@@ -5,6 +5,8 @@ use starris_conic::{
     Affine, Backend, Constraint, Domain, MatVar, MatrixKind, Model, Settings, c64,
 };
 
+use starris_channel::{PerSide, Side};
+
 use crate::error::SrocrError;
 use crate::taylor::{rate_bound, rate_slopes};
 
@@ -21,8 +23,8 @@ pub(crate) enum Diagonal {
 /// The users as P3 sees them: the lifted row restricted to the side's active elements.
 #[derive(Debug, Clone)]
 pub(crate) struct P3User {
-    /// Index of the side's matrix (0 reflection, 1 transmission).
-    pub side: usize,
+    /// The side whose matrix the user's gain is read from.
+    pub side: Side,
     /// w = conj(v) for S = wᴴ E w, v = [c_active, h].
     pub w: Vec<c64>,
     /// p_k.
@@ -35,10 +37,10 @@ pub(crate) struct P3User {
 pub(crate) struct P3Input<'a> {
     /// The size (active elements, + 1 with the auxiliary coordinate) of each side's matrix; 0
     /// for a side without one.
-    pub sizes: [usize; 2],
+    pub sizes: PerSide<usize>,
     /// Per side, whether its matrix has the auxiliary coordinate t (last row and column) that
     /// carries the direct links; a side none of whose users has a direct link has none.
-    pub auxiliary: [bool; 2],
+    pub auxiliary: PerSide<bool>,
     pub diagonal: Diagonal,
     pub users: &'a [P3User],
     /// The decoding order, weakest first.
@@ -46,14 +48,14 @@ pub(crate) struct P3Input<'a> {
     /// S⁰_k, the Taylor point's gains.
     pub taylor_gains: &'a [f64],
     /// Per side: (α, e_max) when the SROCR constraint is on.
-    pub srocr: [Option<(f64, &'a [c64])>; 2],
+    pub srocr: PerSide<Option<(f64, &'a [c64])>>,
     pub tolerance: f64,
 }
 
 /// A solved P3.
 pub(crate) struct P3Solution {
     /// The lifted matrices (an empty matrix for a side without one).
-    pub matrices: [starris_conic::Mat<c64>; 2],
+    pub matrices: PerSide<starris_conic::Mat<c64>>,
     /// S_k = Tr(V_k E) at the solution.
     pub gains: Vec<f64>,
     /// Σ_k R̄_k, the surrogate sum rate at the solution (bit/s/Hz).
@@ -70,40 +72,37 @@ pub(crate) enum P3 {
 
 pub(crate) fn solve(input: &P3Input<'_>) -> Result<P3, SrocrError> {
     let mut m = Model::new();
-    let matrices: Vec<Option<MatVar>> = (0..2)
-        .map(|p| {
-            (input.sizes[p] > 0)
-                .then(|| {
-                    m.matrix(
-                        if p == 0 { "E_r" } else { "E_t" },
-                        input.sizes[p],
-                        MatrixKind::Hermitian,
-                    )
-                })
-                .transpose()
-        })
-        .collect::<Result<_, _>>()?;
-    for (p, e) in matrices.iter().enumerate() {
+    let mut matrices: PerSide<Option<MatVar>> = PerSide::default();
+    for side in Side::BOTH {
+        if input.sizes[side] > 0 {
+            let name = if side == Side::Reflection { "E_r" } else { "E_t" };
+            matrices[side] = Some(m.matrix(name, input.sizes[side], MatrixKind::Hermitian)?);
+        }
+    }
+    for (side, e) in matrices.by_side() {
         if let Some(e) = e {
-            let elements = input.sizes[p] - usize::from(input.auxiliary[p]);
-            if input.auxiliary[p] {
-                m.add(&format!("last {p}"), e.re(elements, elements).equals(1.0))?;
+            let elements = input.sizes[side] - usize::from(input.auxiliary[side]);
+            if input.auxiliary[side] {
+                m.add(&format!("last {side}"), e.re(elements, elements).equals(1.0))?;
             }
             if input.diagonal == Diagonal::Unit {
                 for i in 0..elements {
-                    m.add(&format!("unit {p},{i}"), e.re(i, i).equals(1.0))?;
+                    m.add(&format!("unit {side},{i}"), e.re(i, i).equals(1.0))?;
                 }
             }
-            if let Some((alpha, e_max)) = input.srocr[p] {
+            if let Some((alpha, e_max)) = input.srocr[side] {
                 m.add(
-                    &format!("srocr {p}"),
+                    &format!("srocr {side}"),
                     (e.quadratic(1.0, e_max.to_vec()) - e.trace() * alpha).at_least(0.0),
                 )?;
             }
         }
     }
-    if let (Diagonal::Coupled, Some(r), Some(t)) = (input.diagonal, matrices[0], matrices[1]) {
-        for i in 0..input.sizes[0] - usize::from(input.auxiliary[0]) {
+    if let (Diagonal::Coupled, Some(r), Some(t)) =
+        (input.diagonal, matrices.reflection, matrices.transmission)
+    {
+        let shared = input.sizes[Side::Reflection] - usize::from(input.auxiliary[Side::Reflection]);
+        for i in 0..shared {
             m.add(&format!("split {i}"), (r.re(i, i) + t.re(i, i)).equals(1.0))?;
         }
     }
@@ -152,8 +151,8 @@ pub(crate) fn solve(input: &P3Input<'_>) -> Result<P3, SrocrError> {
     if !solution.status.is_solved() {
         return Ok(P3::Unsolved(solution.status));
     }
-    let value = |p: usize| -> Result<starris_conic::Mat<c64>, SrocrError> {
-        Ok(match matrices[p] {
+    let value = |side: Side| -> Result<starris_conic::Mat<c64>, SrocrError> {
+        Ok(match matrices[side] {
             Some(e) => solution.matrix_value(e)?.clone(),
             None => starris_conic::Mat::zeros(0, 0),
         })
@@ -162,7 +161,10 @@ pub(crate) fn solve(input: &P3Input<'_>) -> Result<P3, SrocrError> {
         .map(|k| solution.evaluate(&gain(k)))
         .collect::<Result<Vec<f64>, _>>()?;
     Ok(P3::Solved(P3Solution {
-        matrices: [value(0)?, value(1)?],
+        matrices: PerSide {
+            reflection: value(Side::Reflection)?,
+            transmission: value(Side::Transmission)?,
+        },
         gains,
         objective_bps_hz: constant - solution.objective,
         status: solution.status,

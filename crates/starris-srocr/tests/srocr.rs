@@ -372,7 +372,7 @@ fn srocr_constraint_holds_when_it_is_imposed() {
             .unwrap();
         assert!(result.exact_after_bps_hz >= result.exact_before_bps_hz);
         for step in result.trace.iter().filter(|s| s.status == starris_conic::Status::Optimal) {
-            for p in 0..2 {
+            for p in Side::BOTH {
                 if step.alpha[p] > 0.0 {
                     imposed += 1;
                     assert!(step.rank_ratio[p] >= step.alpha[p] - 1e-6, "slot {n}: {step:?}");
