@@ -7,7 +7,7 @@ use crate::scenario::ValidScenario;
 /// P_max ξ 10^(−L/10) d_kn^{−o₁} / σ² with the direct-link loss L applied (the fading has unit
 /// mean power); −∞ when the scenario has no direct links.
 pub fn mean_direct_snr_db(s: &ValidScenario, uav_m: [f64; 2], user: usize) -> f64 {
-    let (o1, _, _) = s.exponents();
+    let o1 = s.exponents().uav_user;
     let gain = s.reference_gain() * s.direct_link_amplitude().powi(2)
         / uav_user_distance_m(s, uav_m, user).powf(o1);
     10.0 * (s.max_power_w() * gain / s.noise_w()).log10()
@@ -21,7 +21,7 @@ pub fn coherent_cascade_snr_db(
     user: usize,
     elements: usize,
 ) -> f64 {
-    let (_, o2, o3) = s.exponents();
+    let (o2, o3) = (s.exponents().uav_surface, s.exponents().surface_user);
     let amplitude = elements as f64
         * s.reference_gain()
         * (uav_surface_distance_m(s, uav_m).powf(o2) * surface_user_distance_m(s, user).powf(o3))

@@ -57,7 +57,7 @@ impl ChannelModel {
                 Reason::Length { got: fading.slots(), expected: scenario.slots() },
             ));
         }
-        let (_, _, o3) = scenario.exponents();
+        let o3 = scenario.exponents().surface_user;
         let xi = scenario.reference_gain();
         let per_side = kind.elements_per_side(scenario.elements());
         let surface_user = (0..scenario.users())
@@ -148,7 +148,7 @@ impl ChannelModel {
                 return Err(ChannelError::invalid("uav_m", Reason::NotFinite { value }));
             }
         }
-        let (o1, o2, _) = s.exponents();
+        let (o1, o2) = (s.exponents().uav_user, s.exponents().uav_surface);
         let xi = s.reference_gain();
         let direct_amplitude = s.direct_link_amplitude() * self.amplitude_scale;
         let l = uav_surface_distance_m(s, uav_m);

@@ -50,7 +50,7 @@ pub use rates::{
 pub use scenario::{
     Coherence, DIRECT_LINK_LOSS_RANGE_DB, EXPONENT_RANGE, FadingModel, HEIGHT_RANGE_M,
     MAX_COORDINATE_M, MAX_ELEMENTS, MAX_POWER_RANGE_DBM, MAX_SLOTS, MAX_STEP_RANGE_M, MAX_USERS,
-    NOISE_RANGE_DBM, PAPER_SCENARIO_TOML, Propagation, REFERENCE_GAIN_RANGE_DB,
+    NOISE_RANGE_DBM, PAPER_SCENARIO_TOML, PathLossExponents, Propagation, REFERENCE_GAIN_RANGE_DB,
     SPACING_RANGE_WAVELENGTHS, Scenario, Surface, Uav, User, ValidScenario, distance,
 };
 pub use side::{PerSide, Side};

@@ -33,6 +33,17 @@ pub const EXPONENT_RANGE: (f64, f64) = (1.0, 10.0);
 /// Accepted range of the element spacing, in wavelengths.
 pub const SPACING_RANGE_WAVELENGTHS: (f64, f64) = (0.0, 10.0);
 
+/// The path-loss exponents of a scenario's three links.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathLossExponents {
+    /// o₁, the direct UAV–user link.
+    pub uav_user: f64,
+    /// o₂, the UAV–surface link.
+    pub uav_surface: f64,
+    /// o₃, the surface–user link.
+    pub surface_user: f64,
+}
+
 /// A scenario as written by a user: not yet checked. Call [`Scenario::validate`] to use it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -468,10 +479,14 @@ impl ValidScenario {
     pub fn reference_gain(&self) -> f64 {
         self.reference_gain
     }
-    /// Path-loss exponents (o₁, o₂, o₃).
-    pub fn exponents(&self) -> (f64, f64, f64) {
+    /// The path-loss exponents o₁, o₂, o₃.
+    pub fn exponents(&self) -> PathLossExponents {
         let p = &self.raw.propagation;
-        (p.exponent_uav_user, p.exponent_uav_surface, p.exponent_surface_user)
+        PathLossExponents {
+            uav_user: p.exponent_uav_user,
+            uav_surface: p.exponent_uav_surface,
+            surface_user: p.exponent_surface_user,
+        }
     }
     /// Element spacing d/λ.
     pub fn spacing_wavelengths(&self) -> f64 {

@@ -274,7 +274,7 @@ proptest! {
         prop_assert_eq!(moved.beta(Side::Reflection).len(), per_side);
         let (a, b) = (model.slot(0, from).unwrap(), model.slot(0, to).unwrap());
         let l = |q| starris_channel::geometry::uav_surface_distance_m(&s, q);
-        let scale = (l(from) / l(to)).powf(s.exponents().1 / 2.0);
+        let scale = (l(from) / l(to)).powf(s.exponents().uav_surface / 2.0);
         for k in 0..s.users() {
             let side = s.side(k);
             let cascade = |channel: &starris_channel::SlotChannel, u: &SlotCoefficients| {

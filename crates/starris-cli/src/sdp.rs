@@ -59,7 +59,7 @@ pub(crate) fn solve(
     let (primal_objective, dual_objective, status) = if is_json {
         (solution.primal_objective, solution.dual_objective, status_name(&solution.status, false))
     } else {
-        let (primal, dual) = sdpa::sdpa_objectives(&solution);
+        let sdpa::SdpaObjectives { primal, dual } = sdpa::sdpa_objectives(&solution);
         (primal, dual, status_name(&solution.status, true))
     };
     let exit_code = exit_code(&solution.status, !is_json);

@@ -228,9 +228,18 @@ pub(crate) fn inverse_from_cholesky_inverse(
     inverse
 }
 
-/// Eigenvalues (non-decreasing) and eigenvectors (columns) of a Hermitian matrix.
-pub fn hermitian_eigen(a: MatRef<'_, c64>, par: Par) -> Option<(Vec<f64>, Mat<c64>)> {
-    self_adjoint_evd_of(a, par)
+/// The eigendecomposition of a Hermitian matrix.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Eigen {
+    /// Eigenvalues, non-decreasing.
+    pub values: Vec<f64>,
+    /// Eigenvectors, as columns in the order of `values`.
+    pub vectors: Mat<c64>,
+}
+
+/// The eigenvalues and eigenvectors of a Hermitian matrix; `None` if the decomposition fails.
+pub fn hermitian_eigen(a: MatRef<'_, c64>, par: Par) -> Option<Eigen> {
+    self_adjoint_evd_of(a, par).map(|(values, vectors)| Eigen { values, vectors })
 }
 
 /// [`hermitian_eigen`], in real arithmetic when `real` (a real symmetric `a`, whose eigenvectors
@@ -241,7 +250,7 @@ pub(crate) fn self_adjoint_eigen(
     par: Par,
 ) -> Option<(Vec<f64>, Mat<c64>)> {
     if !real {
-        return hermitian_eigen(a, par);
+        return self_adjoint_evd_of(a, par);
     }
     let real_part = Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)].re);
     let (values, u) = self_adjoint_evd_of(real_part.as_ref(), par)?;

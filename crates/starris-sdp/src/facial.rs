@@ -31,7 +31,9 @@
 use faer::{Mat, MatRef, Par, c64};
 
 use crate::block_diagonal::{BlockDiagonal, Dense, Iterate};
-use crate::dense::{frobenius, hermitian_eigen, hermitian_part_in_place, mul, self_adjoint_eigen};
+use crate::dense::{
+    Eigen, frobenius, hermitian_eigen, hermitian_part_in_place, mul, self_adjoint_eigen,
+};
 use crate::operators::Compiled;
 use crate::problem::{Block, BlockData, BlockKind, BlockMatrix, Problem, ProblemBuilder, Term};
 
@@ -135,7 +137,7 @@ impl Stage {
                 (usu[(i, j)] - correction[(i, j)])
                     * (face.range_values[i] * face.range_values[j]).sqrt().recip()
             });
-            if let Some((values, _)) = hermitian_eigen(complement.as_ref(), Par::Seq) {
+            if let Some(Eigen { values, .. }) = hermitian_eigen(complement.as_ref(), Par::Seq) {
                 tau = tau.min(values[0]);
             } else {
                 tau = f64::NAN;
@@ -187,7 +189,7 @@ impl Stage {
 /// floored at 1e-15 of the largest (the reduced iterate is positive definite; the floor only
 /// guards against rounding).
 fn pseudo_inverse_times(z: MatRef<'_, c64>, b: MatRef<'_, c64>) -> Mat<c64> {
-    let Some((values, vectors)) = hermitian_eigen(z, Par::Seq) else {
+    let Some(Eigen { values, vectors }) = hermitian_eigen(z, Par::Seq) else {
         return Mat::from_fn(b.nrows(), b.ncols(), |_, _| c64::new(f64::NAN, 0.0));
     };
     let largest = values.iter().copied().fold(0.0, f64::max);

@@ -79,7 +79,7 @@ mod spectral;
 mod step;
 mod termination;
 
-pub use dense::hermitian_eigen;
+pub use dense::{Eigen, hermitian_eigen};
 pub use error::{JsonReason, Location, SdpError, SdpaReason};
 pub use faer::{Mat, Par, c64};
 pub use problem::{

@@ -19,10 +19,18 @@ use crate::error::{Location, SdpError, SdpaReason};
 use crate::problem::{Block, BlockData, BlockKind, Problem, ProblemBuilder};
 use crate::solution::Solution;
 
-/// SDPA's objectives (cᵀx of its (P), ⟨F_0, Y⟩ of its (D)) of a solution of a problem read
-/// with [`read`].
-pub fn sdpa_objectives(solution: &Solution) -> (f64, f64) {
-    (-solution.dual_objective, -solution.primal_objective)
+/// A solution's objectives in SDPA's convention.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SdpaObjectives {
+    /// cᵀx, SDPA's primal objective (its (P) is this crate's dual).
+    pub primal: f64,
+    /// ⟨F_0, Y⟩, SDPA's dual objective.
+    pub dual: f64,
+}
+
+/// SDPA's objectives of a solution of a problem read with [`read`].
+pub fn sdpa_objectives(solution: &Solution) -> SdpaObjectives {
+    SdpaObjectives { primal: -solution.dual_objective, dual: -solution.primal_objective }
 }
 
 fn fail(line: usize, reason: SdpaReason) -> SdpError {

@@ -41,7 +41,7 @@ fn minimum_eigenvalue_of_random_hermitian_matrices() {
             let solution = solve(&problem);
             assert_kkt(&problem, &solution, 1e-7);
             let c = dense(&problem.objective()[0].1, n);
-            let lambda_min = hermitian_eigen(c.as_ref(), Par::Seq).unwrap().0[0];
+            let lambda_min = hermitian_eigen(c.as_ref(), Par::Seq).unwrap().values[0];
             let error = (solution.primal_objective - lambda_min).abs();
             assert!(
                 error <= 1e-7 * (1.0 + lambda_min.abs()),

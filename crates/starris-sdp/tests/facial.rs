@@ -10,8 +10,8 @@ mod common;
 
 use common::{Rng, kkt, random_entries, sdplib};
 use starris_sdp::{
-    Block, BlockKind, BlockValue, Mat, Par, Problem, ProblemBuilder, Settings, Solution, Status,
-    Trouble, c64, hermitian_eigen, sdpa,
+    Block, BlockKind, BlockValue, Eigen, Mat, Par, Problem, ProblemBuilder, Settings, Solution,
+    Status, Trouble, c64, hermitian_eigen, sdpa,
 };
 
 fn solve_with(problem: &Problem, facial_reduction: bool) -> Solution {
@@ -62,11 +62,11 @@ fn restricted_min_eigenvalue(c: &Mat<c64>, orthogonal_to: &[Vec<c64>]) -> f64 {
     let n = c.nrows();
     let projector =
         Mat::from_fn(n, n, |i, j| orthogonal_to.iter().map(|u| u[i] * u[j].conj()).sum::<c64>());
-    let (values, vectors) = hermitian_eigen(projector.as_ref(), Par::Seq).unwrap();
+    let Eigen { values, vectors } = hermitian_eigen(projector.as_ref(), Par::Seq).unwrap();
     let null: Vec<usize> = (0..n).filter(|&i| values[i] < 1e-9).collect();
     let v = Mat::from_fn(n, null.len(), |i, j| vectors[(i, null[j])]);
     let restricted = v.adjoint() * c * &v;
-    hermitian_eigen(restricted.as_ref(), Par::Seq).unwrap().0[0]
+    hermitian_eigen(restricted.as_ref(), Par::Seq).unwrap().values[0]
 }
 
 /// min Re Tr(C X) s.t. Tr X = 1, ⟨u uᴴ, X⟩ = 0, X ⪰ 0: no strictly feasible X, and the value
@@ -131,7 +131,7 @@ fn random_hermitian(rng: &mut Rng, n: usize) -> Mat<c64> {
 fn block_diagonal(c: &Mat<c64>, directions: &[Vec<c64>]) -> Mat<c64> {
     let n = c.nrows();
     let q = Mat::from_fn(n, n, |i, j| directions.iter().map(|u| u[i] * u[j].conj()).sum::<c64>());
-    let (values, vectors) = hermitian_eigen(q.as_ref(), Par::Seq).unwrap();
+    let Eigen { values, vectors } = hermitian_eigen(q.as_ref(), Par::Seq).unwrap();
     let null: Vec<usize> = (0..n).filter(|&i| values[i] < 1e-9).collect();
     let v = Mat::from_fn(n, null.len(), |i, j| vectors[(i, null[j])]);
     let p = &v * v.adjoint();
@@ -267,7 +267,7 @@ fn gpp100_is_solved_on_its_face() {
     assert_certified(&problem, &solution, 1e-8, true);
     // The certified interval between the two objectives holds the value SDPA-GMP computes in
     // 200-bit arithmetic (−44.943550775891146).
-    let (primal, dual) = sdpa::sdpa_objectives(&solution);
+    let sdpa::SdpaObjectives { primal, dual } = sdpa::sdpa_objectives(&solution);
     let (low, high) = (primal.min(dual), primal.max(dual));
     assert!((low - 1e-9..=high + 1e-9).contains(&-44.943_550_775_891_15), "[{low}, {high}]");
     // X is on the face: J X = 0 to rounding.

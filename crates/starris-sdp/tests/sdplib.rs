@@ -31,7 +31,7 @@ fn check(name: &str, expected: Expected) {
     let text = std::fs::read_to_string(sdplib().join(format!("{name}.dat-s"))).unwrap();
     let problem = sdpa::read(&text).unwrap();
     let solution = Settings::default().validate().unwrap().solve(&problem);
-    let (primal, dual) = sdpa::sdpa_objectives(&solution);
+    let sdpa::SdpaObjectives { primal, dual } = sdpa::sdpa_objectives(&solution);
     eprintln!(
         "{name}: {:?} after {} iterations, SDPA objectives {primal:.10e} / {dual:.10e}, {:?}, {:?}",
         solution.status, solution.iterations, solution.accuracy, solution.solve_time

@@ -20,7 +20,8 @@ pub struct Principal {
 /// its trace is not positive.
 pub fn principal(e_lifted: &Mat<c64>) -> Option<Principal> {
     let n = e_lifted.nrows();
-    let (values, vectors) = starris_sdp::hermitian_eigen(e_lifted.as_ref(), starris_sdp::Par::Seq)?;
+    let starris_sdp::Eigen { values, vectors } =
+        starris_sdp::hermitian_eigen(e_lifted.as_ref(), starris_sdp::Par::Seq)?;
     let trace: f64 = (0..n).map(|i| e_lifted[(i, i)].re).sum();
     let largest = *values.last()?;
     if !(trace > 0.0 && largest > 0.0) {

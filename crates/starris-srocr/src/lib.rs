@@ -28,4 +28,4 @@ pub use algorithm::{
 };
 pub use error::SrocrError;
 pub use extract::{Principal, coefficients_from, principal};
-pub use taylor::{rate_bound, rate_slopes, rate_tangent};
+pub use taylor::{RateSlopes, rate_bound, rate_slopes, rate_tangent};

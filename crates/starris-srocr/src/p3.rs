@@ -8,7 +8,7 @@ use starris_conic::{
 use starris_channel::{PerSide, Side};
 
 use crate::error::SrocrError;
-use crate::taylor::{rate_bound, rate_slopes};
+use crate::taylor::{RateSlopes, rate_bound, rate_slopes};
 
 /// How the diagonal of the lifted matrices is constrained.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -129,7 +129,7 @@ pub(crate) fn solve(input: &P3Input<'_>) -> Result<P3, SrocrError> {
         }
         let s0 = input.taylor_gains[k];
         let (a0, b0) = (1.0 / (user.power_w * s0), user.interference_w * s0 + 1.0);
-        let (slope_a, slope_b) = rate_slopes(a0, b0);
+        let RateSlopes { a: slope_a, b: slope_b } = rate_slopes(a0, b0);
         // A_k ≥ 1/(p_k S_k) as the 2 × 2 block [[A_k, 1], [1, p_k S_k]] ⪰ 0; B_k = I_k S_k + 1
         // at the optimum, so it is substituted.
         let a = m.variable(&format!("A{k}"), Domain::NonNegative);

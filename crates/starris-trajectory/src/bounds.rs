@@ -24,6 +24,15 @@ pub struct GainModel {
     pub direct: f64,
 }
 
+/// The decreases of the gain S per metre: L = −∂S/∂l and J = −∂S/∂j (the letter's L_kn, J_kn).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GainSlopes {
+    /// L, per metre of UAV–surface distance.
+    pub l: f64,
+    /// J, per metre of UAV–user distance.
+    pub j: f64,
+}
+
 impl GainModel {
     /// S(l, j), the gain at UAV–surface distance `l_m` and UAV–user distance `j_m`.
     pub fn gain(&self, e: Exponents, l_m: f64, j_m: f64) -> f64 {
@@ -34,19 +43,19 @@ impl GainModel {
 
     /// (L, J) = −(∂S/∂l, ∂S/∂j) at (l, j) (the letter's L_kn and J_kn; its J prints l^{o₂}
     /// where the derivative has l^{o₂/2}, corrected here).
-    pub fn slopes(&self, e: Exponents, l_m: f64, j_m: f64) -> (f64, f64) {
+    pub fn slopes(&self, e: Exponents, l_m: f64, j_m: f64) -> GainSlopes {
         let (o1, o2) = (e.uav_user, e.uav_surface);
         let cross = self.cross * l_m.powf(-o2 / 2.0) * j_m.powf(-o1 / 2.0);
         let l_slope = o2 * self.cascade * l_m.powf(-o2 - 1.0) + o2 / 2.0 * cross / l_m;
         let j_slope = o1 * self.direct * j_m.powf(-o1 - 1.0) + o1 / 2.0 * cross / j_m;
-        (l_slope, j_slope)
+        GainSlopes { l: l_slope, j: j_slope }
     }
 
     /// O(l, j), the tangent of S at (l⁰, j⁰) (letter eq. 17). A lower bound of S when F ≥ 0
     /// (then S is a sum of convex terms l^{−a} j^{−b}); not in general when F < 0.
     pub fn tangent(&self, e: Exponents, at_m: (f64, f64), l_m: f64, j_m: f64) -> f64 {
         let (l0, j0) = at_m;
-        let (l_slope, j_slope) = self.slopes(e, l0, j0);
+        let GainSlopes { l: l_slope, j: j_slope } = self.slopes(e, l0, j0);
         self.gain(e, l0, j0) - l_slope * (l_m - l0) - j_slope * (j_m - j0)
     }
 }

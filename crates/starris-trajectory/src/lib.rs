@@ -20,7 +20,7 @@ mod bounds;
 mod error;
 mod sca;
 
-pub use bounds::{Exponents, GainModel, square_tangent};
+pub use bounds::{Exponents, GainModel, GainSlopes, square_tangent};
 pub use error::TrajectoryError;
 pub use sca::{
     StepOutcome, TrajectoryBlock, TrajectoryOptimiser, TrajectorySettings, TrajectoryStatus,

@@ -5,7 +5,7 @@ use starris_channel::{
 };
 use starris_conic::{Affine, Constraint, Domain, Model, Settings, Status, Var};
 
-use crate::bounds::{Exponents, GainModel};
+use crate::bounds::{Exponents, GainModel, GainSlopes};
 use crate::error::TrajectoryError;
 
 /// Settings of Algorithm 2, checked by [`TrajectorySettings::validate`].
@@ -280,7 +280,7 @@ fn expand_slot(
     q_m: [f64; 2],
 ) -> Result<SlotExpansion, TrajectoryError> {
     let s = model.scenario();
-    let (o1, o2, _) = s.exponents();
+    let (o1, o2) = (s.exponents().uav_user, s.exponents().uav_surface);
     let e = Exponents { uav_user: o1, uav_surface: o2 };
     let channel = model.slot(slot, q_m)?;
     let combined = channel.combined(&decision.coefficients)?;
@@ -305,7 +305,7 @@ fn expand_slot(
                 direct: b.norm_sqr(),
             };
             let s0 = combined[k].norm_sqr() / noise;
-            let (l_slope, j_slope) = gain_model.slopes(e, l0_m, j0_m[k]);
+            let GainSlopes { l: l_slope, j: j_slope } = gain_model.slopes(e, l0_m, j0_m[k]);
             // ∂R/∂S for R = log2(1 + p / (a + σ²/S)), in the noise-normalised S (letter's W).
             // A user with no channel at all (no direct link, no surface) has rate 0 wherever the
             // UAV is: its term is constant, with no slope.

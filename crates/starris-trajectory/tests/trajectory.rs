@@ -5,8 +5,8 @@ mod common;
 use proptest::prelude::*;
 use starris_channel::{ChannelError, Scenario};
 use starris_trajectory::{
-    Exponents, GainModel, StepOutcome, TrajectoryError, TrajectorySettings, TrajectoryStatus,
-    square_tangent, trajectory_violation,
+    Exponents, GainModel, GainSlopes, StepOutcome, TrajectoryError, TrajectorySettings,
+    TrajectoryStatus, square_tangent, trajectory_violation,
 };
 
 const EXPONENTS: Exponents = Exponents { uav_user: 3.0, uav_surface: 2.0 };
@@ -55,7 +55,7 @@ fn gain_tangent_is_not_a_lower_bound_when_f_is_negative() {
 fn slopes_match_central_differences() {
     let model = GainModel { cascade: 2.0, cross: -1.5, direct: 3.0 };
     let (l, j) = (40.0, 60.0);
-    let (l_slope, j_slope) = model.slopes(EXPONENTS, l, j);
+    let GainSlopes { l: l_slope, j: j_slope } = model.slopes(EXPONENTS, l, j);
     let h = 1e-4;
     let dl = (model.gain(EXPONENTS, l + h, j) - model.gain(EXPONENTS, l - h, j)) / (2.0 * h);
     let dj = (model.gain(EXPONENTS, l, j + h) - model.gain(EXPONENTS, l, j - h)) / (2.0 * h);

@@ -112,7 +112,7 @@ pub fn kkt(problem: &Problem, solution: &Solution) -> Kkt {
     let dual_objective: f64 = problem.rhs().iter().zip(&solution.y).map(|(b, y)| b * y).sum();
     let min_eigenvalue = |ms: &[Mat<c64>]| {
         ms.iter()
-            .map(|m| hermitian_eigen(m.as_ref(), Par::Seq).unwrap().0[0])
+            .map(|m| hermitian_eigen(m.as_ref(), Par::Seq).unwrap().values[0])
             .fold(f64::INFINITY, f64::min)
     };
     Kkt {
