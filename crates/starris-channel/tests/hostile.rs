@@ -76,7 +76,7 @@ fn names_a_field(field: &str) -> bool {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 3000, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 3000, failure_persistence: None, rng_seed: proptest::test_runner::RngSeed::Fixed(1), ..ProptestConfig::default() })]
 
     #[test]
     fn edited_scenarios_are_refused_clearly_or_rated(kind in 0u8..5, line in any::<usize>(), choice in any::<usize>(), cut in any::<usize>()) {

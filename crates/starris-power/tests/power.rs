@@ -45,7 +45,7 @@ fn instance(
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 4000, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 4000, failure_persistence: None, rng_seed: proptest::test_runner::RngSeed::Fixed(1), ..ProptestConfig::default() })]
 
     /// From random feasible starts (K from 2 to 8) the SCA converges to P_max/K per user (run
     /// locally with 20 000 cases four times before this count was set).

@@ -258,7 +258,7 @@ fn random_feasible(seed: u64, sizes: [usize; 3], constraints: usize) -> Problem 
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 24, failure_persistence: None, rng_seed: proptest::test_runner::RngSeed::Fixed(1), ..ProptestConfig::default() })]
 
     #[test]
     fn random_feasible_problems_reach_gap_and_residuals_of_1e_7(

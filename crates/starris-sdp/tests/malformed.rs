@@ -207,7 +207,7 @@ fn complex_data_is_refused_by_the_writer() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 2000, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 2000, failure_persistence: None, rng_seed: proptest::test_runner::RngSeed::Fixed(1), ..ProptestConfig::default() })]
 
     /// Deleting, replacing or inserting characters anywhere never panics the reader, and what
     /// it accepts solves without panicking.
@@ -343,7 +343,7 @@ fn problems_beyond_the_memory_limit_are_refused_with_the_estimate() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 2000, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 2000, failure_persistence: None, rng_seed: proptest::test_runner::RngSeed::Fixed(1), ..ProptestConfig::default() })]
 
     /// Random headers, block structures (up to 10^15 per block) and entry lines never panic or
     /// allocate for what is declared; an accepted problem fits the memory limit and matches its

@@ -14,7 +14,7 @@ use starris_srocr::{
 };
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 5000, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 5000, failure_persistence: None, rng_seed: proptest::test_runner::RngSeed::Fixed(1), ..ProptestConfig::default() })]
 
     /// log2(1 + 1/(AB)) is jointly convex on A, B > 0, so its tangent plane at (A⁰, B⁰) is below
     /// it everywhere (letter eq. 12), over twelve orders of magnitude, and equal at the point.

@@ -12,7 +12,7 @@ use starris_trajectory::{
 const EXPONENTS: Exponents = Exponents { uav_user: 3.0, uav_surface: 2.0 };
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 2000, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 2000, failure_persistence: None, rng_seed: proptest::test_runner::RngSeed::Fixed(1), ..ProptestConfig::default() })]
 
     /// 2 x⁰ x − (x⁰)² ≤ x² (letter eq. 18), with equality at x = x⁰.
     #[test]

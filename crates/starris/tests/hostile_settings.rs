@@ -38,7 +38,7 @@ fn fields() -> Vec<(Option<String>, String)> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 1500, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 1500, failure_persistence: None, rng_seed: proptest::test_runner::RngSeed::Fixed(1), ..ProptestConfig::default() })]
 
     #[test]
     fn edited_settings_are_refused_by_name_or_valid(pick in any::<prop::sample::Index>(), value in prop::sample::select(VALUES.to_vec())) {

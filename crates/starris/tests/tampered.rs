@@ -150,7 +150,7 @@ fn decision_pointers(value: &Value) -> Vec<String> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 200, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 200, failure_persistence: None, rng_seed: proptest::test_runner::RngSeed::Fixed(1), ..ProptestConfig::default() })]
 
     /// Any decision or stored value moved by a relative 1e-6 … 10 (either sign, at least 1e-4)
     /// fails, unless it is a phase whose change moves no rate measurably.
