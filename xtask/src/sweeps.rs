@@ -13,9 +13,11 @@ use crate::write_atomically;
 
 /// The workspace root (xtask sits in it).
 pub(crate) fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
+    // `cargo run` sets the variable at run time; the compile-time value goes stale when a build
+    // cache is shared by clones at other paths (cargo does not rebuild for a moved checkout).
+    let manifest_dir = std::env::var_os("CARGO_MANIFEST_DIR")
+        .map_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")), PathBuf::from);
+    manifest_dir.parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf)
 }
 
 /// One sweep: every scheme × grid point × seed on a base scenario.
