@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use starris::{Evaluation, JointSettings, RunResult, Scheme, ValidScenario};
+use starris::{BeamformingMethod, Evaluation, JointSettings, RunResult, Scheme, ValidScenario};
 
 use crate::output;
 
@@ -38,6 +38,10 @@ pub(crate) struct RunArgs {
     /// the settings file's, else 1e-3].
     #[arg(long)]
     pub(crate) tolerance: Option<f64>,
+    /// The beamformer: srocr (Algorithm 1, the letter's), aligned (closed form) or gradient
+    /// (ascent on the exact rate; for large M) [default: the settings file's, else srocr].
+    #[arg(long)]
+    pub(crate) beamformer: Option<BeamformingMethod>,
     /// No progress display (it is also hidden when standard error is not a terminal).
     #[arg(long)]
     pub(crate) quiet: bool,
@@ -72,6 +76,7 @@ pub(crate) fn run(
     settings.threads = request.threads.unwrap_or(settings.threads);
     settings.max_outer_iterations = request.max_iterations.unwrap_or(settings.max_outer_iterations);
     settings.relative_tolerance = request.tolerance.unwrap_or(settings.relative_tolerance);
+    settings.beamforming.method = request.beamformer.unwrap_or(settings.beamforming.method);
     let optimiser = settings.validate()?;
     let out = request.out.clone().unwrap_or_else(|| default_out(&request.scenario, scheme));
     // Before the optimisation, not after it: a target that cannot be written fails at once.

@@ -212,3 +212,40 @@ fn runs_killed_at_any_moment_leave_nothing_partial_or_stray() {
     names.sort();
     assert_eq!(names, ["result.json", "scenario.toml"]);
 }
+
+/// Every beamformer's run passes `evaluate`, says which beamformer it used, and an unknown one is
+/// refused by name.
+#[test]
+fn every_beamformer_runs_and_passes_evaluate() {
+    let dir = folder("run_beamformers");
+    let scenario = write_scenario(&dir, &Scenario::small());
+    for beamformer in ["srocr", "aligned", "gradient"] {
+        for scheme in ["energy-splitting", "mode-selection", "conventional-ris"] {
+            let out =
+                dir.join(format!("{beamformer}-{scheme}.json")).to_string_lossy().into_owned();
+            let run = starris(&[
+                "run",
+                &scenario,
+                "--scheme",
+                scheme,
+                "--beamformer",
+                beamformer,
+                "--out",
+                &out,
+            ]);
+            assert!(run.status.success(), "{beamformer} {scheme}: {}", text(&run.stderr));
+            let evaluate = starris(&["evaluate", &scenario, &out]);
+            assert!(evaluate.status.success(), "{beamformer} {scheme}: {}", text(&evaluate.stdout));
+            let stored: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+            assert_eq!(stored["settings"]["beamforming"]["method"], beamformer);
+        }
+    }
+    let refused = starris(&["run", &scenario, "--beamformer", "newton"]);
+    assert!(!refused.status.success());
+    let message = text(&refused.stderr);
+    assert!(
+        message.contains("newton") && message.contains("expected srocr, aligned or gradient"),
+        "{message}"
+    );
+}

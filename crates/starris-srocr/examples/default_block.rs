@@ -6,7 +6,7 @@
 mod common;
 
 use starris_channel::{Scenario, SurfaceKind};
-use starris_srocr::BeamformingSettings;
+use starris_srocr::{BeamformingMethod, BeamformingSettings};
 
 fn main() {
     let kind = match std::env::args().nth(1).as_deref() {
@@ -15,8 +15,16 @@ fn main() {
         _ => SurfaceKind::EnergySplitting,
     };
     let threads = std::env::var("THREADS").ok().and_then(|t| t.parse().ok()).unwrap_or(1);
-    let (model, line, decisions) = common::straight_line(Scenario::paper(), kind);
-    let beamformer = BeamformingSettings::default().validate().unwrap();
+    // SCENARIO (a TOML file) replaces the default scenario.
+    let scenario = std::env::var("SCENARIO").map_or_else(
+        |_| Scenario::paper(),
+        |file| Scenario::from_toml(&std::fs::read_to_string(file).unwrap()).unwrap(),
+    );
+    let (model, line, decisions) = common::straight_line(scenario, kind);
+    let method =
+        std::env::args().nth(2).map_or(Ok(BeamformingMethod::Srocr), |m| m.parse()).unwrap();
+    let beamformer =
+        BeamformingSettings { method, ..BeamformingSettings::default() }.validate().unwrap();
     let started = std::time::Instant::now();
     let slots = beamformer.optimise_block(&model, &line, &decisions, threads).unwrap().slots;
     let elapsed = started.elapsed();
@@ -38,7 +46,7 @@ fn main() {
         );
     }
     println!(
-        "{kind:?}: total {before:.4} -> {after:.4} bit/s/Hz (+{:.4}), average {:.4} -> {:.4}; {:.2} s on {threads} thread(s)",
+        "{kind:?}, {method}: total {before:.4} -> {after:.4} bit/s/Hz (+{:.4}), average {:.4} -> {:.4}; {:.2} s on {threads} thread(s)",
         after - before,
         before / slots.len() as f64,
         after / slots.len() as f64,

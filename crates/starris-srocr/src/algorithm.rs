@@ -1,17 +1,21 @@
 //! Algorithm 1 for one slot (SCA on the Taylor point, SROCR on the rank), the three surface
 //! kinds, and the parallel map over slots.
 
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use starris_channel::{
-    ChannelModel, Complex64, DecodingOrder, PerSide, Side, SlotChannel, SlotCoefficients,
-    SlotDecision, SurfaceKind, sic_rates_bps_hz,
+    ChannelModel, Complex64, PerSide, Side, SlotCoefficients, SlotDecision, SurfaceKind,
 };
 use starris_conic::c64;
 
 use crate::error::SrocrError;
 use crate::extract::{coefficients_from, principal};
+use crate::gradient::AscentLimits;
 use crate::p3::{Diagonal, P3, P3Input, P3Solution, P3User, solve};
+use crate::slot::{
+    BeamformingBlock, Rounded, Run, SlotBeamforming, SlotInput, SrocrStatus, SrocrStep,
+    best_rounding, exact,
+};
 
 /// Settings of Algorithm 1; [`BeamformingSettings::validate`] turns them into the
 /// [`Beamformer`] that runs it.
@@ -24,6 +28,9 @@ use crate::p3::{Diagonal, P3, P3Input, P3Solution, P3User, solve};
 /// | `initial_delta` | `None` | Δ⁰; `None`: 0.5 (1 − λ_max/Tr) of the relaxed solution, per side |
 /// | `max_iterations` | 50 | cap on P3 solves per run |
 /// | `solver_tolerance` | 1e-8 | relative gap and residual tolerance of each SDP |
+/// | `method` | `srocr` | the beamformer: `srocr` (Algorithm 1), `aligned` or `gradient` |
+/// | `gradient_tolerance` | 1e-9 | `gradient`: stop when an iteration gains less, relative |
+/// | `gradient_max_iterations` | 500 | `gradient`: cap on iterations per start |
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct BeamformingSettings {
@@ -39,6 +46,59 @@ pub struct BeamformingSettings {
     pub max_iterations: usize,
     /// Tolerance of each SDP.
     pub solver_tolerance: f64,
+    /// Which beamformer runs (MODEL.md §6).
+    pub method: BeamformingMethod,
+    /// `gradient`: relative gain of an iteration below which the ascent stops.
+    pub gradient_tolerance: f64,
+    /// `gradient`: cap on iterations per start.
+    pub gradient_max_iterations: usize,
+}
+
+/// The beamformer of a slot (MODEL.md §6); every one keeps the decoding order feasible and never
+/// returns a slot below its start by the exact sum rate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BeamformingMethod {
+    /// Algorithm 1: SCA with SROCR on the lifted SDP P3 (the letter's method).
+    #[default]
+    Srocr,
+    /// Closed form: each side co-phased to one of its users, the split or the element
+    /// assignment searched on the exact sum rate; no solver.
+    Aligned,
+    /// L-BFGS ascent on the exact sum rate, from `aligned` and from the slot's start.
+    Gradient,
+}
+
+impl BeamformingMethod {
+    /// Every method, in the order of the CLI's help.
+    pub const ALL: [BeamformingMethod; 3] =
+        [BeamformingMethod::Srocr, BeamformingMethod::Aligned, BeamformingMethod::Gradient];
+
+    /// The name in settings files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            BeamformingMethod::Srocr => "srocr",
+            BeamformingMethod::Aligned => "aligned",
+            BeamformingMethod::Gradient => "gradient",
+        }
+    }
+}
+
+impl std::fmt::Display for BeamformingMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for BeamformingMethod {
+    type Err = SrocrError;
+
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        BeamformingMethod::ALL
+            .into_iter()
+            .find(|method| method.name() == text)
+            .ok_or_else(|| SrocrError::UnknownMethod { name: text.to_owned() })
+    }
 }
 
 impl Default for BeamformingSettings {
@@ -50,6 +110,9 @@ impl Default for BeamformingSettings {
             initial_delta: None,
             max_iterations: 50,
             solver_tolerance: 1e-8,
+            method: BeamformingMethod::Srocr,
+            gradient_tolerance: 1e-9,
+            gradient_max_iterations: 500,
         }
     }
 }
@@ -73,162 +136,34 @@ impl BeamformingSettings {
         }
         let solver = self.solver_tolerance;
         check("solver_tolerance", solver, solver > 0.0 && solver < 1e-2, "must lie in (0, 0.01)")?;
-        if self.max_iterations == 0 {
-            return Err(SrocrError::InvalidSetting {
-                field: "max_iterations",
-                value: 0.0,
-                reason: "must be at least 1",
-            });
+        let gradient = self.gradient_tolerance;
+        check(
+            "gradient_tolerance",
+            gradient,
+            gradient > 0.0 && gradient < 1.0,
+            "must lie in (0, 1)",
+        )?;
+        for (field, cap) in [
+            ("max_iterations", self.max_iterations),
+            ("gradient_max_iterations", self.gradient_max_iterations),
+        ] {
+            if cap == 0 {
+                return Err(SrocrError::InvalidSetting {
+                    field,
+                    value: 0.0,
+                    reason: "must be at least 1",
+                });
+            }
         }
         Ok(Beamformer { settings: self })
     }
 }
 
-/// How a slot's beamforming ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SrocrStatus {
-    /// λ_max/Tr ≥ 1 − υ on every side and the SDP objective converged.
-    Converged,
-    /// An infeasible step halved Δ below its floor; the best rank-one point found is returned.
-    DeltaFloor,
-    /// The iteration cap was reached.
-    IterationLimit,
-    /// The first (relaxed) P3 could not be solved; the start is returned.
-    SolverTrouble(starris_conic::Status),
-    /// The surface kind has nothing to optimise (no surface).
-    NothingToOptimise,
-}
-
-impl SrocrStatus {
-    /// The status as the trace counts it: `converged`, `delta-floor`, `iteration-limit`,
-    /// `solver-trouble`, `nothing-to-optimise`.
-    pub fn name(&self) -> &'static str {
-        match self {
-            SrocrStatus::Converged => "converged",
-            SrocrStatus::DeltaFloor => "delta-floor",
-            SrocrStatus::IterationLimit => "iteration-limit",
-            SrocrStatus::SolverTrouble(_) => "solver-trouble",
-            SrocrStatus::NothingToOptimise => "nothing-to-optimise",
-        }
-    }
-}
-
-impl std::fmt::Display for SrocrStatus {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-/// One P3 solve of Algorithm 1.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SrocrStep {
-    /// α per side used in this solve; 0 is the plain relaxation, NaN for a side without a
-    /// matrix.
-    pub alpha: PerSide<f64>,
-    /// The conic status.
-    pub status: starris_conic::Status,
-    /// The surrogate sum rate Σ R̄_k of the solution (NaN if unsolved).
-    pub sdp_objective_bps_hz: f64,
-    /// λ_max/Tr per side of the solution (NaN if unsolved).
-    pub rank_ratio: PerSide<f64>,
-    /// The exact sum rate of the extracted rank-one point (NaN if unsolved).
-    pub exact_bps_hz: f64,
-}
-
-/// The beamforming of one slot.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SlotBeamforming {
-    /// The coefficients found (the start when nothing better was found).
-    pub coefficients: SlotCoefficients,
-    /// The decoding order in force at `coefficients`: the caller's, re-sorted (with the power
-    /// values re-assigned non-increasing along it) if the new gains broke it.
-    pub decision: SlotDecision,
-    /// The exact sum rate at the start.
-    pub exact_before_bps_hz: f64,
-    /// The exact sum rate at `coefficients` (≥ `exact_before_bps_hz`).
-    pub exact_after_bps_hz: f64,
-    /// The last solved SDP objective (NaN if none).
-    pub sdp_objective_bps_hz: f64,
-    /// α per side at the end.
-    pub alpha: PerSide<f64>,
-    /// λ_max/Tr per side of the last solved SDP.
-    pub rank_ratio: PerSide<f64>,
-    /// P3 solves.
-    pub iterations: usize,
-    /// How it ended.
-    pub status: SrocrStatus,
-    /// True when no extracted point beat the start and the start was returned.
-    pub fell_back: bool,
-    /// Wall time.
-    pub time: Duration,
-    /// One entry per P3 solve.
-    pub trace: Vec<SrocrStep>,
-}
-
-/// One slot to beamform.
-#[derive(Debug, Clone, Copy)]
-pub struct SlotInput<'a> {
-    /// The slot's channels at the UAV position (noise-normalised or raw, with `noise`).
-    pub channel: &'a SlotChannel,
-    /// The surface kind (the channel's array lengths must match it).
-    pub kind: SurfaceKind,
-    /// The starting coefficients, feasible for `kind`.
-    pub start: &'a SlotCoefficients,
-    /// Powers (by user), order (weakest first), held; the start's gains must follow the order.
-    pub powers_w: &'a [f64],
-    /// The decoding order.
-    pub order: &'a DecodingOrder,
-    /// σ² in the channel's units (1 when noise-normalised).
-    pub noise: f64,
-}
-
-impl<'a> SlotInput<'a> {
-    /// The input of a slot whose start is `decision` (its coefficients, powers and order).
-    pub fn from_decision(
-        channel: &'a SlotChannel,
-        kind: SurfaceKind,
-        decision: &'a SlotDecision,
-        noise: f64,
-    ) -> SlotInput<'a> {
-        SlotInput {
-            channel,
-            kind,
-            start: &decision.coefficients,
-            powers_w: &decision.powers_w,
-            order: &decision.order,
-            noise,
-        }
-    }
-}
-
-/// The beamforming block's outcome: one [`SlotBeamforming`] per slot.
-#[derive(Debug, Clone, PartialEq)]
-pub struct BeamformingBlock {
-    /// By slot.
-    pub slots: Vec<SlotBeamforming>,
-}
-
-/// Runs Algorithm 1; built by [`BeamformingSettings::validate`].
+/// Runs the beamformer of its settings (Algorithm 1 by default); built by
+/// [`BeamformingSettings::validate`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Beamformer {
     settings: BeamformingSettings,
-}
-
-/// The exact sum rate of coefficients (re-sorting the order if their gains break it).
-fn exact(
-    input: &SlotInput<'_>,
-    coefficients: &SlotCoefficients,
-) -> Result<(f64, SlotDecision), SrocrError> {
-    let gains = input.channel.gains(coefficients)?;
-    let mut decision = SlotDecision {
-        coefficients: coefficients.clone(),
-        powers_w: input.powers_w.to_vec(),
-        order: input.order.clone(),
-    };
-    decision.resort_to_gains(&gains);
-    let rate =
-        sic_rates_bps_hz(&gains, &decision.powers_w, &decision.order, input.noise)?.iter().sum();
-    Ok((rate, decision))
 }
 
 /// Which elements each side's matrix covers, and its diagonal rule.
@@ -240,27 +175,16 @@ struct Layout {
     elements: usize,
 }
 
-/// The outcome of one SROCR run.
-struct Run {
-    best: SlotCoefficients,
-    improved: bool,
-    sdp_objective: f64,
-    alpha: PerSide<f64>,
-    rank_ratio: PerSide<f64>,
-    status: SrocrStatus,
-    trace: Vec<SrocrStep>,
-}
-
 impl Beamformer {
     /// The settings it runs with.
     pub fn settings(&self) -> &BeamformingSettings {
         &self.settings
     }
 
-    /// Algorithm 1 on one slot for its surface kind (MODEL.md §3 and §6): energy splitting with
-    /// β free; mode selection as energy splitting, β rounded to {0, 1}, then the phases re-solved
-    /// with that diagonal fixed; the conventional pair with unit-modulus phases. The result is
-    /// never worse than the start by the exact sum rate.
+    /// The settings' beamformer on one slot for its surface kind (MODEL.md §3 and §6). For
+    /// Algorithm 1: energy splitting with β free; mode selection as energy splitting, β rounded
+    /// to {0, 1}, then the phases re-solved with that diagonal fixed; the conventional pair with
+    /// unit-modulus phases. The result is never worse than the start by the exact sum rate.
     pub fn optimise_slot(&self, input: &SlotInput<'_>) -> Result<SlotBeamforming, SrocrError> {
         let started = Instant::now();
         let users = input.order.len();
@@ -272,50 +196,16 @@ impl Beamformer {
             }
         }
         let (before, start_decision) = exact(input, input.start)?;
-        let elements = input.start.reflection.len();
-        let all: Vec<usize> = (0..elements).collect();
-        let every_element =
-            |diagonal| Layout { active: PerSide::both(all.clone()), diagonal, elements };
-        let run = match input.kind {
-            SurfaceKind::NoSurface => None,
-            SurfaceKind::EnergySplitting => {
-                Some(self.run(input, &every_element(Diagonal::Coupled), input.start, before)?)
-            }
-            SurfaceKind::ConventionalPair => {
-                Some(self.run(input, &every_element(Diagonal::Unit), input.start, before)?)
-            }
-            SurfaceKind::ModeSelection => {
-                let split = every_element(Diagonal::Coupled);
-                let relaxed = self.run(input, &split, input.start, f64::NEG_INFINITY)?;
-                // Round by a threshold on β^r, keep the phases; every threshold is tried (the
-                // M + 1 prefixes of the elements sorted by β^r) and the best by exact rate kept.
-                let beta_r = relaxed.best.beta(Side::Reflection);
-                let mut by_beta: Vec<usize> = (0..elements).collect();
-                by_beta.sort_by(|&a, &b| beta_r[b].total_cmp(&beta_r[a]));
-                let mut to_reflection = vec![false; elements];
-                let mut rounded = round_modes(&relaxed.best, &to_reflection);
-                let (mut rounded_rate, _) = exact(input, &rounded)?;
-                let mut candidate = to_reflection.clone();
-                for &m in &by_beta {
-                    candidate[m] = true;
-                    let coefficients = round_modes(&relaxed.best, &candidate);
-                    let (rate, _) = exact(input, &coefficients)?;
-                    if rate > rounded_rate {
-                        (rounded, rounded_rate) = (coefficients, rate);
-                        to_reflection.clone_from(&candidate);
-                    }
-                }
-                let active = PerSide {
-                    reflection: (0..elements).filter(|&m| to_reflection[m]).collect(),
-                    transmission: (0..elements).filter(|&m| !to_reflection[m]).collect(),
+        let run = match (input.kind, self.settings.method) {
+            (SurfaceKind::NoSurface, _) => None,
+            (_, BeamformingMethod::Srocr) => Some(self.srocr(input, before)?),
+            (_, BeamformingMethod::Aligned) => Some(crate::aligned::run(input, before)?),
+            (_, BeamformingMethod::Gradient) => {
+                let limits = AscentLimits {
+                    relative_tolerance: self.settings.gradient_tolerance,
+                    max_iterations: self.settings.gradient_max_iterations,
                 };
-                let layout = Layout { active, diagonal: Diagonal::Unit, elements };
-                let mut phases = self.run(input, &layout, &rounded, rounded_rate.max(before))?;
-                phases.trace.splice(0..0, relaxed.trace);
-                if !phases.improved && rounded_rate > before {
-                    (phases.best, phases.improved) = (rounded, true);
-                }
-                Some(phases)
+                Some(crate::gradient::run(input, before, limits)?)
             }
         };
         let Some(run) = run else {
@@ -332,6 +222,7 @@ impl Beamformer {
                 fell_back: false,
                 time: started.elapsed(),
                 trace: Vec::new(),
+                ascent: Vec::new(),
             });
         };
         // `improved` means an extracted point beat a floor of at least the start's rate.
@@ -350,11 +241,45 @@ impl Beamformer {
             sdp_objective_bps_hz: run.sdp_objective,
             alpha: run.alpha,
             rank_ratio: run.rank_ratio,
-            iterations: run.trace.len(),
+            iterations: run.trace.len() + run.ascent.len(),
             status: run.status,
             time: started.elapsed(),
             trace: run.trace,
+            ascent: run.ascent,
         })
+    }
+
+    /// Algorithm 1 for the slot's surface kind (not `NoSurface`).
+    fn srocr(&self, input: &SlotInput<'_>, before: f64) -> Result<Run, SrocrError> {
+        let elements = input.start.reflection.len();
+        let all: Vec<usize> = (0..elements).collect();
+        let every_element =
+            |diagonal| Layout { active: PerSide::both(all.clone()), diagonal, elements };
+        match input.kind {
+            SurfaceKind::NoSurface | SurfaceKind::EnergySplitting => {
+                self.run(input, &every_element(Diagonal::Coupled), input.start, before)
+            }
+            SurfaceKind::ConventionalPair => {
+                self.run(input, &every_element(Diagonal::Unit), input.start, before)
+            }
+            SurfaceKind::ModeSelection => {
+                let split = every_element(Diagonal::Coupled);
+                let relaxed = self.run(input, &split, input.start, f64::NEG_INFINITY)?;
+                let Rounded { coefficients: rounded, rate: rounded_rate, to_reflection } =
+                    best_rounding(input, &relaxed.best)?;
+                let active = PerSide {
+                    reflection: (0..elements).filter(|&m| to_reflection[m]).collect(),
+                    transmission: (0..elements).filter(|&m| !to_reflection[m]).collect(),
+                };
+                let layout = Layout { active, diagonal: Diagonal::Unit, elements };
+                let mut phases = self.run(input, &layout, &rounded, rounded_rate.max(before))?;
+                phases.trace.splice(0..0, relaxed.trace);
+                if !phases.improved && rounded_rate > before {
+                    (phases.best, phases.improved) = (rounded, true);
+                }
+                Ok(phases)
+            }
+        }
     }
 
     /// One SROCR run from `start` over `layout`, keeping the best extracted point whose exact
@@ -449,7 +374,8 @@ impl Beamformer {
             }
         }
         let SrocrRule { alpha, ratio, .. } = rule;
-        Ok(Run { best, improved, sdp_objective, alpha, rank_ratio: ratio, status, trace })
+        let plain = Run::without_sdp(best, improved, status, Vec::new());
+        Ok(Run { sdp_objective, alpha, rank_ratio: ratio, trace, ..plain })
     }
 
     /// The beamforming block of Algorithm 4: [`Beamformer::optimise_slot`] on every slot of a
@@ -687,21 +613,4 @@ fn assemble(layout: &Layout, u_sides: &PerSide<Vec<c64>>) -> SlotCoefficients {
         }
     }
     SlotCoefficients { reflection: sides.reflection, transmission: sides.transmission }
-}
-
-/// Mode selection from energy-splitting coefficients: each element wholly to one side, with the
-/// phase it had there.
-fn round_modes(split: &SlotCoefficients, to_reflection: &[bool]) -> SlotCoefficients {
-    let unit = |u: Complex64, on: bool| {
-        if on { Complex64::from_polar(1.0, u.arg()) } else { Complex64::new(0.0, 0.0) }
-    };
-    SlotCoefficients {
-        reflection: split.reflection.iter().zip(to_reflection).map(|(&u, &r)| unit(u, r)).collect(),
-        transmission: split
-            .transmission
-            .iter()
-            .zip(to_reflection)
-            .map(|(&u, &r)| unit(u, !r))
-            .collect(),
-    }
 }

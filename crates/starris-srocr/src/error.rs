@@ -13,6 +13,12 @@ pub enum SrocrError {
         /// What is accepted.
         reason: &'static str,
     },
+    /// A beamformer name that is not one of [`crate::BeamformingMethod::ALL`].
+    #[error("unknown beamformer {name:?}: expected srocr, aligned or gradient")]
+    UnknownMethod {
+        /// The name given.
+        name: String,
+    },
     /// A list of the wrong length (slots, powers, coefficients).
     #[error("{field} has length {got}, expected {expected}")]
     Length {

@@ -9,7 +9,9 @@
 //! Every extracted rank-one point ([`principal`]) is evaluated with the exact rates of
 //! `starris-channel`, and a slot's result is never worse than its start. The three surface kinds
 //! of MODEL.md §6 (energy splitting, mode selection, the conventional pair) share the loop; slots
-//! run in parallel ([`Beamformer::optimise_block`]).
+//! run in parallel ([`Beamformer::optimise_block`]). Two fast beamformers without an SDP,
+//! `aligned` (closed form) and `gradient` (L-BFGS on the exact rate), are selected by
+//! [`BeamformingSettings::method`] ([`BeamformingMethod`]).
 
 /// The examples of this crate's README.md, compiled and run as doc tests.
 #[cfg(doctest)]
@@ -17,15 +19,18 @@
 pub struct ReadmeExamples;
 
 mod algorithm;
+mod aligned;
 mod error;
 mod extract;
+mod gradient;
 mod p3;
+mod slot;
 mod taylor;
 
-pub use algorithm::{
-    Beamformer, BeamformingBlock, BeamformingSettings, SlotBeamforming, SlotInput, SrocrStatus,
-    SrocrStep,
-};
+pub use algorithm::{Beamformer, BeamformingMethod, BeamformingSettings};
 pub use error::SrocrError;
 pub use extract::{Principal, coefficients_from, principal};
+pub use slot::{
+    AscentStart, AscentStep, BeamformingBlock, SlotBeamforming, SlotInput, SrocrStatus, SrocrStep,
+};
 pub use taylor::{RateSlopes, rate_bound, rate_slopes, rate_tangent};

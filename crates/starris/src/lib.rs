@@ -56,7 +56,7 @@ pub use scheme::Scheme;
 pub use settings::{JointSettings, MAX_THREADS};
 pub use starris_channel::{Scenario, ValidScenario};
 pub use starris_power::PowerSettings;
-pub use starris_srocr::BeamformingSettings;
+pub use starris_srocr::{BeamformingMethod, BeamformingSettings};
 pub use starris_trajectory::TrajectorySettings;
 pub use sweep::{
     Case, CaseLabel, SWEEP_FORMAT, SWEEP_SUMMARY_FORMAT, SweepManifest, SweepSpec, SweepSummary,
