@@ -1,6 +1,7 @@
 //! `cargo xtask`: project automation that needs no tool beyond cargo (reproduce-paper, regimes,
 //! bench, downstream).
 
+mod beamformers;
 mod bench;
 mod claims;
 mod data;
@@ -63,6 +64,21 @@ enum Task {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// The fast beamformers (aligned, gradient) against SROCR: per slot on the straight line and
+    /// on SROCR's converged trajectories, whole runs, and scaling to M = 1024; writes REPORT.md,
+    /// CSV and figures (issue 21's grid, fixed in advance).
+    Beamformers {
+        /// M ∈ {10, 40}, seed 1, scaling M ∈ {16, 64, 256, 1024} (SROCR to M = 64): two minutes.
+        #[arg(long)]
+        quick: bool,
+        /// Processes run at a time [default: the machine's cores].
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Output folder, relative to the workspace root [default: results/beamformers, or
+        /// results/beamformers-quick with --quick].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Run the criterion benchmarks of every layer (per-slot SDP, beamforming, trajectory,
     /// power, whole runs) and write their medians into docs/performance.md's summary table.
     Bench {
@@ -89,7 +105,7 @@ fn default_threads() -> usize {
 }
 
 /// Prints the files a task wrote.
-fn list(task: &str, written: Vec<PathBuf>) -> anyhow::Result<()> {
+pub(crate) fn list(task: &str, written: Vec<PathBuf>) -> anyhow::Result<()> {
     let mut listing = format!("{task} wrote:\n");
     for path in written {
         listing += &format!("  {}\n", path.display());
@@ -133,6 +149,10 @@ fn main() -> anyhow::Result<()> {
                 }),
             };
             list("regimes", regimes::regimes(&plan)?)
+        }
+        Task::Beamformers { quick, threads, out } => {
+            let out = beamformers::out_dir(quick, out);
+            beamformers::beamformers(quick, threads.unwrap_or_else(default_threads), &out)
         }
         Task::Bench { quick, sdplib } => {
             let path = bench::bench(quick, sdplib)?;

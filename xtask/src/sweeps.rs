@@ -20,6 +20,23 @@ pub(crate) fn workspace_root() -> PathBuf {
     manifest_dir.parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf)
 }
 
+/// Builds the release `starris` binary; returns its path and the target folder.
+pub(crate) fn release_binary(root: &Path) -> anyhow::Result<(PathBuf, PathBuf)> {
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let status = Command::new(cargo)
+        .args(["build", "--release", "-p", "starris-cli"])
+        .current_dir(root)
+        .status()
+        .context("running cargo build --release")?;
+    if !status.success() {
+        bail!("cargo build --release -p starris-cli failed");
+    }
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map_or_else(|| root.join("target"), |d| root.join(PathBuf::from(d)));
+    let binary = target.join("release").join(format!("starris{}", std::env::consts::EXE_SUFFIX));
+    Ok((binary, target))
+}
+
 /// One sweep: every scheme × grid point × seed on a base scenario.
 pub(crate) struct Sweep<'a> {
     /// Its folder: `sweep.toml` and `runs/`.
@@ -63,19 +80,7 @@ pub(crate) struct Sweeper {
 impl Sweeper {
     /// Builds the release binary.
     pub(crate) fn new(root: &Path, threads: usize, task: &'static str) -> anyhow::Result<Sweeper> {
-        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-        let status = Command::new(cargo)
-            .args(["build", "--release", "-p", "starris-cli"])
-            .current_dir(root)
-            .status()
-            .context("running cargo build --release")?;
-        if !status.success() {
-            bail!("cargo build --release -p starris-cli failed");
-        }
-        let target = std::env::var_os("CARGO_TARGET_DIR")
-            .map_or_else(|| root.join("target"), |d| root.join(PathBuf::from(d)));
-        let binary =
-            target.join("release").join(format!("starris{}", std::env::consts::EXE_SUFFIX));
+        let (binary, target) = release_binary(root)?;
         let summary_path = target.join(format!("xtask-{task}-sweep-summary.json"));
         Ok(Sweeper { binary, threads, task, summary_path, computed: 0 })
     }

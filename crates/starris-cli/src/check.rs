@@ -1,7 +1,22 @@
 //! `starris check`: the summary a researcher reads before a long run.
 
 use serde::Serialize;
+use starris::BeamformingMethod;
 use starris_channel::{Side, ValidScenario, coherent_cascade_snr_db, mean_direct_snr_db};
+
+/// SROCR's time per slot at M = 40 on one core (s) and its growth exponent in M: the least-squares
+/// fit of `cargo xtask beamformers` over M = 16…256 (results/beamformers/REPORT.md, scaling).
+const SROCR_SLOT_AT_40_S: f64 = 0.393;
+const SROCR_EXPONENT: f64 = 3.08;
+/// Beamforming passes of a typical run (outer iterations; the whole runs of that report).
+const PASSES: f64 = 3.0;
+/// A run estimated longer than this gets a warning.
+const WARN_AFTER_S: f64 = 3600.0;
+
+/// The estimated time of one run's beamforming with SROCR on one core, in seconds.
+fn srocr_run_estimate_s(slots: usize, elements: usize) -> f64 {
+    PASSES * slots as f64 * SROCR_SLOT_AT_40_S * (elements as f64 / 40.0).powf(SROCR_EXPONENT)
+}
 
 /// Counts, flight feasibility and link budgets of one scenario.
 #[derive(Debug, Serialize)]
@@ -19,6 +34,13 @@ pub(crate) struct Summary {
     /// `slot` or `flight`.
     coherence: &'static str,
     users: Vec<UserBudget>,
+    /// The beamformer the estimate is for.
+    beamformer: BeamformingMethod,
+    /// SROCR's estimated beamforming time of one run on one core (s), whichever beamformer is
+    /// chosen.
+    srocr_run_estimate_s: f64,
+    /// What the user should know before a run.
+    warnings: Vec<String>,
 }
 
 /// Per-user SNRs at full power with the UAV at the start, middle and end of the straight line.
@@ -32,7 +54,7 @@ struct UserBudget {
 }
 
 impl Summary {
-    pub(crate) fn of(s: &ValidScenario) -> Summary {
+    pub(crate) fn of(s: &ValidScenario, beamformer: BeamformingMethod) -> Summary {
         let (start, end) = (s.start_m(), s.end_m());
         let middle = [(start[0] + end[0]) / 2.0, (start[1] + end[1]) / 2.0];
         let positions_m = [start, middle, end];
@@ -50,6 +72,19 @@ impl Summary {
             })
             .collect();
         let on = |side| s.scenario().users.iter().filter(|u| u.side == side).count();
+        let estimate_s = srocr_run_estimate_s(s.slots(), s.elements());
+        let mut warnings = Vec::new();
+        if beamformer == BeamformingMethod::Srocr && estimate_s > WARN_AFTER_S {
+            warnings.push(format!(
+                "beamformer srocr at M = {}: one run is estimated at {:.1} h of beamforming on one \
+                 core ({PASSES} passes x {} slots x {:.0} s per slot, from the scaling in \
+                 results/beamformers/REPORT.md); --beamformer gradient takes seconds",
+                s.elements(),
+                estimate_s / 3600.0,
+                s.slots(),
+                estimate_s / (PASSES * s.slots() as f64)
+            ));
+        }
         Summary {
             slots: s.slots(),
             elements: s.elements(),
@@ -71,6 +106,9 @@ impl Summary {
                 starris_channel::Coherence::Flight => "flight",
             },
             users,
+            beamformer,
+            srocr_run_estimate_s: estimate_s,
+            warnings,
         }
     }
 
@@ -121,6 +159,9 @@ impl Summary {
                 u.name,
                 u.side.to_string()
             );
+        }
+        for warning in &self.warnings {
+            let _ = writeln!(t, "warning: {warning}");
         }
         t
     }

@@ -1,6 +1,7 @@
 //! The `starris` command line: write and check scenarios, run the joint optimiser, evaluate
 //! results, solve SDPs.
 
+mod beamform;
 mod check;
 mod output;
 mod run;
@@ -36,13 +37,18 @@ enum Command {
         out: Option<PathBuf>,
     },
     /// Validate a scenario and print what a long run depends on: counts, the straight line's
-    /// speed against max_step_m, and per-user link budgets. Exits non-zero on an invalid scenario.
+    /// speed against max_step_m, per-user link budgets, and a warning when the beamformer chosen
+    /// (srocr by default) would take more than an hour per run. Exits non-zero on an invalid
+    /// scenario.
     Check {
         /// Scenario file (TOML, or JSON when it ends in .json); `-` reads standard input.
         scenario: PathBuf,
         /// Print the summary as JSON.
         #[arg(long)]
         json: bool,
+        /// The beamformer to be used: srocr warns when a run would take more than an hour.
+        #[arg(long, default_value = "srocr")]
+        beamformer: starris::BeamformingMethod,
     },
     /// Solve an SDP with the native interior-point solver and print status, objectives, gap,
     /// iterations and time. SDPA sparse files (`.dat-s`) report SDPA's objectives and
@@ -76,6 +82,11 @@ enum Command {
     /// Run one joint optimisation (Algorithm 4), print a short summary and write the result
     /// (`starris-result/1` JSON) atomically: an interrupted run leaves no partial file.
     Run(run::RunArgs),
+    /// Run one beamforming block (no trajectory or power block) on the scheme's initial point
+    /// along the straight line, or on a result's trajectory and decisions, and report every
+    /// slot's exact sum rate before and after, its time, status and iterations: to compare the
+    /// beamformers (srocr, aligned, gradient) slot by slot.
+    Beamform(beamform::BeamformArgs),
     /// Run one shard of a sweep (a grid of schemes × seeds × scenario fields, see
     /// docs/sweeps.md): one result file per case in OUT/cases, written atomically; cases whose
     /// file already holds their result are skipped, so a killed sweep resumes where it stopped.
@@ -157,6 +168,11 @@ fn run(cli: Cli) -> anyhow::Result<Outcome> {
             output::stdout(&run::run(&args, &scenario, scheme)?)?;
             Ok(Outcome::Passed)
         }
+        Command::Beamform(args) => {
+            let scenario = read_scenario(&args.scenario)?;
+            output::stdout(&beamform::beamform(&args, &scenario)?)?;
+            Ok(Outcome::Passed)
+        }
         Command::Sweep { sweep, out, shard, threads, quiet, summary } => {
             let done = sweep::sweep(sweep::SweepRequest {
                 spec_path: sweep,
@@ -193,9 +209,9 @@ fn run(cli: Cli) -> anyhow::Result<Outcome> {
             output::write_atomically(&path, PAPER_SCENARIO_TOML.as_bytes())
                 .map(|()| Outcome::Passed)
         }
-        Command::Check { scenario, json } => {
+        Command::Check { scenario, json, beamformer } => {
             let scenario = read_scenario(&scenario)?;
-            let summary = check::Summary::of(&scenario);
+            let summary = check::Summary::of(&scenario, beamformer);
             if json {
                 output::stdout(&(serde_json::to_string_pretty(&summary)? + "\n"))?;
             } else {

@@ -105,3 +105,31 @@ fn check_refuses_a_missing_file() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/scenario.toml"));
 }
+
+/// With M large enough that SROCR would take hours, `check` warns (and names the way out);
+/// at the default M, or with a fast beamformer, it does not.
+#[test]
+fn check_warns_when_srocr_would_take_hours() {
+    let default = String::from_utf8(starris(&["init"], None).stdout).unwrap();
+    let large = default.replace("elements = 40", "elements = 512");
+    assert_ne!(large, default, "the default scenario sets elements = 40");
+    let warned = starris(&["check", "-"], Some(large.as_bytes()));
+    assert!(warned.status.success());
+    let text = String::from_utf8(warned.stdout).unwrap();
+    assert!(
+        text.contains("warning: beamformer srocr at M = 512")
+            && text.contains("--beamformer gradient"),
+        "{text}"
+    );
+    for (scenario, args) in
+        [(&default, vec!["check", "-"]), (&large, vec!["check", "-", "--beamformer", "gradient"])]
+    {
+        let quiet = starris(&args, Some(scenario.as_bytes()));
+        assert!(quiet.status.success());
+        assert!(!String::from_utf8(quiet.stdout).unwrap().contains("warning"), "{args:?}");
+    }
+    let json = starris(&["check", "-", "--json"], Some(large.as_bytes()));
+    let summary: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    assert!(summary["srocr_run_estimate_s"].as_f64().unwrap() > 3600.0);
+    assert_eq!(summary["warnings"].as_array().unwrap().len(), 1);
+}

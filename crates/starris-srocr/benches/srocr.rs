@@ -1,10 +1,11 @@
 //! Criterion benchmarks of Algorithm 1 (energy splitting) on the default scenario along the
 //! straight line with equal powers: one mid-flight slot (n = 15) at M = 10…50, and the whole
-//! 30-slot block at M = 40 on one and on two threads.
+//! 30-slot block at M = 40 on one and on two threads; the fast beamformers (`aligned`,
+//! `gradient`) on the same slot at M = 10…1024 (group `fast`), to be read against `srocr/slot`.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use starris_channel::{Scenario, SurfaceKind};
-use starris_srocr::{BeamformingSettings, SlotInput};
+use starris_srocr::{BeamformingMethod, BeamformingSettings, SlotInput};
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -35,5 +36,32 @@ fn srocr(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, srocr);
+fn fast(c: &mut Criterion) {
+    let mut group = c.benchmark_group("fast");
+    group.sample_size(20);
+    for method in [BeamformingMethod::Aligned, BeamformingMethod::Gradient] {
+        let beamformer =
+            BeamformingSettings { method, ..BeamformingSettings::default() }.validate().unwrap();
+        for elements in [10, 20, 30, 40, 50, 256, 1024] {
+            let mut scenario = Scenario::paper();
+            scenario.surface.elements = elements;
+            let (model, line, decisions) =
+                common::straight_line(scenario, SurfaceKind::EnergySplitting);
+            let channel = model.slot(15, line[15]).unwrap();
+            let input = SlotInput::from_decision(
+                &channel,
+                SurfaceKind::EnergySplitting,
+                &decisions[15],
+                1.0,
+            );
+            let id = BenchmarkId::new(format!("{method}_slot"), elements);
+            group.bench_with_input(id, &input, |b, input| {
+                b.iter(|| beamformer.optimise_slot(input).unwrap())
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, srocr, fast);
 criterion_main!(benches);

@@ -83,41 +83,56 @@ fn phase_candidates(input: &SlotInput<'_>, side: Side) -> Vec<Vec<f64>> {
 }
 
 /// Energy splitting with one β^r for every element: the best of a grid on [0, 1], refined by a
-/// golden-section search in the grid cells beside it (kept only if strictly better).
+/// golden-section search in the grid cells beside it (kept only if strictly better). With the
+/// phases fixed, g_k = h_k + √β^p · Σ_m c_km e^{jθ^p_m}, so each β costs O(K).
 fn split_search(input: &SlotInput<'_>, theta: &PerSide<Vec<f64>>) -> Result<Candidate, SrocrError> {
-    let at = |beta_r: f64| -> Result<Candidate, SrocrError> {
-        let coefficients = split(theta, beta_r);
-        let (rate, _) = exact(input, &coefficients)?;
-        Ok(Candidate { coefficients, rate })
+    let channel = input.channel;
+    let sums: Vec<Complex64> = (0..channel.direct.len())
+        .map(|k| {
+            let phases = &theta[channel.sides[k]];
+            channel.cascade[k]
+                .iter()
+                .zip(phases)
+                .map(|(c, &t)| c * Complex64::from_polar(1.0, t))
+                .sum()
+        })
+        .collect();
+    let rate_at = |beta_r: f64| -> Result<f64, SrocrError> {
+        let amplitude = PerSide { reflection: beta_r.sqrt(), transmission: (1.0 - beta_r).sqrt() };
+        let gains: Vec<f64> = (0..sums.len())
+            .map(|k| (channel.direct[k] + sums[k] * amplitude[channel.sides[k]]).norm_sqr())
+            .collect();
+        exact_rate(input, &gains)
     };
-    let mut best = at(0.0)?;
-    let mut best_beta = 0.0;
+    let (mut best_beta, mut best_rate) = (0.0, rate_at(0.0)?);
     for i in 1..=SPLIT_GRID {
         let beta = i as f64 / SPLIT_GRID as f64;
-        let candidate = at(beta)?;
-        if candidate.rate > best.rate {
-            (best, best_beta) = (candidate, beta);
+        let rate = rate_at(beta)?;
+        if rate > best_rate {
+            (best_beta, best_rate) = (beta, rate);
         }
     }
     let cell = 1.0 / SPLIT_GRID as f64;
     let (mut low, mut high) = ((best_beta - cell).max(0.0), (best_beta + cell).min(1.0));
     let ratio = (5f64.sqrt() - 1.0) / 2.0;
+    let mut refined = (best_beta, best_rate);
     for _ in 0..SPLIT_REFINE {
         let (left, right) = (high - ratio * (high - low), low + ratio * (high - low));
-        let (l, r) = (at(left)?, at(right)?);
-        if l.rate >= r.rate {
+        let (l, r) = (rate_at(left)?, rate_at(right)?);
+        let (beta, rate) = if l >= r {
             high = right;
-            if l.rate > best.rate {
-                best = l;
-            }
+            (left, l)
         } else {
             low = left;
-            if r.rate > best.rate {
-                best = r;
-            }
+            (right, r)
+        };
+        if rate > refined.1 {
+            refined = (beta, rate);
         }
     }
-    Ok(best)
+    let coefficients = split(theta, refined.0);
+    let (rate, _) = exact(input, &coefficients)?;
+    Ok(Candidate { coefficients, rate })
 }
 
 /// Energy-splitting coefficients with β^r on every element and the given phases.

@@ -29,6 +29,7 @@
 #[doc = include_str!("../README.md")]
 pub struct ReadmeExamples;
 
+mod beamform;
 mod error;
 mod evaluate;
 mod files;
@@ -41,6 +42,7 @@ mod scheme;
 mod settings;
 mod sweep;
 
+pub use beamform::beamform_block;
 pub use error::StarrisError;
 pub use evaluate::{
     COEFFICIENT_TOLERANCE, Check, Evaluation, GAIN_ORDER_TOLERANCE, POWER_TOLERANCE,
@@ -56,7 +58,9 @@ pub use scheme::Scheme;
 pub use settings::{JointSettings, MAX_THREADS};
 pub use starris_channel::{Scenario, ValidScenario};
 pub use starris_power::PowerSettings;
-pub use starris_srocr::{BeamformingMethod, BeamformingSettings};
+pub use starris_srocr::{
+    BeamformingBlock, BeamformingMethod, BeamformingSettings, SlotBeamforming,
+};
 pub use starris_trajectory::TrajectorySettings;
 pub use sweep::{
     Case, CaseLabel, SWEEP_FORMAT, SWEEP_SUMMARY_FORMAT, SweepManifest, SweepSpec, SweepSummary,

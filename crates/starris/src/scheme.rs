@@ -19,7 +19,7 @@ use crate::record::Block;
 /// | `no-surface` | none | — | SCA | SCA |
 /// | `random-phase` | STAR-RIS, β = 1/2, random θ | held | SCA | SCA |
 /// | `straight-line` | STAR-RIS, energy splitting | SROCR | held on the straight line | SCA |
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Scheme {
     /// The letter's proposal: STAR-RIS with energy splitting, all three blocks.

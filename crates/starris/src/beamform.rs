@@ -1,0 +1,58 @@
+//! One beamforming block on its own: the scheme's initial point or a result's trajectory and
+//! decisions as the start, for comparing beamformers slot by slot (`starris beamform`).
+
+use starris_channel::{ChannelModel, ValidScenario};
+use starris_srocr::{BeamformingBlock, BeamformingSettings, SlotInput};
+
+use crate::error::StarrisError;
+use crate::initial::initial_point;
+use crate::result::RunResult;
+use crate::scheme::Scheme;
+
+/// The beamforming block of `settings` on a start: `result`'s trajectory and decisions when
+/// given (its scheme must be `scheme`), else the scheme's initial point (the straight line,
+/// MODEL.md §6). With `slots`, only those slots, one after another, each from its own start
+/// (the block also tries its neighbours' coefficients); otherwise every slot on `threads`
+/// threads. Returns the slots' results and the trajectory they ran on.
+pub fn beamform_block(
+    scenario: &ValidScenario,
+    scheme: Scheme,
+    settings: BeamformingSettings,
+    result: Option<&RunResult>,
+    (threads, slots): (usize, Option<&[usize]>),
+) -> Result<(BeamformingBlock, Vec<[f64; 2]>), StarrisError> {
+    let beamformer = settings.validate()?;
+    let model = ChannelModel::for_scenario(scenario, scheme.surface())?;
+    let (trajectory_m, decisions) = match result {
+        Some(result) => {
+            if result.scheme != scheme {
+                return Err(StarrisError::result(
+                    "scheme",
+                    format!("the result is {}, the beamforming asked for {scheme}", result.scheme),
+                ));
+            }
+            (result.trajectory_m.clone(), result.decisions(scenario)?)
+        }
+        None => initial_point(&model, scheme)?,
+    };
+    let Some(slots) = slots else {
+        let block = beamformer.optimise_block(&model, &trajectory_m, &decisions, threads)?;
+        return Ok((block, trajectory_m));
+    };
+    let slots = slots
+        .iter()
+        .map(|&n| {
+            let decision = decisions.get(n).ok_or_else(|| {
+                StarrisError::result(
+                    "slot",
+                    format!("{n} is past the last slot {}", decisions.len() - 1),
+                )
+            })?;
+            let channel = model.slot(n, trajectory_m[n])?;
+            let input =
+                SlotInput::from_decision(&channel, model.kind(), decision, model.noise_power());
+            Ok(beamformer.optimise_slot(&input)?)
+        })
+        .collect::<Result<Vec<_>, StarrisError>>()?;
+    Ok((BeamformingBlock { slots }, trajectory_m))
+}
