@@ -1,8 +1,9 @@
 //! Criterion benchmarks of whole runs of Algorithm 4 (energy splitting): the small scenario on
-//! one thread, and the default scenario (N = 30, K = 5, M = 40) on two threads.
+//! one thread, the default scenario (N = 30, K = 5, M = 40) on two threads, and the default
+//! scenario with M = 256 and the `gradient` beamformer on two threads.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use starris::{JointSettings, Scenario, Scheme};
+use starris::{BeamformingMethod, BeamformingSettings, JointSettings, Scenario, Scheme};
 
 fn joint(c: &mut Criterion) {
     let mut group = c.benchmark_group("joint");
@@ -16,6 +17,18 @@ fn joint(c: &mut Criterion) {
     let two = JointSettings { threads: 2, ..JointSettings::default() }.validate().unwrap();
     group.bench_function("paper_N30_M40_threads2", |b| {
         b.iter(|| two.run(&paper, Scheme::EnergySplitting).unwrap())
+    });
+    let mut large = Scenario::paper();
+    large.surface.elements = 256;
+    let large = large.validate().unwrap();
+    let beamforming = BeamformingSettings {
+        method: BeamformingMethod::Gradient,
+        ..BeamformingSettings::default()
+    };
+    let gradient =
+        JointSettings { threads: 2, beamforming, ..JointSettings::default() }.validate().unwrap();
+    group.bench_function("paper_N30_M256_gradient_threads2", |b| {
+        b.iter(|| gradient.run(&large, Scheme::EnergySplitting).unwrap())
     });
     group.finish();
 }
