@@ -46,7 +46,7 @@ pub struct BeamformingSettings {
     pub max_iterations: usize,
     /// Tolerance of each SDP.
     pub solver_tolerance: f64,
-    /// Which beamformer runs (MODEL.md §6).
+    /// Which beamformer runs (MODEL.md §3).
     pub method: BeamformingMethod,
     /// `gradient`: relative gain of an iteration below which the ascent stops.
     pub gradient_tolerance: f64,
@@ -54,7 +54,7 @@ pub struct BeamformingSettings {
     pub gradient_max_iterations: usize,
 }
 
-/// The beamformer of a slot (MODEL.md §6); every one keeps the decoding order feasible and never
+/// The beamformer of a slot (MODEL.md §3); every one keeps the decoding order feasible and never
 /// returns a slot below its start by the exact sum rate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]

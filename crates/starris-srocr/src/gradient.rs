@@ -1,4 +1,4 @@
-//! The `gradient` beamformer (MODEL.md §6): L-BFGS ascent on one slot's NOMA sum rate in the
+//! The `gradient` beamformer (MODEL.md §3): L-BFGS ascent on one slot's NOMA sum rate in the
 //! start's decoding order, over an unconstrained parametrisation of the feasible coefficients,
 //! from `aligned` and from the slot's start; mode selection rounds the energy-splitting ascent,
 //! moves single elements and re-ascends the phases. O(K·M) per iteration.
