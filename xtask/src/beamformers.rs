@@ -222,14 +222,16 @@ pub(crate) fn beamformers(quick: bool, workers: usize, out: &Path) -> anyhow::Re
         })
         .collect();
     run_all(&binary, &evaluations, workers).context("a whole run failed starris evaluate")?;
-    let mut runs: BTreeMap<(String, Scheme, usize, u64), RunResult> = BTreeMap::new();
+    let mut runs: Runs = BTreeMap::new();
     for &(method, scheme, m, seed) in &whole {
         let path = run_path(method, scheme, m, seed);
         let result = RunResult::from_json(
             &std::fs::read_to_string(&path)
                 .with_context(|| format!("reading {}", path.display()))?,
         )?;
-        runs.insert((method.to_owned(), scheme, m, seed), result);
+        let run =
+            WholeRun { objective_bps_hz: result.objective_bps_hz, time_s: result.timings.total_s };
+        runs.insert((method.to_owned(), scheme, m, seed), run);
     }
     // Per slot: every method from the straight line and from SROCR's converged trajectory.
     let mut cases: Vec<(&str, Scheme, usize, u64, &str)> = Vec::new();
@@ -270,6 +272,50 @@ pub(crate) fn beamformers(quick: bool, workers: usize, out: &Path) -> anyhow::Re
     let per_slot: BTreeMap<(&str, Scheme, usize, u64, &str), Beamformed> =
         cases.iter().copied().zip(blocks).collect();
     let scaling = scaling(&binary, &plan, &scenario_path, &run_path)?;
+    write_outputs(out, &plan, &per_slot, &runs, &scaling, quick)
+}
+
+/// Rewrites REPORT.md and the figures, and the CSVs unchanged, from the CSVs a run of the same
+/// mode left in `out`: no computation.
+pub(crate) fn report_only(quick: bool, out: &Path) -> anyhow::Result<()> {
+    let plan = Plan::new(quick);
+    let read = |name: &str| -> anyhow::Result<Vec<Vec<String>>> {
+        let path = out.join(name);
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("reading {}", path.display()))?;
+        Ok(text.lines().skip(1).map(|l| l.split(',').map(str::to_owned).collect()).collect())
+    };
+    let known = |names: &[&'static str], name: &str| -> anyhow::Result<&'static str> {
+        names.iter().copied().find(|n| *n == name).with_context(|| format!("unknown name {name}"))
+    };
+    let mut per_slot: PerSlot<'static> = BTreeMap::new();
+    for row in read("per_slot.csv")? {
+        let key = (
+            known(&["straight-line", "converged"], &row[0])?,
+            row[1].parse::<Scheme>()?,
+            row[2].parse()?,
+            row[3].parse()?,
+            known(&METHODS, &row[5])?,
+        );
+        let slot = BeamformedSlot { after_bps_hz: row[6].parse()?, time_s: row[9].parse()? };
+        per_slot.entry(key).or_insert_with(|| Beamformed { slots: Vec::new() }).slots.push(slot);
+    }
+    let mut runs: Runs = BTreeMap::new();
+    for row in read("whole_runs.csv")? {
+        let run = WholeRun { objective_bps_hz: row[4].parse()?, time_s: row[7].parse()? };
+        runs.insert((row[0].clone(), row[1].parse()?, row[2].parse()?, row[3].parse()?), run);
+    }
+    let scaling = read("scaling.csv")?
+        .iter()
+        .map(|row| {
+            Ok(ScalingRow {
+                method: known(&METHODS, &row[0])?,
+                elements: row[1].parse()?,
+                slot_s: row[2].parse()?,
+                whole_s: if row[3].is_empty() { None } else { Some(row[3].parse()?) },
+            })
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
     write_outputs(out, &plan, &per_slot, &runs, &scaling, quick)
 }
 
@@ -347,7 +393,13 @@ fn exponent(points: &[(usize, f64)]) -> f64 {
 }
 
 type PerSlot<'a> = BTreeMap<(&'a str, Scheme, usize, u64, &'a str), Beamformed>;
-type Runs = BTreeMap<(String, Scheme, usize, u64), RunResult>;
+type Runs = BTreeMap<(String, Scheme, usize, u64), WholeRun>;
+
+/// What the report reads of a whole run.
+struct WholeRun {
+    objective_bps_hz: f64,
+    time_s: f64,
+}
 
 /// Per (start, scheme, M) and fast method: the per-slot ratios to SROCR and times.
 struct SlotSummary {
@@ -420,7 +472,7 @@ fn write_outputs(
             run.objective_bps_hz,
             srocr.objective_bps_hz,
             run.objective_bps_hz / srocr.objective_bps_hz,
-            run.timings.total_s
+            run.time_s
         )?;
     }
     write_atomically(&out.join("whole_runs.csv"), csv.as_bytes())?;
@@ -460,17 +512,17 @@ fn ratio_figure(
         .map(|&scheme| {
             let mut series = Vec::new();
             for method in FAST {
-                for (label, q) in [("median", 0.5), ("5th percentile", 0.05)] {
+                // The shortfall 100 (1 − ratio): its median, and its 95th percentile (the
+                // ratio's 5th).
+                for (label, q) in [("median", 0.5), ("95th percentile", 0.05)] {
                     let points = plan
                         .per_slot_elements
                         .iter()
                         .map(|&m| {
-                            let mut ratios: Vec<f64> = ["straight-line", "converged"]
-                                .iter()
-                                .filter_map(|start| summaries.get(&(*start, scheme, m, method)))
-                                .flat_map(|s| s.ratios.iter().copied())
-                                .collect();
-                            (m as f64, quantile(&mut ratios, q), 0.0)
+                            let mut ratios = summaries
+                                .get(&("straight-line", scheme, m, method))
+                                .map_or_else(Vec::new, |s| s.ratios.clone());
+                            (m as f64, 100.0 * (1.0 - quantile(&mut ratios, q)), 0.0)
                         })
                         .collect();
                     series.push(Series { label: format!("{method}, {label}"), points });
@@ -481,7 +533,7 @@ fn ratio_figure(
         .collect();
     LinePanels {
         stem: "per_slot_ratio".to_owned(),
-        y_desc: "slot sum rate / SROCR's".to_owned(),
+        y_desc: "shortfall from SROCR's slot rate (%), straight-line start".to_owned(),
         x_desc: "elements M".to_owned(),
         x_ticks: plan.per_slot_elements.iter().map(|&m| (m as f64, m.to_string())).collect(),
         panels,
@@ -574,11 +626,7 @@ fn report(
                             &runs[&(method.to_owned(), scheme, m, seed)],
                             &runs[&("srocr".to_owned(), scheme, m, seed)],
                         );
-                        (
-                            fast.objective_bps_hz / slow.objective_bps_hz,
-                            fast.timings.total_s,
-                            slow.timings.total_s,
-                        )
+                        (fast.objective_bps_hz / slow.objective_bps_hz, fast.time_s, slow.time_s)
                     })
                     .collect();
                 let n = pairs.len() as f64;

@@ -78,6 +78,9 @@ enum Task {
         /// results/beamformers-quick with --quick].
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Only rewrite REPORT.md and the figures from the CSVs already in the output folder.
+        #[arg(long)]
+        report_only: bool,
     },
     /// Run the criterion benchmarks of every layer (per-slot SDP, beamforming, trajectory,
     /// power, whole runs) and write their medians into docs/performance.md's summary table.
@@ -150,8 +153,11 @@ fn main() -> anyhow::Result<()> {
             };
             list("regimes", regimes::regimes(&plan)?)
         }
-        Task::Beamformers { quick, threads, out } => {
+        Task::Beamformers { quick, threads, out, report_only } => {
             let out = beamformers::out_dir(quick, out);
+            if report_only {
+                return beamformers::report_only(quick, &out);
+            }
             beamformers::beamformers(quick, threads.unwrap_or_else(default_threads), &out)
         }
         Task::Bench { quick, sdplib } => {
