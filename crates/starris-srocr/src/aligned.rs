@@ -1,6 +1,6 @@
 //! The `aligned` beamformer (MODEL.md §3): each side's phases co-phase the cascade with one of
 //! that side's users' direct link; the energy split (one β for every element) or the element
-//! assignment is then searched on the exact sum rate. No solver; O(K²·M) per slot.
+//! assignment is then searched on the exact sum rate. No solver; O(K_r·K_t·K·M) per slot.
 
 use starris_channel::{Complex64, PerSide, Side, SlotCoefficients, SurfaceKind};
 
