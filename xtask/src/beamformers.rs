@@ -410,7 +410,6 @@ struct SlotSummary {
 
 fn slot_summaries<'a>(
     per_slot: &PerSlot<'a>,
-    plan: &Plan,
 ) -> BTreeMap<(&'a str, Scheme, usize, &'a str), SlotSummary> {
     let mut summaries = BTreeMap::new();
     for (&(start, scheme, m, seed, method), block) in per_slot {
@@ -429,7 +428,6 @@ fn slot_summaries<'a>(
             entry.srocr_times_s.push(slow.time_s);
         }
     }
-    debug_assert!(summaries.len() <= 2 * SCHEMES.len() * plan.per_slot_elements.len() * FAST.len());
     summaries
 }
 
@@ -488,7 +486,7 @@ fn write_outputs(
         )?;
     }
     write_atomically(&out.join("scaling.csv"), csv.as_bytes())?;
-    let summaries = slot_summaries(per_slot, plan);
+    let summaries = slot_summaries(per_slot);
     figures::register_font()?;
     let mut written = Vec::new();
     figures::draw(out, &ratio_figure(&summaries, plan), &mut written)?;
