@@ -27,8 +27,8 @@ pub enum Trouble {
     IterateNotPositiveDefinite,
     /// Both step lengths fell below 1e-10.
     StepTooSmall,
-    /// Near a solution (merit ≤ 1e-3), the best max(gap, residuals) of the last fifteen
-    /// iterates is not 10% below the best before them.
+    /// The best max(gap, residuals) of the last fifteen iterates is not 10% below the best
+    /// before them (near a solution or far from one).
     Stalled,
     /// A NaN or infinity appeared.
     NotFinite,

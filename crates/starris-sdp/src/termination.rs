@@ -9,9 +9,6 @@ use crate::solution::{Accuracy, Iteration, Status, Trouble};
 /// Iterations over which progress is judged for [`Trouble::Stalled`].
 const STALL_WINDOW: usize = 15;
 
-/// Stalls are judged only near a solution (far from one, the certificates or the cap decide).
-const STALL_MERIT: f64 = 1e-3;
-
 /// The merit of an iterate: its worst of gap and residuals, max(gap, primal, dual).
 pub(crate) fn merit(accuracy: &Accuracy) -> f64 {
     accuracy.relative_gap.max(accuracy.primal_infeasibility).max(accuracy.dual_infeasibility)
@@ -103,8 +100,9 @@ impl Termination {
     }
 }
 
-/// Near a solution, the best merit of the last [`STALL_WINDOW`] iterates is not 10% below the
-/// best before them.
+/// The best merit of the last [`STALL_WINDOW`] iterates is not 10% below the best before them,
+/// near a solution or far from one (a problem without interior crawls there with steps below 1e-3
+/// and a rising μ until they fall below 1e-10, a hundred iterations later).
 fn stalled(trace: &[Iteration]) -> bool {
     let iteration = trace.len() - 1;
     if iteration <= STALL_WINDOW {
@@ -114,5 +112,5 @@ fn stalled(trace: &[Iteration]) -> bool {
     let best_of =
         |part: &[Iteration]| part.iter().map(|i| merit(&i.accuracy)).fold(f64::INFINITY, f64::min);
     let (before, recent) = (best_of(&trace[..split]), best_of(&trace[split..]));
-    before <= STALL_MERIT && recent > 0.9 * before
+    recent > 0.9 * before
 }
