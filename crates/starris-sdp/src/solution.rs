@@ -27,8 +27,9 @@ pub enum Trouble {
     IterateNotPositiveDefinite,
     /// Both step lengths fell below 1e-10.
     StepTooSmall,
-    /// The best max(gap, residuals) of the last fifteen iterates is not 10% below the best
-    /// before them (near a solution or far from one).
+    /// No progress over the last fifteen iterates: the best max(gap, residuals) not 10% below
+    /// the best before them near a solution (≤ 1e-3), or none of the gap and the residuals
+    /// 10% below its best before them anywhere.
     Stalled,
     /// A NaN or infinity appeared.
     NotFinite,

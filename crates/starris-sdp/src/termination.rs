@@ -9,6 +9,9 @@ use crate::solution::{Accuracy, Iteration, Status, Trouble};
 /// Iterations over which progress is judged for [`Trouble::Stalled`].
 const STALL_WINDOW: usize = 15;
 
+/// At or below this merit a stall is judged by the merit alone ([`stalled`]).
+const STALL_MERIT: f64 = 1e-3;
+
 /// The merit of an iterate: its worst of gap and residuals, max(gap, primal, dual).
 pub(crate) fn merit(accuracy: &Accuracy) -> f64 {
     accuracy.relative_gap.max(accuracy.primal_infeasibility).max(accuracy.dual_infeasibility)
@@ -100,17 +103,83 @@ impl Termination {
     }
 }
 
-/// The best merit of the last [`STALL_WINDOW`] iterates is not 10% below the best before them,
-/// near a solution or far from one (a problem without interior crawls there with steps below 1e-3
-/// and a rising μ until they fall below 1e-10, a hundred iterations later).
+/// Over the last [`STALL_WINDOW`] iterates either the best merit is not 10% below the best
+/// before them, near a solution (merit ≤ [`STALL_MERIT`]); or, anywhere, none of the gap and
+/// the two residuals is: a problem without interior and without certificate crawls so, with
+/// steps below 1e-3 and a rising μ, until the steps fall below 1e-10 a hundred iterations
+/// later. (Far from a solution the merit alone is no test: it can sit at a gap of 0.9 for
+/// twenty iterations while both residuals halve every other one, and the solve still ends
+/// optimal.)
 fn stalled(trace: &[Iteration]) -> bool {
+    const MEASURES: [fn(&Accuracy) -> f64; 3] =
+        [|a| a.relative_gap, |a| a.primal_infeasibility, |a| a.dual_infeasibility];
     let iteration = trace.len() - 1;
     if iteration <= STALL_WINDOW {
         return false;
     }
-    let split = iteration - STALL_WINDOW;
-    let best_of =
-        |part: &[Iteration]| part.iter().map(|i| merit(&i.accuracy)).fold(f64::INFINITY, f64::min);
-    let (before, recent) = (best_of(&trace[..split]), best_of(&trace[split..]));
-    recent > 0.9 * before
+    let (before, recent) = trace.split_at(iteration - STALL_WINDOW);
+    let best_of = |part: &[Iteration], measure: fn(&Accuracy) -> f64| {
+        part.iter().map(|i| measure(&i.accuracy)).fold(f64::INFINITY, f64::min)
+    };
+    let no_progress =
+        |measure: fn(&Accuracy) -> f64| best_of(recent, measure) > 0.9 * best_of(before, measure);
+    let merit_before = best_of(before, merit);
+    (merit_before <= STALL_MERIT && no_progress(merit)) || MEASURES.into_iter().all(no_progress)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn trace(rows: impl Iterator<Item = (f64, f64, f64)>) -> Vec<Iteration> {
+        rows.enumerate()
+            .map(|(iteration, (relative_gap, primal_infeasibility, dual_infeasibility))| {
+                Iteration {
+                    iteration,
+                    primal_objective: 0.0,
+                    dual_objective: 0.0,
+                    accuracy: Accuracy { relative_gap, primal_infeasibility, dual_infeasibility },
+                    mu: 1.0,
+                    sigma: 0.0,
+                    step_primal: 0.0,
+                    step_dual: 0.0,
+                }
+            })
+            .collect()
+    }
+
+    /// The crawl of an SROCR step without interior (nd slot 12, M = 40): both residuals fixed
+    /// at their values of iteration 12, the gap rising from 3e-2.
+    #[test]
+    fn a_crawl_far_from_a_solution_is_a_stall() {
+        let rows = (0..40).map(|i| {
+            if i <= 12 {
+                (0.5 * 0.75f64.powi(i), 1e-4 * 2f64.powi(12 - i), 3e-5 * 2f64.powi(12 - i))
+            } else {
+                (0.03 + 0.05 * f64::from(i - 12), 1.07e-4, 3.4e-5)
+            }
+        });
+        let trace = trace(rows);
+        let first = (1..=trace.len()).find(|&n| stalled(&trace[..n])).map(|n| n - 1);
+        // The first window without progress holds iterates 13 to 28, after the best at 12.
+        assert_eq!(first, Some(12 + STALL_WINDOW + 1), "stalled at {first:?}");
+    }
+
+    /// Far from a solution the merit can sit at a gap of 0.9 while both residuals halve every
+    /// other iteration (nd M = 10 solves that end optimal after 36 iterations): no stall.
+    #[test]
+    fn falling_residuals_under_a_flat_gap_are_progress() {
+        let rows = (0..24).map(|i| (0.9, 2f64.powi(-i / 2), 2f64.powi(1 - i / 2)));
+        let trace = trace(rows);
+        assert!((1..=trace.len()).all(|n| !stalled(&trace[..n])));
+    }
+
+    /// Near a solution the merit alone decides: a gap stuck at 1e-5 while the residuals still
+    /// fall (hinf1's kind) is a stall.
+    #[test]
+    fn a_gap_stuck_near_a_solution_is_a_stall() {
+        let rows = (0..40).map(|i| (1e-5, 1e-6 * 0.8f64.powi(i), 1e-6 * 0.8f64.powi(i)));
+        let trace = trace(rows);
+        assert!(stalled(&trace));
+    }
 }

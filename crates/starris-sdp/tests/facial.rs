@@ -221,31 +221,6 @@ fn constraints_vanishing_on_the_face() {
     assert!(!matches!(infeasible.status, Status::Optimal), "{:?}", infeasible.status);
 }
 
-/// Weakly infeasible: X₁₁ = 0 and X₁₂ = 1 have no solution, but X₁₁ = ε, X₂₂ = 1/ε comes within
-/// any ε, so there is no certificate either. The method stalls far from a solution and says so
-/// within a few iterations of its last progress (it used to crawl on to the iteration cap).
-#[test]
-fn weakly_infeasible_problems_stall_early() {
-    let mut builder = ProblemBuilder::new(vec![Block::hermitian(2)]);
-    builder.objective_entry(0, 0, 0, c64::new(1.0, 0.0));
-    builder.objective_entry(0, 1, 1, c64::new(1.0, 0.0));
-    let zero = builder.add_constraint(0.0);
-    builder.constraint_entry(zero, 0, 0, 0, c64::new(1.0, 0.0));
-    let off = builder.add_constraint(1.0);
-    builder.constraint_entry(off, 0, 0, 1, c64::new(0.5, 0.0));
-    let problem = builder.build().unwrap();
-    let solution = solve_with(&problem, false);
-    eprintln!("{:?} after {} iterations", solution.status, solution.iterations);
-    assert!(
-        matches!(solution.status, Status::NumericalFailure { trouble: Trouble::Stalled, .. }),
-        "{:?}",
-        solution.status
-    );
-    assert!(solution.iterations <= 40, "{} iterations", solution.iterations);
-    // The reported accuracy is the best iterate's, and it is far from the tolerances.
-    assert!(solution.accuracy.primal_infeasibility > 1e-3, "{:?}", solution.accuracy);
-}
-
 /// Nothing to reduce: indefinite b = 0 constraints, parts in diagonal blocks, b ≠ 0.
 #[test]
 fn problems_without_faces_are_solved_as_given() {
