@@ -148,8 +148,9 @@ mod tests {
             .collect()
     }
 
-    /// The crawl of an SROCR step without interior (nd slot 12, M = 40): both residuals fixed
-    /// at their values of iteration 12, the gap rising from 3e-2.
+    /// The crawl of an SROCR step without interior (slot 12 without direct links, energy
+    /// splitting, M = 40): both residuals fixed near their values of iteration 12, the gap
+    /// rising after it.
     #[test]
     fn a_crawl_far_from_a_solution_is_a_stall() {
         let rows = (0..40).map(|i| {
@@ -166,7 +167,8 @@ mod tests {
     }
 
     /// Far from a solution the merit can sit at a gap of 0.9 while both residuals halve every
-    /// other iteration (nd M = 10 solves that end optimal after 36 iterations): no stall.
+    /// other iteration (solves at M = 10 without direct links that end optimal after 34–36
+    /// iterations): no stall.
     #[test]
     fn falling_residuals_under_a_flat_gap_are_progress() {
         let rows = (0..24).map(|i| (0.9, 2f64.powi(-i / 2), 2f64.powi(1 - i / 2)));
