@@ -4,16 +4,119 @@ use std::ops::{Deref, DerefMut};
 
 use faer::{Mat, Par, c64};
 
-use crate::dense::{Pool, hermitian_part_in_place, inner, mul_into};
+use crate::dense::{Pool, Scalar, hermitian_part_in_place, inner, mul_into};
 use crate::problem::BlockKind;
 
-/// One block: a dense Hermitian (or real symmetric) matrix, or a diagonal.
+/// One block: a dense complex Hermitian matrix, a dense real symmetric one, or a diagonal.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum Dense {
-    /// A Hermitian or real symmetric block.
+    /// A complex Hermitian block.
     Full(Mat<c64>),
+    /// A real symmetric block, iterated in real arithmetic.
+    Real(Mat<f64>),
     /// A diagonal block.
     Diagonal(Vec<f64>),
+}
+
+impl Dense {
+    /// The block as a complex matrix (a diagonal block as a diagonal matrix).
+    pub(crate) fn to_complex(&self) -> Mat<c64> {
+        match self {
+            Dense::Full(m) => m.clone(),
+            Dense::Real(m) => Mat::from_fn(m.nrows(), m.ncols(), |i, j| c64::new(m[(i, j)], 0.0)),
+            Dense::Diagonal(d) => Mat::from_fn(d.len(), d.len(), |i, j| {
+                c64::new(if i == j { d[i] } else { 0.0 }, 0.0)
+            }),
+        }
+    }
+
+    /// A dense matrix in the storage of `kind`: real parts for a symmetric block.
+    pub(crate) fn of_kind(m: Mat<c64>, kind: BlockKind) -> Dense {
+        match kind {
+            BlockKind::Hermitian => Dense::Full(m),
+            BlockKind::Symmetric => {
+                Dense::Real(Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)].re))
+            }
+            BlockKind::Diagonal => Dense::Diagonal((0..m.nrows()).map(|i| m[(i, i)].re).collect()),
+        }
+    }
+}
+
+/// Column by column, Σ_k c_k · (the block `index` of A_k), into a matrix from `pool`; `first`
+/// is the first term's block.
+fn combine<T: Stored>(
+    pool: &mut Pool,
+    first: &Mat<T>,
+    terms: &[(f64, &BlockDiagonal)],
+    index: usize,
+) -> Mat<T> {
+    // Every entry is assigned by the first term.
+    let mut out: Mat<T> = pool.take(first.nrows());
+    for j in 0..first.ncols() {
+        let dst = out.col_as_slice_mut(j);
+        for (a, b) in dst.iter_mut().zip(first.col_as_slice(j)) {
+            *a = *b * terms[0].0;
+        }
+        for &(c, other) in &terms[1..] {
+            let s = T::of(&other[index]).expect("blocks of one structure");
+            for (a, b) in dst.iter_mut().zip(s.col_as_slice(j)) {
+                *a += *b * c;
+            }
+        }
+    }
+    out
+}
+
+/// `d += c · s` for one dense block.
+fn add_scaled_dense<T: Scalar>(d: &mut Mat<T>, c: f64, s: &Mat<T>) {
+    for j in 0..d.ncols() {
+        for (a, b) in d.col_as_slice_mut(j).iter_mut().zip(s.col_as_slice(j)) {
+            *a += *b * c;
+        }
+    }
+}
+
+/// `a · w · z` for one dense block, in matrices from `pool`.
+fn product_dense<T: Scalar>(
+    a: &Mat<T>,
+    w: &Mat<T>,
+    z: &Mat<T>,
+    pool: &mut Pool,
+    par: Par,
+) -> Mat<T> {
+    let n = a.nrows();
+    let mut t: Mat<T> = pool.take(n);
+    mul_into(&mut t, a.as_ref(), w.as_ref(), false, par);
+    let mut out = pool.take(n);
+    mul_into(&mut out, t.as_ref(), z.as_ref(), false, par);
+    pool.give(t);
+    out
+}
+
+/// The dense blocks of one scalar type: how generic code finds its matrices in a [`Dense`].
+pub(crate) trait Stored: Scalar {
+    /// The matrix of `d`, if `d` holds this type's.
+    fn of(d: &Dense) -> Option<&Mat<Self>>;
+    /// `m` as a block.
+    fn wrap(m: Mat<Self>) -> Dense;
+}
+
+impl Stored for c64 {
+    fn of(d: &Dense) -> Option<&Mat<c64>> {
+        if let Dense::Full(m) = d { Some(m) } else { None }
+    }
+    fn wrap(m: Mat<c64>) -> Dense {
+        Dense::Full(m)
+    }
+}
+
+impl Stored for f64 {
+    fn of(d: &Dense) -> Option<&Mat<f64>> {
+        if let Dense::Real(m) = d { Some(m) } else { None }
+    }
+    fn wrap(m: Mat<f64>) -> Dense {
+        Dense::Real(m)
+    }
 }
 
 /// A block-diagonal matrix: one [`Dense`] per block, every operand of an operation having the
@@ -60,6 +163,7 @@ impl<'a> IntoIterator for &'a BlockDiagonal {
 pub(crate) fn dot(a: &Dense, b: &Dense) -> f64 {
     match (a, b) {
         (Dense::Full(a), Dense::Full(b)) => inner(a.as_ref(), b.as_ref()),
+        (Dense::Real(a), Dense::Real(b)) => inner(a.as_ref(), b.as_ref()),
         (Dense::Diagonal(a), Dense::Diagonal(b)) => a.iter().zip(b).map(|(x, y)| x * y).sum(),
         _ => unreachable!("blocks of one structure"),
     }
@@ -84,32 +188,15 @@ impl BlockDiagonal {
     /// Σ_k c_k · A_k blockwise, written column by column in one pass per term, into matrices
     /// from `pool`.
     pub(crate) fn combination(pool: &mut Pool, terms: &[(f64, &BlockDiagonal)]) -> BlockDiagonal {
-        let (first_scale, first) = terms[0];
-        first
+        terms[0]
+            .1
             .iter()
             .enumerate()
             .map(|(index, block)| match block {
-                Dense::Full(m) => {
-                    // Every entry is assigned by the first term.
-                    let mut out = pool.take(m.nrows());
-                    for j in 0..m.ncols() {
-                        let dst = out.col_as_slice_mut(j);
-                        for (a, b) in dst.iter_mut().zip(m.col_as_slice(j)) {
-                            *a = b * first_scale;
-                        }
-                        for &(c, other) in &terms[1..] {
-                            let Dense::Full(s) = &other[index] else {
-                                unreachable!("blocks of one structure")
-                            };
-                            for (a, b) in dst.iter_mut().zip(s.col_as_slice(j)) {
-                                *a += b * c;
-                            }
-                        }
-                    }
-                    Dense::Full(out)
-                }
+                Dense::Full(m) => Dense::Full(combine(pool, m, terms, index)),
+                Dense::Real(m) => Dense::Real(combine(pool, m, terms, index)),
                 Dense::Diagonal(d) => {
-                    let mut out: Vec<f64> = d.iter().map(|v| v * first_scale).collect();
+                    let mut out: Vec<f64> = d.iter().map(|v| v * terms[0].0).collect();
                     for &(c, other) in &terms[1..] {
                         let Dense::Diagonal(s) = &other[index] else {
                             unreachable!("blocks of one structure")
@@ -129,13 +216,8 @@ impl BlockDiagonal {
     pub(crate) fn add_scaled(&mut self, c: f64, src: &BlockDiagonal) {
         for (d, s) in self.iter_mut().zip(src) {
             match (d, s) {
-                (Dense::Full(d), Dense::Full(s)) => {
-                    for j in 0..d.ncols() {
-                        for (a, b) in d.col_as_slice_mut(j).iter_mut().zip(s.col_as_slice(j)) {
-                            *a += b * c;
-                        }
-                    }
-                }
+                (Dense::Full(d), Dense::Full(s)) => add_scaled_dense(d, c, s),
+                (Dense::Real(d), Dense::Real(s)) => add_scaled_dense(d, c, s),
                 (Dense::Diagonal(d), Dense::Diagonal(s)) => {
                     for (a, b) in d.iter_mut().zip(s) {
                         *a += c * b;
@@ -159,13 +241,10 @@ impl BlockDiagonal {
             .zip(z_inv)
             .map(|((ab, wb), zb)| match (ab, wb, zb) {
                 (Dense::Full(am), Dense::Full(wm), Dense::Full(zm)) => {
-                    let n = am.nrows();
-                    let mut t = pool.take(n);
-                    mul_into(&mut t, am.as_ref(), wm.as_ref(), false, par);
-                    let mut out = pool.take(n);
-                    mul_into(&mut out, t.as_ref(), zm.as_ref(), false, par);
-                    pool.give(t);
-                    Dense::Full(out)
+                    Dense::Full(product_dense(am, wm, zm, pool, par))
+                }
+                (Dense::Real(am), Dense::Real(wm), Dense::Real(zm)) => {
+                    Dense::Real(product_dense(am, wm, zm, pool, par))
                 }
                 (Dense::Diagonal(ad), Dense::Diagonal(wd), Dense::Diagonal(zd)) => {
                     Dense::Diagonal((0..ad.len()).map(|i| ad[i] * wd[i] * zd[i]).collect())
@@ -178,22 +257,10 @@ impl BlockDiagonal {
     /// Replaces every dense block by its Hermitian part.
     pub(crate) fn make_hermitian(&mut self) {
         for block in self.iter_mut() {
-            if let Dense::Full(m) = block {
-                hermitian_part_in_place(m);
-            }
-        }
-    }
-
-    /// Keeps an iterate Hermitian, and real in real blocks.
-    pub(crate) fn project(&mut self, kinds: &[BlockKind]) {
-        for (block, kind) in self.iter_mut().zip(kinds) {
-            if let Dense::Full(m) = block {
-                hermitian_part_in_place(m);
-                if *kind == BlockKind::Symmetric {
-                    for j in 0..m.ncols() {
-                        m.col_as_slice_mut(j).iter_mut().for_each(|v| v.im = 0.0);
-                    }
-                }
+            match block {
+                Dense::Full(m) => hermitian_part_in_place(m),
+                Dense::Real(m) => hermitian_part_in_place(m),
+                Dense::Diagonal(_) => {}
             }
         }
     }
@@ -203,8 +270,10 @@ impl Pool {
     /// Keeps the dense blocks of `blocks` for reuse.
     pub(crate) fn recycle(&mut self, blocks: BlockDiagonal) {
         for block in blocks {
-            if let Dense::Full(m) = block {
-                self.give(m);
+            match block {
+                Dense::Full(m) => self.give(m),
+                Dense::Real(m) => self.give(m),
+                Dense::Diagonal(_) => {}
             }
         }
     }

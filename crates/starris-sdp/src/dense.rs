@@ -4,6 +4,9 @@
 //! plain loops instead: faer's kernels are built for large matrices, and their dispatch and
 //! scratch allocation cost more than the arithmetic there.
 
+use std::iter::Sum;
+use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
+
 use faer::Conj;
 use faer::diag::Diag;
 use faer::dyn_stack::{MemBuffer, MemStack};
@@ -21,50 +24,157 @@ use faer::traits::math_utils::{is_finite, real, zero};
 use faer::traits::{ComplexField, Conjugate};
 use faer::{Accum, Mat, MatRef, Par, c64};
 
+/// The entries of a dense block: complex for Hermitian blocks, real for symmetric ones. The
+/// kernels below are written once over it; real blocks then cost real arithmetic (a quarter of
+/// the complex multiply–adds).
+pub(crate) trait Scalar:
+    ComplexField<Real = f64>
+    + Copy
+    + PartialEq
+    + std::fmt::Debug
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + AddAssign
+    + SubAssign
+    + Mul<f64, Output = Self>
+    + Div<f64, Output = Self>
+    + Sum
+    + Send
+    + Sync
+    + 'static
+{
+    /// The value of a data entry (the real part for real blocks, whose data are validated real).
+    fn from_c64(value: c64) -> Self;
+    /// A real number.
+    fn from_re(value: f64) -> Self;
+    /// As a complex number.
+    fn to_c64(self) -> c64;
+    /// The real part.
+    fn real_part(self) -> f64;
+    /// The complex conjugate.
+    fn conjugate(self) -> Self;
+    /// |x|².
+    fn squared_modulus(self) -> f64;
+    /// 1 / x.
+    fn reciprocal(self) -> Self;
+    /// Re(conj(x) y), one term of the real inner product.
+    fn re_dot(self, other: Self) -> f64;
+    /// The free-list of this kind of matrix in a pool.
+    fn free(pool: &mut Pool) -> &mut Vec<Mat<Self>>;
+}
+
+impl Scalar for c64 {
+    fn from_c64(value: c64) -> c64 {
+        value
+    }
+    fn from_re(value: f64) -> c64 {
+        c64::new(value, 0.0)
+    }
+    fn to_c64(self) -> c64 {
+        self
+    }
+    fn real_part(self) -> f64 {
+        self.re
+    }
+    fn conjugate(self) -> c64 {
+        self.conj()
+    }
+    fn squared_modulus(self) -> f64 {
+        self.norm_sqr()
+    }
+    fn reciprocal(self) -> c64 {
+        self.inv()
+    }
+    fn re_dot(self, other: c64) -> f64 {
+        self.re * other.re + self.im * other.im
+    }
+    fn free(pool: &mut Pool) -> &mut Vec<Mat<c64>> {
+        &mut pool.free
+    }
+}
+
+impl Scalar for f64 {
+    fn from_c64(value: c64) -> f64 {
+        value.re
+    }
+    fn from_re(value: f64) -> f64 {
+        value
+    }
+    fn to_c64(self) -> c64 {
+        c64::new(self, 0.0)
+    }
+    fn real_part(self) -> f64 {
+        self
+    }
+    fn conjugate(self) -> f64 {
+        self
+    }
+    fn squared_modulus(self) -> f64 {
+        self * self
+    }
+    fn reciprocal(self) -> f64 {
+        1.0 / self
+    }
+    fn re_dot(self, other: f64) -> f64 {
+        self * other
+    }
+    fn free(pool: &mut Pool) -> &mut Vec<Mat<f64>> {
+        &mut pool.free_real
+    }
+}
+
 /// Dense blocks no longer needed, kept for reuse: an iteration forms and drops a few dozen
 /// n × n matrices, and recycled ones are warm and need no zeroing.
 #[derive(Debug, Default)]
 pub(crate) struct Pool {
     free: Vec<Mat<c64>>,
+    free_real: Vec<Mat<f64>>,
 }
 
-/// Matrices kept by a [`Pool`] at most (an iteration has fewer than this alive at once).
+/// Matrices of each kind kept by a [`Pool`] at most (an iteration has fewer than this alive at
+/// once).
 const POOL_CAPACITY: usize = 64;
 
 impl Pool {
     /// An n × n matrix with unspecified contents: the caller writes every entry before reading.
-    pub(crate) fn take(&mut self, n: usize) -> Mat<c64> {
-        match self.free.iter().rposition(|m| m.nrows() == n && m.ncols() == n) {
-            Some(index) => self.free.swap_remove(index),
+    pub(crate) fn take<T: Scalar>(&mut self, n: usize) -> Mat<T> {
+        let free = T::free(self);
+        match free.iter().rposition(|m| m.nrows() == n && m.ncols() == n) {
+            Some(index) => free.swap_remove(index),
             None => Mat::zeros(n, n),
         }
     }
 
     /// An n × n zero matrix.
-    pub(crate) fn take_zeroed(&mut self, n: usize) -> Mat<c64> {
+    pub(crate) fn take_zeroed<T: Scalar>(&mut self, n: usize) -> Mat<T> {
         let mut m = self.take(n);
-        m.as_mut().fill(c64::new(0.0, 0.0));
+        m.as_mut().fill(T::from_re(0.0));
         m
     }
 
     /// Keeps `m` for reuse.
-    pub(crate) fn give(&mut self, m: Mat<c64>) {
-        if self.free.len() < POOL_CAPACITY {
-            self.free.push(m);
+    pub(crate) fn give<T: Scalar>(&mut self, m: Mat<T>) {
+        let free = T::free(self);
+        if free.len() < POOL_CAPACITY {
+            free.push(m);
         }
     }
 }
 
 /// `dst ← a · b` (or `dst += a · b` with `add`).
-pub(crate) fn mul_into<A, B>(
-    dst: &mut Mat<c64>,
+pub(crate) fn mul_into<T, A, B>(
+    dst: &mut Mat<T>,
     a: MatRef<'_, A>,
     b: MatRef<'_, B>,
     add: bool,
     par: Par,
 ) where
-    A: Conjugate<Canonical = c64>,
-    B: Conjugate<Canonical = c64>,
+    T: Scalar,
+    A: Conjugate<Canonical = T>,
+    B: Conjugate<Canonical = T>,
 {
     if a.nrows().max(a.ncols()).max(b.ncols()) <= SMALL {
         let (a_conjugated, b_conjugated) =
@@ -72,11 +182,11 @@ pub(crate) fn mul_into<A, B>(
         let (a, b) = (a.canonical(), b.canonical());
         for j in 0..b.ncols() {
             for i in 0..a.nrows() {
-                let mut total = if add { dst[(i, j)] } else { c64::new(0.0, 0.0) };
+                let mut total = if add { dst[(i, j)] } else { T::from_re(0.0) };
                 for k in 0..a.ncols() {
                     let (x, y) = (a[(i, k)], b[(k, j)]);
-                    let x = if a_conjugated { x.conj() } else { x };
-                    let y = if b_conjugated { y.conj() } else { y };
+                    let x = if a_conjugated { x.conjugate() } else { x };
+                    let y = if b_conjugated { y.conjugate() } else { y };
                     total += x * y;
                 }
                 dst[(i, j)] = total;
@@ -85,17 +195,18 @@ pub(crate) fn mul_into<A, B>(
         return;
     }
     let accum = if add { Accum::Add } else { Accum::Replace };
-    matmul(dst.as_mut(), accum, a, b, c64::new(1.0, 0.0), par);
+    matmul(dst.as_mut(), accum, a, b, T::from_re(1.0), par);
 }
 
 /// Blocks up to this size use plain loops (see the file's header).
 pub(crate) const SMALL: usize = 4;
 
 /// `a · b` as a new matrix.
-pub(crate) fn mul<A, B>(a: MatRef<'_, A>, b: MatRef<'_, B>, par: Par) -> Mat<c64>
+pub(crate) fn mul<T, A, B>(a: MatRef<'_, A>, b: MatRef<'_, B>, par: Par) -> Mat<T>
 where
-    A: Conjugate<Canonical = c64>,
-    B: Conjugate<Canonical = c64>,
+    T: Scalar,
+    A: Conjugate<Canonical = T>,
+    B: Conjugate<Canonical = T>,
 {
     let mut dst = Mat::zeros(a.nrows(), b.ncols());
     mul_into(&mut dst, a, b, false, par);
@@ -104,7 +215,7 @@ where
 
 /// The lower Cholesky factor L of a Hermitian positive definite `a` (only its lower triangle is
 /// read), with the upper triangle zeroed; `None` when `a` is not numerically positive definite.
-pub(crate) fn cholesky(a: MatRef<'_, c64>, pool: &mut Pool, par: Par) -> Option<Mat<c64>> {
+pub(crate) fn cholesky<T: Scalar>(a: MatRef<'_, T>, pool: &mut Pool, par: Par) -> Option<Mat<T>> {
     if a.nrows() <= SMALL {
         return small_cholesky(a, pool);
     }
@@ -132,25 +243,25 @@ fn faer_cholesky_in_place<T: ComplexField>(mut l: Mat<T>, par: Par) -> Option<Ma
 }
 
 /// [`cholesky`] for blocks of at most [`SMALL`] rows (the column-by-column recurrence).
-fn small_cholesky(a: MatRef<'_, c64>, pool: &mut Pool) -> Option<Mat<c64>> {
+fn small_cholesky<T: Scalar>(a: MatRef<'_, T>, pool: &mut Pool) -> Option<Mat<T>> {
     let n = a.nrows();
-    let mut l = pool.take_zeroed(n);
+    let mut l: Mat<T> = pool.take_zeroed(n);
     for j in 0..n {
-        let mut pivot = a[(j, j)].re;
+        let mut pivot = a[(j, j)].real_part();
         for k in 0..j {
-            pivot -= l[(j, k)].norm_sqr();
+            pivot -= l[(j, k)].squared_modulus();
         }
         if !(pivot.is_finite() && pivot > 0.0) {
             return None;
         }
         let diagonal = pivot.sqrt();
-        l[(j, j)] = c64::new(diagonal, 0.0);
+        l[(j, j)] = T::from_re(diagonal);
         for i in j + 1..n {
             let mut value = a[(i, j)];
             for k in 0..j {
-                value -= l[(i, k)] * l[(j, k)].conj();
+                value -= l[(i, k)] * l[(j, k)].conjugate();
             }
-            if !(value.re.is_finite() && value.im.is_finite()) {
+            if !is_finite(&value) {
                 return None;
             }
             l[(i, j)] = value / diagonal;
@@ -174,15 +285,19 @@ pub(crate) fn cholesky_solve_real(l: MatRef<'_, f64>, rhs: &[f64], par: Par) -> 
 }
 
 /// The inverse of a lower-triangular L (itself lower triangular, upper triangle zero).
-pub(crate) fn lower_triangular_inverse(l: MatRef<'_, c64>, pool: &mut Pool, par: Par) -> Mat<c64> {
+pub(crate) fn lower_triangular_inverse<T: Scalar>(
+    l: MatRef<'_, T>,
+    pool: &mut Pool,
+    par: Par,
+) -> Mat<T> {
     let n = l.nrows();
     let mut inverse = pool.take_zeroed(n);
     if n <= SMALL {
         // Column j of L⁻¹ by forward substitution on e_j.
         for j in 0..n {
-            inverse[(j, j)] = l[(j, j)].inv();
+            inverse[(j, j)] = l[(j, j)].reciprocal();
             for i in j + 1..n {
-                let mut total = c64::new(0.0, 0.0);
+                let mut total = T::from_re(0.0);
                 for k in j..i {
                     total += l[(i, k)] * inverse[(k, j)];
                 }
@@ -194,34 +309,34 @@ pub(crate) fn lower_triangular_inverse(l: MatRef<'_, c64>, pool: &mut Pool, par:
     invert_lower_triangular(inverse.as_mut(), l, par);
     for j in 0..n {
         for i in 0..j {
-            inverse[(i, j)] = c64::new(0.0, 0.0);
+            inverse[(i, j)] = T::from_re(0.0);
         }
     }
     inverse
 }
 
 /// `dst ← G B Gᴴ` for any G (the step lengths use G = L⁻¹ with X = L Lᴴ); `scratch` holds G B.
-pub(crate) fn congruence_into(
-    dst: &mut Mat<c64>,
-    scratch: &mut Mat<c64>,
-    g: MatRef<'_, c64>,
-    b: MatRef<'_, c64>,
+pub(crate) fn congruence_into<T: Scalar>(
+    dst: &mut Mat<T>,
+    scratch: &mut Mat<T>,
+    g: MatRef<'_, T>,
+    b: MatRef<'_, T>,
     par: Par,
 ) {
     let n = g.nrows();
-    scratch.resize_with(n, b.ncols(), |_, _| c64::new(0.0, 0.0));
-    dst.resize_with(n, n, |_, _| c64::new(0.0, 0.0));
+    scratch.resize_with(n, b.ncols(), |_, _| T::from_re(0.0));
+    dst.resize_with(n, n, |_, _| T::from_re(0.0));
     mul_into(scratch, g, b, false, par);
     mul_into(dst, scratch.as_ref(), g.adjoint(), false, par);
 }
 
 /// The inverse of a Hermitian positive definite matrix from the inverse of its Cholesky factor:
 /// (L Lᴴ)⁻¹ = L⁻ᴴ L⁻¹.
-pub(crate) fn inverse_from_cholesky_inverse(
-    l_inv: MatRef<'_, c64>,
+pub(crate) fn inverse_from_cholesky_inverse<T: Scalar>(
+    l_inv: MatRef<'_, T>,
     pool: &mut Pool,
     par: Par,
-) -> Mat<c64> {
+) -> Mat<T> {
     let mut inverse = pool.take(l_inv.nrows());
     mul_into(&mut inverse, l_inv.adjoint(), l_inv, false, par);
     hermitian_part_in_place(&mut inverse);
@@ -282,33 +397,32 @@ fn self_adjoint_evd_of<T: ComplexField<Real = f64>>(
 }
 
 /// Replaces `a` by (a + aᴴ) / 2.
-pub(crate) fn hermitian_part_in_place(a: &mut Mat<c64>) {
+pub(crate) fn hermitian_part_in_place<T: Scalar>(a: &mut Mat<T>) {
     let n = a.nrows();
     for j in 0..n {
-        a[(j, j)].im = 0.0;
+        a[(j, j)] = T::from_re(a[(j, j)].real_part());
         for i in 0..j {
-            let mean = (a[(i, j)] + a[(j, i)].conj()) * 0.5;
+            let mean = (a[(i, j)] + a[(j, i)].conjugate()) * 0.5;
             a[(i, j)] = mean;
-            a[(j, i)] = mean.conj();
+            a[(j, i)] = mean.conjugate();
         }
     }
 }
 
 /// Re Tr(aᴴ b) = Σ Re(conj(a_ij) b_ij), the real inner product of two matrices.
-pub(crate) fn inner(a: MatRef<'_, c64>, b: MatRef<'_, c64>) -> f64 {
+pub(crate) fn inner<T: Scalar>(a: MatRef<'_, T>, b: MatRef<'_, T>) -> f64 {
     let mut total = 0.0;
     for j in 0..a.ncols() {
         let (x, y) = (a.col(j), b.col(j));
         for i in 0..a.nrows() {
-            let (x, y) = (x[i], y[i]);
-            total += x.re * y.re + x.im * y.im;
+            total += x[i].re_dot(y[i]);
         }
     }
     total
 }
 
 /// The Frobenius norm.
-pub(crate) fn frobenius(a: MatRef<'_, c64>) -> f64 {
+pub(crate) fn frobenius<T: Scalar>(a: MatRef<'_, T>) -> f64 {
     inner(a, a).sqrt()
 }
 
@@ -399,19 +513,27 @@ mod tests {
         let mut dirty = Mat::<c64>::zeros(3, 3);
         dirty[(1, 2)] = c64::new(5.0, -1.0);
         pool.give(dirty);
-        pool.give(Mat::zeros(2, 2));
+        pool.give(Mat::<c64>::zeros(2, 2));
         // A size the pool does not hold is allocated.
-        let fresh = pool.take(4);
+        let fresh: Mat<c64> = pool.take(4);
         assert_eq!((fresh.nrows(), fresh.ncols()), (4, 4));
-        let cleared = pool.take_zeroed(3);
+        let cleared: Mat<c64> = pool.take_zeroed(3);
         assert_eq!((cleared.nrows(), cleared.ncols()), (3, 3));
         assert!((0..3).all(|j| cleared.col_as_slice(j).iter().all(|v| *v == c64::new(0.0, 0.0))));
-        let small = pool.take(2);
+        let small: Mat<c64> = pool.take(2);
         assert_eq!((small.nrows(), small.ncols()), (2, 2));
+        // Real matrices have a free-list of their own.
+        let mut dirty_real = Mat::<f64>::zeros(3, 3);
+        dirty_real[(0, 1)] = 2.5;
+        pool.give(dirty_real);
+        let real: Mat<f64> = pool.take_zeroed(3);
+        assert!((0..3).all(|j| real.col_as_slice(j).iter().all(|v| *v == 0.0)));
         // Past its capacity the pool drops what it is given.
         for _ in 0..POOL_CAPACITY + 5 {
-            pool.give(Mat::zeros(1, 1));
+            pool.give(Mat::<c64>::zeros(1, 1));
+            pool.give(Mat::<f64>::zeros(1, 1));
         }
         assert_eq!(pool.free.len(), POOL_CAPACITY);
+        assert_eq!(pool.free_real.len(), POOL_CAPACITY);
     }
 }

@@ -121,9 +121,12 @@ impl Stage {
         for ((block, face), (adjoint_b, z_b)) in
             data.blocks.iter().zip(&self.faces).zip(adjoint.iter().zip(&z))
         {
-            let (Some(face), Dense::Full(c), Dense::Full(a), Dense::Full(z_y)) =
-                (face, &block.objective, adjoint_b, z_b)
-            else {
+            let (Some(face), Some(c), Some(a), Some(z_y)) = (
+                face.as_ref(),
+                dense_complex(&block.objective),
+                dense_complex(adjoint_b),
+                dense_complex(z_b),
+            ) else {
                 slacks.push(None);
                 continue;
             };
@@ -152,8 +155,8 @@ impl Stage {
         let mut x_outer = BlockDiagonal::with_capacity(x.len());
         let mut z_outer = BlockDiagonal::with_capacity(z.len());
         for (index, ((xb, zb), face)) in x.into_iter().zip(z).zip(&self.faces).enumerate() {
-            let (Some(face), Dense::Full(y_block), Dense::Full(z_y), Some(s)) =
-                (face, &xb, &zb, &slacks[index])
+            let (Some(face), Some(y_block), Some(z_y), Some(s)) =
+                (face, dense_complex(&xb), dense_complex(&zb), &slacks[index])
             else {
                 x_outer.push(xb);
                 z_outer.push(zb);
@@ -172,16 +175,25 @@ impl Stage {
                 .parts
                 .iter()
                 .find(|part| part.constraint == self.dropped)
-                .map(|part| data.dense_part(block, part));
+                .map(|part| data.dense_part_complex(block, part));
             let mut lifted_z = Mat::from_fn(s.nrows(), s.ncols(), |i, j| {
                 let p_ij = p.as_ref().map_or(c64::new(0.0, 0.0), |p| p[(i, j)] * self.sign);
                 s[(i, j)] - p_ij * t - spread[(i, j)]
             });
             hermitian_part_in_place(&mut lifted_z);
-            x_outer.push(Dense::Full(lifted_x));
-            z_outer.push(Dense::Full(lifted_z));
+            x_outer.push(Dense::of_kind(lifted_x, block.kind));
+            z_outer.push(Dense::of_kind(lifted_z, block.kind));
         }
         Iterate { x: x_outer, y, z: z_outer }
+    }
+}
+
+/// A dense block as a complex matrix (the lift's arithmetic is complex for real blocks too:
+/// it runs once per solve); `None` for a diagonal block.
+fn dense_complex(d: &Dense) -> Option<Mat<c64>> {
+    match d {
+        Dense::Diagonal(_) => None,
+        d => Some(d.to_complex()),
     }
 }
 

@@ -10,18 +10,17 @@ use crate::factor::{FactorBatch, inverse_cholesky_factors};
 
 /// What the Newton system and the step lengths need of an iterate (X, Z).
 pub(crate) struct Factors {
-    /// Inverses of the Cholesky factors of X and Z for full blocks (None for diagonal blocks).
-    pub(crate) lx_inv: Vec<Option<Mat<c64>>>,
-    pub(crate) lz_inv: Vec<Option<Mat<c64>>>,
+    /// Inverses of the Cholesky factors of X and Z for dense blocks, in the block's scalar type
+    /// (None for diagonal blocks).
+    pub(crate) lx_inv: Vec<Option<Dense>>,
+    pub(crate) lz_inv: Vec<Option<Dense>>,
     pub(crate) z_inv: BlockDiagonal,
 }
 
 impl Factors {
     /// Gives the factors' matrices back to `pool`.
     pub(crate) fn recycle(self, pool: &mut Pool) {
-        for m in self.lx_inv.into_iter().chain(self.lz_inv).flatten() {
-            pool.give(m);
-        }
+        pool.recycle(self.lx_inv.into_iter().chain(self.lz_inv).flatten().collect());
         pool.recycle(self.z_inv);
     }
 }
@@ -31,9 +30,9 @@ impl Factors {
 /// fewer leave too many lanes idle.
 pub(crate) const BATCH_FROM: usize = 3;
 
-/// The inverse Cholesky factors of X's and Z's full blocks and Z⁻¹, or `None` if a block is not
-/// numerically positive definite. Same-size full blocks, from [`BATCH_FROM`] on, are factored
-/// together ([`inverse_cholesky_factors`]), the others one by one with faer.
+/// The inverse Cholesky factors of X's and Z's dense blocks and Z⁻¹, or `None` if a block is
+/// not numerically positive definite. Same-size complex blocks, from [`BATCH_FROM`] on, are
+/// factored together ([`inverse_cholesky_factors`]), the others (real ones too) one by one.
 pub(crate) fn factorise(
     x: &BlockDiagonal,
     z: &BlockDiagonal,
@@ -41,14 +40,19 @@ pub(crate) fn factorise(
     par: Par,
 ) -> Option<Factors> {
     let blocks = x.len();
-    // Per side and block (X's first), L⁻¹ of the full blocks.
-    let mut inverse_factors: Vec<Option<Mat<c64>>> = (0..2 * blocks).map(|_| None).collect();
+    // Per side and block (X's first), L⁻¹ of the dense blocks.
+    let mut inverse_factors: Vec<Option<Dense>> = (0..2 * blocks).map(|_| None).collect();
     let mut full: Vec<(usize, usize)> = Vec::with_capacity(2 * blocks);
+    let mut real: Vec<(usize, &Mat<f64>)> = Vec::new();
     for (block, (xb, zb)) in x.iter().zip(z).enumerate() {
         match (xb, zb) {
             (Dense::Full(xm), Dense::Full(_)) => {
                 full.push((block, xm.nrows()));
                 full.push((blocks + block, xm.nrows()));
+            }
+            (Dense::Real(xm), Dense::Real(zm)) => {
+                real.push((block, xm));
+                real.push((blocks + block, zm));
             }
             (Dense::Diagonal(xd), Dense::Diagonal(zd)) => {
                 if xd.iter().chain(zd).any(|v| !(*v > 0.0 && v.is_finite())) {
@@ -60,14 +64,25 @@ pub(crate) fn factorise(
     }
     let matrix = |index: usize| {
         let Dense::Full(m) = (if index < blocks { &x[index] } else { &z[index - blocks] }) else {
-            unreachable!("listed as full")
+            unreachable!("listed as complex")
         };
         m.as_ref()
     };
+    let mut factored = true;
+    for (index, m) in real {
+        let Some(l) = cholesky(m.as_ref(), pool, par) else {
+            factored = false;
+            break;
+        };
+        inverse_factors[index] = Some(Dense::Real(lower_triangular_inverse(l.as_ref(), pool, par)));
+        pool.give(l);
+    }
     // Group by size (stable: the blocks' order within a group).
     full.sort_by_key(|&(_, size)| size);
-    let mut factored = true;
     for group in full.chunk_by(|a, b| a.1 == b.1) {
+        if !factored {
+            break;
+        }
         if group[0].1 > SMALL && group.len() >= BATCH_FROM {
             let matrices: Vec<MatRef<'_, c64>> = group.iter().map(|&(i, _)| matrix(i)).collect();
             let Some(inverses) = inverse_cholesky_factors(&matrices, batch, pool) else {
@@ -75,7 +90,7 @@ pub(crate) fn factorise(
                 break;
             };
             for (&(index, _), inverse) in group.iter().zip(inverses) {
-                inverse_factors[index] = Some(inverse);
+                inverse_factors[index] = Some(Dense::Full(inverse));
             }
         } else {
             for &(index, _) in group {
@@ -83,18 +98,14 @@ pub(crate) fn factorise(
                     factored = false;
                     break;
                 };
-                inverse_factors[index] = Some(lower_triangular_inverse(l.as_ref(), pool, par));
+                inverse_factors[index] =
+                    Some(Dense::Full(lower_triangular_inverse(l.as_ref(), pool, par)));
                 pool.give(l);
-            }
-            if !factored {
-                break;
             }
         }
     }
     if !factored {
-        for m in inverse_factors.into_iter().flatten() {
-            pool.give(m);
-        }
+        pool.recycle(inverse_factors.into_iter().flatten().collect());
         return None;
     }
     let lz_inv = inverse_factors.split_off(blocks);
@@ -103,8 +114,11 @@ pub(crate) fn factorise(
         .iter()
         .zip(&lz_inv)
         .map(|(zb, l)| match (zb, l) {
-            (Dense::Full(_), Some(l_inv)) => {
+            (Dense::Full(_), Some(Dense::Full(l_inv))) => {
                 Dense::Full(inverse_from_cholesky_inverse(l_inv.as_ref(), pool, par))
+            }
+            (Dense::Real(_), Some(Dense::Real(l_inv))) => {
+                Dense::Real(inverse_from_cholesky_inverse(l_inv.as_ref(), pool, par))
             }
             (Dense::Diagonal(zd), None) => Dense::Diagonal(zd.iter().map(|v| 1.0 / v).collect()),
             _ => unreachable!("factored above"),

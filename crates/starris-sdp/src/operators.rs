@@ -1,17 +1,18 @@
 //! The data in the forms the iteration uses, and the operators 𝒜, 𝒜* and the Schur complement.
 //!
-//! Every block holds dense matrices as complex `Mat` (real symmetric blocks too: their iterates
-//! stay real and are projected back after each update) or, for diagonal blocks, vectors.
+//! Complex Hermitian blocks hold complex matrices, real symmetric blocks real ones (their data
+//! are validated real), diagonal blocks vectors; each operator is written once over the scalar
+//! type ([`Stored`]) and dispatched per block.
 
 use faer::{Mat, Par, c64};
 
-use crate::block_diagonal::{BlockDiagonal, Dense, dot};
+use crate::block_diagonal::{BlockDiagonal, Dense, Stored, dot};
 use crate::dense::{Pool, mul, mul_into};
 use crate::problem::{BlockData, BlockKind, Problem};
 
 /// Per block, X V and Z⁻¹ V for the block's low-rank vectors V (`None` for diagonal
 /// blocks); see [`Compiled::low_rank_products`].
-pub(crate) type LowRankProducts = Vec<Option<(Mat<c64>, Mat<c64>)>>;
+pub(crate) type LowRankProducts = Vec<Option<(Dense, Dense)>>;
 
 /// One constraint's data in one block, in the forms the Schur complement uses.
 #[derive(Debug, Clone)]
@@ -21,8 +22,65 @@ pub(crate) struct Part {
     pub(crate) full_entries: Vec<(usize, usize, c64)>,
     /// (weight, column of the block's low-rank vectors).
     pub(crate) low_rank: Vec<(f64, usize)>,
-    /// Whether the Schur rows of this part go through a dense G = Z⁻¹ A X.
-    pub(crate) heavy: bool,
+    /// How the Schur complement's entries of this part are formed.
+    pub(crate) route: SchurRoute,
+}
+
+/// How the Schur complement entries M_ij (j from i on) of one constraint's part are formed.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum SchurRoute {
+    /// Sums over pairs of entries and low-rank terms: cheapest for parts with few entries
+    /// meeting few entries.
+    Pairwise,
+    /// G = Z⁻¹ A_i X from the k distinct rows of A_i that hold entries (these rows), one
+    /// n × k × n product, then M_ij = Re Tr(A_j G): for a sparse part without low-rank terms
+    /// whose pairs with the later parts would cost more (SDPA's F2 formula).
+    Rows(Vec<usize>),
+    /// G from the dense A_i and two dense products: for parts with more entries than rows.
+    Dense,
+}
+
+/// Pairwise terms cost about this many times a multiply–add of a dense product (two gathered
+/// loads and three multiplications each, against a vectorised kernel); measured on SDPLIB
+/// (docs/performance.md).
+const PAIR_TO_PRODUCT_COST: usize = 10;
+
+/// Blocks below this size keep the pairwise sums: their products are too small to run at a
+/// dense kernel's speed.
+const ROWS_FROM_SIZE: usize = 16;
+
+/// The route of each part of a block, parts in constraint order.
+fn routes(kind: BlockKind, size: usize, parts: &[Part]) -> Vec<SchurRoute> {
+    let mut later_entries: usize = parts.iter().map(|part| part.full_entries.len()).sum();
+    parts
+        .iter()
+        .map(|part| {
+            let full = &part.full_entries;
+            let route = if kind == BlockKind::Diagonal {
+                SchurRoute::Pairwise
+            } else if full.len() > size.max(4) {
+                // Pairwise sums cost nnz_i · nnz_j; past about n entries a dense G is cheaper.
+                SchurRoute::Dense
+            } else {
+                let mut rows: Vec<usize> = full.iter().map(|&(r, _, _)| r).collect();
+                rows.sort_unstable();
+                rows.dedup();
+                let product = 2 * size * size * rows.len() + full.len() * size;
+                let pairs = full.len() * later_entries;
+                if size >= ROWS_FROM_SIZE
+                    && part.low_rank.is_empty()
+                    && !rows.is_empty()
+                    && product < PAIR_TO_PRODUCT_COST * pairs
+                {
+                    SchurRoute::Rows(rows)
+                } else {
+                    SchurRoute::Pairwise
+                }
+            };
+            later_entries -= full.len();
+            route
+        })
+        .collect()
 }
 
 /// One block with the parts of every constraint touching it.
@@ -32,10 +90,18 @@ pub(crate) struct CompiledBlock {
     pub(crate) size: usize,
     /// The objective C in this block.
     pub(crate) objective: Dense,
-    /// All low-rank vectors of this block's constraints, as columns.
-    pub(crate) low_rank_vectors: Mat<c64>,
+    /// All low-rank vectors of this block's constraints, as the columns of a matrix of the
+    /// block's scalar type (complex for diagonal blocks, which have none).
+    pub(crate) low_rank_vectors: Dense,
     /// Constraint parts, sorted by constraint.
     pub(crate) parts: Vec<Part>,
+}
+
+impl CompiledBlock {
+    /// The low-rank vectors as a matrix of `T`, the block's scalar type.
+    fn vectors<T: Stored>(&self) -> &Mat<T> {
+        T::of(&self.low_rank_vectors).expect("vectors in the block's scalar type")
+    }
 }
 
 /// The problem compiled for the iteration.
@@ -57,11 +123,11 @@ fn full_entries(data: &BlockData) -> Vec<(usize, usize, c64)> {
 }
 
 /// m += scale · v vᴴ.
-fn add_rank_one(m: &mut Mat<c64>, v: &[c64], scale: f64) {
+fn add_rank_one<T: Stored>(m: &mut Mat<T>, v: &[T], scale: f64) {
     for (j, vj) in v.iter().enumerate() {
-        let vj = vj.conj() * scale;
+        let vj = vj.conjugate() * scale;
         for (mij, vi) in m.col_as_slice_mut(j).iter_mut().zip(v) {
-            *mij += vi * vj;
+            *mij += *vi * vj;
         }
     }
 }
@@ -69,7 +135,7 @@ fn add_rank_one(m: &mut Mat<c64>, v: &[c64], scale: f64) {
 /// c with 𝒜*(y)'s low-rank part in `block` = V diag(c) Vᴴ: each low-rank vector's weight times its
 /// constraint's y, summed.
 fn low_rank_weights(block: &CompiledBlock, y: &[f64]) -> Vec<f64> {
-    let mut weights = vec![0.0; block.low_rank_vectors.ncols()];
+    let mut weights = vec![0.0; block.low_rank_vectors_count()];
     for part in &block.parts {
         for &(w, column) in &part.low_rank {
             weights[column] += w * y[part.constraint];
@@ -79,36 +145,35 @@ fn low_rank_weights(block: &CompiledBlock, y: &[f64]) -> Vec<f64> {
 }
 
 /// Re Tr(A W) = Σ Re(A_rc W_cr) over the full entries of A.
-fn re_trace_with_entries(entries: &[(usize, usize, c64)], w: &Mat<c64>) -> f64 {
-    entries
-        .iter()
-        .map(|&(r, c, v)| {
-            let x = w[(c, r)];
-            v.re * x.re - v.im * x.im
-        })
-        .sum()
+fn re_trace_with_entries<T: Stored>(entries: &[(usize, usize, c64)], w: &Mat<T>) -> f64 {
+    entries.iter().map(|&(r, c, v)| (T::from_c64(v) * w[(c, r)]).real_part()).sum()
 }
 
 /// vᴴ W v.
-fn quadratic_form(v: &[c64], w: &Mat<c64>) -> c64 {
+fn quadratic_form<T: Stored>(v: &[T], w: &Mat<T>) -> T {
     (0..v.len())
         .map(|j| {
-            w.col_as_slice(j).iter().zip(v).map(|(wij, vi)| vi.conj() * wij).sum::<c64>() * v[j]
+            w.col_as_slice(j).iter().zip(v).map(|(wij, vi)| vi.conjugate() * *wij).sum::<T>() * v[j]
         })
         .sum()
 }
 
-/// Adds `scale · data` to a dense block.
+/// Adds `scale · data` to a dense matrix.
+fn add_data<T: Stored>(m: &mut Mat<T>, data: &BlockData, scale: f64) {
+    for (r, c, v) in full_entries(data) {
+        m[(r, c)] += T::from_c64(v) * scale;
+    }
+    for (w, v) in &data.low_rank {
+        let v: Vec<T> = v.iter().map(|x| T::from_c64(*x)).collect();
+        add_rank_one(m, &v, w * scale);
+    }
+}
+
+/// Adds `scale · data` to a block.
 fn add_scaled(dst: &mut Dense, data: &BlockData, scale: f64) {
     match dst {
-        Dense::Full(m) => {
-            for (r, c, v) in full_entries(data) {
-                m[(r, c)] += v * scale;
-            }
-            for (w, v) in &data.low_rank {
-                add_rank_one(m, v, w * scale);
-            }
-        }
+        Dense::Full(m) => add_data(m, data, scale),
+        Dense::Real(m) => add_data(m, data, scale),
         Dense::Diagonal(d) => {
             for &(r, _, v) in &data.entries {
                 d[r] += v.re * scale;
@@ -120,7 +185,54 @@ fn add_scaled(dst: &mut Dense, data: &BlockData, scale: f64) {
 pub(crate) fn zeros_like(kind: BlockKind, size: usize) -> Dense {
     match kind {
         BlockKind::Diagonal => Dense::Diagonal(vec![0.0; size]),
-        _ => Dense::Full(Mat::zeros(size, size)),
+        BlockKind::Symmetric => Dense::Real(Mat::zeros(size, size)),
+        BlockKind::Hermitian => Dense::Full(Mat::zeros(size, size)),
+    }
+}
+
+impl CompiledBlock {
+    fn low_rank_vectors_count(&self) -> usize {
+        match &self.low_rank_vectors {
+            Dense::Full(m) => m.ncols(),
+            Dense::Real(m) => m.ncols(),
+            Dense::Diagonal(_) => 0,
+        }
+    }
+}
+
+/// 𝒜(W) of one dense block, added to `out`.
+fn apply_dense<T: Stored>(block: &CompiledBlock, wm: &Mat<T>, out: &mut [f64]) {
+    let vectors = block.vectors::<T>();
+    // vᴴ W v for every low-rank vector.
+    let wv: Mat<T> = mul(wm.as_ref(), vectors.as_ref(), Par::Seq);
+    for part in &block.parts {
+        let mut total = re_trace_with_entries(&part.full_entries, wm);
+        for &(weight, column) in &part.low_rank {
+            let v = vectors.col(column);
+            let mut q = T::from_re(0.0);
+            for i in 0..block.size {
+                q += v[i].conjugate() * wv[(i, column)];
+            }
+            total += weight * q.real_part();
+        }
+        out[part.constraint] += total;
+    }
+}
+
+/// 𝒜*(y) of one dense block, added to `m`.
+fn adjoint_dense<T: Stored>(block: &CompiledBlock, y: &[f64], m: &mut Mat<T>) {
+    for part in &block.parts {
+        let yi = y[part.constraint];
+        for &(r, c, v) in &part.full_entries {
+            m[(r, c)] += T::from_c64(v) * yi;
+        }
+    }
+    // The low-rank terms as one product V diag(weights) Vᴴ.
+    let weights = low_rank_weights(block, y);
+    if !weights.is_empty() {
+        let vectors = block.vectors::<T>();
+        let weighted = Mat::from_fn(block.size, weights.len(), |i, j| vectors[(i, j)] * weights[j]);
+        mul_into(m, weighted.as_ref(), vectors.adjoint(), true, Par::Seq);
     }
 }
 
@@ -133,7 +245,7 @@ impl Compiled {
                 kind: b.kind,
                 size: b.size,
                 objective: zeros_like(b.kind, b.size),
-                low_rank_vectors: Mat::zeros(b.size, 0),
+                low_rank_vectors: Dense::Full(Mat::zeros(b.size, 0)),
                 parts: Vec::new(),
             })
             .collect();
@@ -152,20 +264,28 @@ impl Compiled {
                         (*w, columns.len() - 1)
                     })
                     .collect();
-                let full = full_entries(data);
-                let size = blocks[*block].size;
-                // Pairwise sums cost nnz_i · nnz_j; past about n entries a dense G is cheaper.
-                let heavy = blocks[*block].kind != BlockKind::Diagonal && full.len() > size.max(4);
                 blocks[*block].parts.push(Part {
                     constraint: i,
-                    full_entries: full,
+                    full_entries: full_entries(data),
                     low_rank,
-                    heavy,
+                    route: SchurRoute::Pairwise,
                 });
             }
         }
+        for block in &mut blocks {
+            let routes = routes(block.kind, block.size, &block.parts);
+            for (part, route) in block.parts.iter_mut().zip(routes) {
+                part.route = route;
+            }
+        }
         for (block, columns) in blocks.iter_mut().zip(vectors) {
-            block.low_rank_vectors = Mat::from_fn(block.size, columns.len(), |i, j| columns[j][i]);
+            let complex = Mat::from_fn(block.size, columns.len(), |i, j| columns[j][i]);
+            block.low_rank_vectors = match block.kind {
+                BlockKind::Symmetric => {
+                    Dense::Real(Mat::from_fn(block.size, columns.len(), |i, j| complex[(i, j)].re))
+                }
+                _ => Dense::Full(complex),
+            };
         }
         Compiled { blocks, rhs: problem.rhs.clone() }
     }
@@ -174,17 +294,42 @@ impl Compiled {
         self.rhs.len()
     }
 
-    /// Dense A_i restricted to one block (for norms and the heavy Schur route).
-    pub(crate) fn dense_part(&self, block: &CompiledBlock, part: &Part) -> Mat<c64> {
+    /// Dense A_i restricted to one block (for norms and the heavy Schur route), in the block's
+    /// scalar type.
+    pub(crate) fn dense_part<T: Stored>(&self, block: &CompiledBlock, part: &Part) -> Mat<T> {
         let n = block.size;
         let mut m = Mat::zeros(n, n);
         for &(r, c, v) in &part.full_entries {
-            m[(r, c)] += v;
+            m[(r, c)] += T::from_c64(v);
         }
+        let vectors = block.vectors::<T>();
         for &(w, column) in &part.low_rank {
-            add_rank_one(&mut m, block.low_rank_vectors.col_as_slice(column), w);
+            add_rank_one(&mut m, vectors.col_as_slice(column), w);
         }
         m
+    }
+
+    /// [`Compiled::dense_part`] as a complex matrix, whatever the block's scalar type.
+    pub(crate) fn dense_part_complex(&self, block: &CompiledBlock, part: &Part) -> Mat<c64> {
+        match block.kind {
+            BlockKind::Symmetric => Dense::Real(self.dense_part::<f64>(block, part)).to_complex(),
+            _ => self.dense_part::<c64>(block, part),
+        }
+    }
+
+    /// ‖A_i‖_F restricted to one block.
+    pub(crate) fn part_norm(&self, block: &CompiledBlock, part: &Part) -> f64 {
+        match block.kind {
+            BlockKind::Diagonal => {
+                part.full_entries.iter().map(|e| e.2.norm_sqr()).sum::<f64>().sqrt()
+            }
+            BlockKind::Symmetric => {
+                crate::dense::frobenius(self.dense_part::<f64>(block, part).as_ref())
+            }
+            BlockKind::Hermitian => {
+                crate::dense::frobenius(self.dense_part::<c64>(block, part).as_ref())
+            }
+        }
     }
 
     /// 𝒜(W)_i = Re Tr(A_i W) summed over blocks, for any (not necessarily Hermitian) W.
@@ -192,22 +337,8 @@ impl Compiled {
         let mut out = vec![0.0; self.constraints()];
         for (block, wb) in self.blocks.iter().zip(w) {
             match wb {
-                Dense::Full(wm) => {
-                    // vᴴ W v for every low-rank vector.
-                    let wv = mul(wm.as_ref(), block.low_rank_vectors.as_ref(), Par::Seq);
-                    for part in &block.parts {
-                        let mut total = re_trace_with_entries(&part.full_entries, wm);
-                        for &(weight, column) in &part.low_rank {
-                            let v = block.low_rank_vectors.col(column);
-                            let mut q = c64::new(0.0, 0.0);
-                            for i in 0..block.size {
-                                q += v[i].conj() * wv[(i, column)];
-                            }
-                            total += weight * q.re;
-                        }
-                        out[part.constraint] += total;
-                    }
-                }
+                Dense::Full(wm) => apply_dense(block, wm, &mut out),
+                Dense::Real(wm) => apply_dense(block, wm, &mut out),
                 Dense::Diagonal(d) => {
                     for part in &block.parts {
                         out[part.constraint] +=
@@ -223,43 +354,26 @@ impl Compiled {
     pub(crate) fn adjoint(&self, y: &[f64], pool: &mut Pool) -> BlockDiagonal {
         self.blocks
             .iter()
-            .map(|block| {
-                let mut out = match block.kind {
-                    BlockKind::Diagonal => Dense::Diagonal(vec![0.0; block.size]),
-                    _ => Dense::Full(pool.take_zeroed(block.size)),
-                };
-                match &mut out {
-                    Dense::Full(m) => {
-                        for part in &block.parts {
-                            let yi = y[part.constraint];
-                            for &(r, c, v) in &part.full_entries {
-                                m[(r, c)] += v * yi;
-                            }
-                        }
-                        // The low-rank terms as one product V diag(weights) Vᴴ.
-                        let weights = low_rank_weights(block, y);
-                        if !weights.is_empty() {
-                            let weighted = Mat::from_fn(block.size, weights.len(), |i, j| {
-                                block.low_rank_vectors[(i, j)] * weights[j]
-                            });
-                            mul_into(
-                                m,
-                                weighted.as_ref(),
-                                block.low_rank_vectors.adjoint(),
-                                true,
-                                Par::Seq,
-                            );
-                        }
-                    }
-                    Dense::Diagonal(d) => {
-                        for part in &block.parts {
-                            for &(r, _, v) in &part.full_entries {
-                                d[r] += v.re * y[part.constraint];
-                            }
-                        }
-                    }
+            .map(|block| match block.kind {
+                BlockKind::Hermitian => {
+                    let mut m = pool.take_zeroed(block.size);
+                    adjoint_dense::<c64>(block, y, &mut m);
+                    Dense::Full(m)
                 }
-                out
+                BlockKind::Symmetric => {
+                    let mut m = pool.take_zeroed(block.size);
+                    adjoint_dense::<f64>(block, y, &mut m);
+                    Dense::Real(m)
+                }
+                BlockKind::Diagonal => {
+                    let mut d = vec![0.0; block.size];
+                    for part in &block.parts {
+                        for &(r, _, v) in &part.full_entries {
+                            d[r] += v.re * y[part.constraint];
+                        }
+                    }
+                    Dense::Diagonal(d)
+                }
             })
             .collect()
     }
@@ -272,15 +386,20 @@ impl Compiled {
         z_inv: &BlockDiagonal,
         par: Par,
     ) -> LowRankProducts {
+        fn products<T: Stored>(v: &Mat<T>, x: &Mat<T>, z: &Mat<T>, par: Par) -> (Dense, Dense) {
+            (T::wrap(mul(x.as_ref(), v.as_ref(), par)), T::wrap(mul(z.as_ref(), v.as_ref(), par)))
+        }
         self.blocks
             .iter()
             .zip(x)
             .zip(z_inv)
             .map(|((block, xb), zb)| match (xb, zb) {
-                (Dense::Full(xm), Dense::Full(zm)) => Some((
-                    mul(xm.as_ref(), block.low_rank_vectors.as_ref(), par),
-                    mul(zm.as_ref(), block.low_rank_vectors.as_ref(), par),
-                )),
+                (Dense::Full(xm), Dense::Full(zm)) => {
+                    Some(products(block.vectors::<c64>(), xm, zm, par))
+                }
+                (Dense::Real(xm), Dense::Real(zm)) => {
+                    Some(products(block.vectors::<f64>(), xm, zm, par))
+                }
                 _ => None,
             })
             .collect()
@@ -302,7 +421,12 @@ impl Compiled {
         for (((block, xb), zb), products) in self.blocks.iter().zip(x).zip(z_inv).zip(low_rank) {
             out.push(match (xb, zb, products) {
                 (Dense::Full(xm), Dense::Full(zm), Some((xv, zv))) => {
-                    Dense::Full(self.x_adjoint_z_inv_full(block, (xm, zm), (xv, zv), y, pool, par))
+                    let (xv, zv) = (of::<c64>(xv), of::<c64>(zv));
+                    Dense::Full(x_adjoint_z_inv_dense(block, (xm, zm), (xv, zv), y, pool, par))
+                }
+                (Dense::Real(xm), Dense::Real(zm), Some((xv, zv))) => {
+                    let (xv, zv) = (of::<f64>(xv), of::<f64>(zv));
+                    Dense::Real(x_adjoint_z_inv_dense(block, (xm, zm), (xv, zv), y, pool, par))
                 }
                 (Dense::Diagonal(xd), Dense::Diagonal(zd), None) => {
                     let mut adjoint = vec![0.0; block.size];
@@ -315,57 +439,6 @@ impl Compiled {
                 }
                 _ => unreachable!("X, Z⁻¹ and the low-rank products share the block structure"),
             });
-        }
-        out
-    }
-
-    fn x_adjoint_z_inv_full(
-        &self,
-        block: &CompiledBlock,
-        (x, z_inv): (&Mat<c64>, &Mat<c64>),
-        (xv, zv): (&Mat<c64>, &Mat<c64>),
-        y: &[f64],
-        pool: &mut Pool,
-        par: Par,
-    ) -> Mat<c64> {
-        let n = block.size;
-        let entries: usize = block.parts.iter().map(|part| part.full_entries.len()).sum();
-        // X S: a column of X per entry while that is cheaper than the dense product.
-        let sparse_route = entries <= n * n / 2;
-        let mut x_s = if sparse_route { pool.take_zeroed(n) } else { pool.take(n) };
-        if sparse_route {
-            for part in &block.parts {
-                let yi = y[part.constraint];
-                for &(r, c, v) in &part.full_entries {
-                    let scale = v * yi;
-                    let source = x.col_as_slice(r);
-                    for (dst, src) in x_s.col_as_slice_mut(c).iter_mut().zip(source) {
-                        *dst += src * scale;
-                    }
-                }
-            }
-        } else {
-            let mut sparse = pool.take_zeroed(n);
-            for part in &block.parts {
-                for &(r, c, v) in &part.full_entries {
-                    sparse[(r, c)] += v * y[part.constraint];
-                }
-            }
-            mul_into(&mut x_s, x.as_ref(), sparse.as_ref(), false, par);
-            pool.give(sparse);
-        }
-        let mut out;
-        if entries > 0 {
-            out = pool.take(n);
-            mul_into(&mut out, x_s.as_ref(), z_inv.as_ref(), false, par);
-        } else {
-            out = pool.take_zeroed(n);
-        }
-        pool.give(x_s);
-        let weights = low_rank_weights(block, y);
-        if weights.iter().any(|w| *w != 0.0) {
-            let weighted = Mat::from_fn(n, weights.len(), |i, j| xv[(i, j)] * weights[j]);
-            mul_into(&mut out, weighted.as_ref(), zv.adjoint(), true, par);
         }
         out
     }
@@ -384,7 +457,12 @@ impl Compiled {
         for (((block, xb), zb), products) in self.blocks.iter().zip(x).zip(z_inv).zip(low_rank) {
             match (xb, zb, products) {
                 (Dense::Full(xm), Dense::Full(zm), Some((xv, zv))) => {
-                    self.schur_full(block, xm, zm, (xv, zv), &mut schur, par)
+                    let (xv, zv) = (of::<c64>(xv), of::<c64>(zv));
+                    self.schur_dense(block, (xm, zm), (xv, zv), &mut schur, par)
+                }
+                (Dense::Real(xm), Dense::Real(zm), Some((xv, zv))) => {
+                    let (xv, zv) = (of::<f64>(xv), of::<f64>(zv));
+                    self.schur_dense(block, (xm, zm), (xv, zv), &mut schur, par)
                 }
                 (Dense::Diagonal(xd), Dense::Diagonal(zd), None) => {
                     let mut scaled = vec![0.0; block.size];
@@ -411,58 +489,76 @@ impl Compiled {
         schur
     }
 
-    fn schur_full(
+    fn schur_dense<T: Stored>(
         &self,
         block: &CompiledBlock,
-        x: &Mat<c64>,
-        z_inv: &Mat<c64>,
-        (xv, zv): (&Mat<c64>, &Mat<c64>),
+        (x, z_inv): (&Mat<T>, &Mat<T>),
+        (xv, zv): (&Mat<T>, &Mat<T>),
         schur: &mut Mat<f64>,
         par: Par,
     ) {
-        let lx = mul(block.low_rank_vectors.adjoint(), xv.as_ref(), par); // Vᴴ X V
-        let lz = mul(block.low_rank_vectors.adjoint(), zv.as_ref(), par); // Vᴴ Z⁻¹ V
-        // Buffers of the heavy route (not allocated for blocks without heavy parts).
-        let heavy = block.parts.iter().any(|part| part.heavy);
-        let dense_size = if heavy { block.size } else { 0 };
-        let mut ax = Mat::<c64>::zeros(dense_size, dense_size);
-        let mut g = Mat::<c64>::zeros(dense_size, dense_size);
+        let vectors = block.vectors::<T>();
+        let lx: Mat<T> = mul(vectors.adjoint(), xv.as_ref(), par); // Vᴴ X V
+        let lz: Mat<T> = mul(vectors.adjoint(), zv.as_ref(), par); // Vᴴ Z⁻¹ V
+        // Buffers of the routes through G (not allocated for blocks without such parts).
+        let through_g = block.parts.iter().any(|part| part.route != SchurRoute::Pairwise);
+        let n = block.size;
+        let dense_size = if through_g { n } else { 0 };
+        let mut ax = Mat::<T>::zeros(dense_size, dense_size);
+        let mut g = Mat::<T>::zeros(dense_size, dense_size);
         for (a, part) in block.parts.iter().enumerate() {
             let i = part.constraint;
-            if part.heavy {
+            if part.route != SchurRoute::Pairwise {
                 // G = Z⁻¹ A_i X; M_ij = Re Tr(A_j G).
-                let dense = self.dense_part(block, part);
-                mul_into(&mut ax, dense.as_ref(), x.as_ref(), false, par);
-                mul_into(&mut g, z_inv.as_ref(), ax.as_ref(), false, par);
+                if let SchurRoute::Rows(rows) = &part.route {
+                    // (A_i X)[rows, :] transposed (n × k), from X's columns (X is Hermitian:
+                    // X[q, c] = conj(X[c, q])), and Z⁻¹'s columns at those rows.
+                    let k = rows.len();
+                    let mut ax_rows = Mat::<T>::zeros(n, k);
+                    for &(p, q, alpha) in &part.full_entries {
+                        let r = rows.binary_search(&p).expect("rows of the entries");
+                        let alpha = T::from_c64(alpha);
+                        let (column, source) = (ax_rows.col_as_slice_mut(r), x.col_as_slice(q));
+                        for (dst, src) in column.iter_mut().zip(source) {
+                            *dst += alpha * src.conjugate();
+                        }
+                    }
+                    let z_columns = Mat::from_fn(n, k, |s, r| z_inv[(s, rows[r])]);
+                    mul_into(&mut g, z_columns.as_ref(), ax_rows.transpose(), false, par);
+                } else {
+                    let dense = self.dense_part::<T>(block, part);
+                    mul_into(&mut ax, dense.as_ref(), x.as_ref(), false, par);
+                    mul_into(&mut g, z_inv.as_ref(), ax.as_ref(), false, par);
+                }
                 for other in &block.parts[a..] {
                     let mut total = re_trace_with_entries(&other.full_entries, &g);
                     for &(w, column) in &other.low_rank {
-                        total +=
-                            w * quadratic_form(block.low_rank_vectors.col_as_slice(column), &g).re;
+                        total += w * quadratic_form(vectors.col_as_slice(column), &g).real_part();
                     }
                     add_symmetric(schur, i, other.constraint, total);
                 }
                 continue;
             }
             for other in &block.parts[a..] {
-                let mut total = c64::new(0.0, 0.0);
+                let mut total = T::from_re(0.0);
                 for &(p, q, alpha) in &part.full_entries {
+                    let alpha = T::from_c64(alpha);
                     for &(r, s, beta) in &other.full_entries {
-                        total += alpha * beta * x[(q, r)] * z_inv[(s, p)];
+                        total += alpha * T::from_c64(beta) * x[(q, r)] * z_inv[(s, p)];
                     }
                     for &(w, column) in &other.low_rank {
-                        total += alpha * xv[(q, column)] * zv[(p, column)].conj() * w;
+                        total += alpha * xv[(q, column)] * zv[(p, column)].conjugate() * w;
                     }
                 }
                 for &(w, u) in &part.low_rank {
                     for &(r, s, beta) in &other.full_entries {
-                        total += beta * xv[(r, u)].conj() * zv[(s, u)] * w;
+                        total += T::from_c64(beta) * xv[(r, u)].conjugate() * zv[(s, u)] * w;
                     }
                     for &(w2, v) in &other.low_rank {
                         total += lx[(u, v)] * lz[(v, u)] * (w * w2);
                     }
                 }
-                add_symmetric(schur, i, other.constraint, total.re);
+                add_symmetric(schur, i, other.constraint, total.real_part());
             }
         }
     }
@@ -471,6 +567,61 @@ impl Compiled {
     pub(crate) fn objective_value(&self, x: &BlockDiagonal) -> f64 {
         self.blocks.iter().zip(x).map(|(block, xb)| dot(&block.objective, xb)).sum()
     }
+}
+
+/// The matrix of a low-rank product in the block's scalar type.
+fn of<T: Stored>(d: &Dense) -> &Mat<T> {
+    T::of(d).expect("products in the block's scalar type")
+}
+
+fn x_adjoint_z_inv_dense<T: Stored>(
+    block: &CompiledBlock,
+    (x, z_inv): (&Mat<T>, &Mat<T>),
+    (xv, zv): (&Mat<T>, &Mat<T>),
+    y: &[f64],
+    pool: &mut Pool,
+    par: Par,
+) -> Mat<T> {
+    let n = block.size;
+    let entries: usize = block.parts.iter().map(|part| part.full_entries.len()).sum();
+    // X S: a column of X per entry while that is cheaper than the dense product.
+    let sparse_route = entries <= n * n / 2;
+    let mut x_s: Mat<T> = if sparse_route { pool.take_zeroed(n) } else { pool.take(n) };
+    if sparse_route {
+        for part in &block.parts {
+            let yi = y[part.constraint];
+            for &(r, c, v) in &part.full_entries {
+                let scale = T::from_c64(v) * yi;
+                let source = x.col_as_slice(r);
+                for (dst, src) in x_s.col_as_slice_mut(c).iter_mut().zip(source) {
+                    *dst += *src * scale;
+                }
+            }
+        }
+    } else {
+        let mut sparse: Mat<T> = pool.take_zeroed(n);
+        for part in &block.parts {
+            for &(r, c, v) in &part.full_entries {
+                sparse[(r, c)] += T::from_c64(v) * y[part.constraint];
+            }
+        }
+        mul_into(&mut x_s, x.as_ref(), sparse.as_ref(), false, par);
+        pool.give(sparse);
+    }
+    let mut out;
+    if entries > 0 {
+        out = pool.take(n);
+        mul_into(&mut out, x_s.as_ref(), z_inv.as_ref(), false, par);
+    } else {
+        out = pool.take_zeroed(n);
+    }
+    pool.give(x_s);
+    let weights = low_rank_weights(block, y);
+    if weights.iter().any(|w| *w != 0.0) {
+        let weighted = Mat::from_fn(n, weights.len(), |i, j| xv[(i, j)] * weights[j]);
+        mul_into(&mut out, weighted.as_ref(), zv.adjoint(), true, par);
+    }
+    out
 }
 
 fn add_symmetric(schur: &mut Mat<f64>, i: usize, j: usize, value: f64) {
@@ -512,6 +663,67 @@ mod tests {
             }
         }
         p.build().expect("valid")
+    }
+
+    /// A block of size 24 whose sparse constraints (a few entries each, in a few rows) meet
+    /// many entries after them: the rows route is chosen for the early ones.
+    fn sparse_problem(kind: BlockKind) -> Problem {
+        let n = 24;
+        let block =
+            if kind == BlockKind::Symmetric { Block::symmetric(n) } else { Block::hermitian(n) };
+        let mut p = ProblemBuilder::new(vec![block]);
+        for k in 0..40 {
+            let c = p.add_constraint(1.0 + k as f64);
+            let mut used = std::collections::HashSet::new();
+            for e in 0..6 {
+                let (i, j) = ((k * 7 + e * 5) % n, (k * 3 + e) % n);
+                if !used.insert((i.max(j), i.min(j))) {
+                    continue;
+                }
+                let im = if kind == BlockKind::Symmetric || i == j { 0.0 } else { 0.1 * e as f64 };
+                p.constraint_entry(
+                    c,
+                    0,
+                    i.max(j),
+                    i.min(j),
+                    c64::new(1.0 + 0.01 * (k + e) as f64, im),
+                );
+            }
+        }
+        p.build().expect("valid")
+    }
+
+    #[test]
+    fn the_rows_route_equals_the_pairwise_sums() {
+        for kind in [BlockKind::Hermitian, BlockKind::Symmetric] {
+            let mut data = Compiled::new(&sparse_problem(kind));
+            let rows =
+                data.blocks[0].parts.iter().filter(|p| matches!(p.route, SchurRoute::Rows(_)));
+            assert!(rows.count() > 10, "{kind:?}: the rows route is taken");
+            let positive = |seed: u64| {
+                let g = crate::dense::random_matrix(24, seed);
+                let mut m = &g * g.adjoint();
+                for i in 0..24 {
+                    m[(i, i)] += c64::new(1.0, 0.0);
+                }
+                Dense::of_kind(m, kind)
+            };
+            let x: BlockDiagonal = [positive(3)].into_iter().collect();
+            let z_inv: BlockDiagonal = [positive(4)].into_iter().collect();
+            let low_rank = data.low_rank_products(&x, &z_inv, Par::Seq);
+            let routed = data.schur(&x, &z_inv, &low_rank, Par::Seq);
+            for part in &mut data.blocks[0].parts {
+                part.route = SchurRoute::Pairwise;
+            }
+            let pairwise = data.schur(&x, &z_inv, &low_rank, Par::Seq);
+            let scale = (0..40).map(|i| pairwise[(i, i)].abs()).fold(0.0, f64::max);
+            for i in 0..40 {
+                for j in 0..40 {
+                    let error = (routed[(i, j)] - pairwise[(i, j)]).abs();
+                    assert!(error <= 1e-12 * scale, "{kind:?}: M[{i}, {j}] differs by {error:e}");
+                }
+            }
+        }
     }
 
     #[test]

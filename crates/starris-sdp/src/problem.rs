@@ -90,9 +90,10 @@ impl Problem {
     }
 
     /// An estimate of the solver's peak memory on this problem, in bytes: dense complex
-    /// n × n matrices per full block (iterates, factors, directions, workspace), vectors per
-    /// diagonal block, and the dense m × m Schur complement with its factor. Measured peaks are
-    /// below it (docs/performance.md, "Memory").
+    /// n × n matrices per full block (iterates, factors, directions, workspace; real symmetric
+    /// blocks, iterated in half the bytes, are counted as complex too, an upper bound), vectors
+    /// per diagonal block, and the dense m × m Schur complement with its factor. Measured peaks
+    /// are below it (docs/performance.md, "Memory").
     pub fn estimated_solver_bytes(&self) -> u64 {
         let mut bytes = 0f64;
         for block in &self.blocks {

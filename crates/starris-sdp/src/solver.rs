@@ -9,7 +9,7 @@ use std::time::Instant;
 use faer::{Mat, Par, c64};
 
 use crate::block_diagonal::{BlockDiagonal, Dense, Iterate, dot};
-use crate::dense::{Pool, frobenius};
+use crate::dense::Pool;
 use crate::facial;
 use crate::factor::FactorBatch;
 use crate::factors::{Factors, factorise};
@@ -103,7 +103,6 @@ struct Method<'s> {
     par: Par,
     data: Compiled,
     scales: Scales,
-    kinds: Vec<BlockKind>,
     /// The barrier degree ν (μ = ⟨X, Z⟩ / ν).
     nu: f64,
     point: Iterate,
@@ -125,7 +124,6 @@ impl<'s> Method<'s> {
             termination: Termination::new(settings),
             par: if settings.threads > 1 { Par::rayon(settings.threads) } else { Par::Seq },
             scales: Scales::new(&data),
-            kinds: data.blocks.iter().map(|b| b.kind).collect(),
             nu: problem.barrier_degree() as f64,
             point: starting_point(&data),
             data,
@@ -190,7 +188,7 @@ impl<'s> Method<'s> {
     /// measured; the trouble that prevented it otherwise.
     fn step(&mut self, residuals: Residuals, mu: f64) -> Result<(), Trouble> {
         let Residuals { r_p, r_d, aty, .. } = residuals;
-        let Method { settings, par, data, kinds, nu, point, carried, work, .. } = self;
+        let Method { settings, par, data, nu, point, carried, work, .. } = self;
         let par = *par;
         work.pool.recycle(aty);
         let factors = match carried.take() {
@@ -217,7 +215,7 @@ impl<'s> Method<'s> {
         // Take the step; if rounding put an iterate outside the cone (its Cholesky fails),
         // halve it, a few times at most. The factors found carry to the next iteration.
         let batch = (&mut work.pool, &mut work.factor_batch);
-        let stepped = backtrack(&point.x, &point.z, &corrector, step, kinds, batch, par)
+        let stepped = backtrack(&point.x, &point.z, &corrector, step, batch, par)
             .ok_or(Trouble::IterateNotPositiveDefinite)?;
         self.advance(stepped, corrector, sigma, factors, r_d);
         Ok(())
@@ -340,6 +338,7 @@ fn values(blocks: BlockDiagonal) -> Vec<BlockValue> {
         .into_iter()
         .map(|block| match block {
             Dense::Full(m) => BlockValue::Matrix(m),
+            real @ Dense::Real(_) => BlockValue::Matrix(real.to_complex()),
             Dense::Diagonal(d) => BlockValue::Diagonal(d),
         })
         .collect()
@@ -354,12 +353,7 @@ fn starting_point(data: &Compiled) -> Iterate {
         let mut ratio: f64 = 0.0;
         let mut a_max: f64 = 0.0;
         for part in &block.parts {
-            let a_norm = match block.kind {
-                BlockKind::Diagonal => {
-                    part.full_entries.iter().map(|e| e.2.norm_sqr()).sum::<f64>().sqrt()
-                }
-                _ => frobenius(data.dense_part(block, part).as_ref()),
-            };
+            let a_norm = data.part_norm(block, part);
             ratio = ratio.max((1.0 + data.rhs[part.constraint].abs()) / (1.0 + a_norm));
             a_max = a_max.max(a_norm);
         }
@@ -371,7 +365,14 @@ fn starting_point(data: &Compiled) -> Iterate {
                 x.push(Dense::Diagonal(vec![xi; block.size]));
                 z.push(Dense::Diagonal(vec![eta; block.size]));
             }
-            _ => {
+            BlockKind::Symmetric => {
+                let identity = |v: f64| {
+                    Mat::from_fn(block.size, block.size, |i, j| if i == j { v } else { 0.0 })
+                };
+                x.push(Dense::Real(identity(xi)));
+                z.push(Dense::Real(identity(eta)));
+            }
+            BlockKind::Hermitian => {
                 let identity = |v: f64| {
                     Mat::from_fn(block.size, block.size, |i, j| {
                         c64::new(if i == j { v } else { 0.0 }, 0.0)

@@ -14,6 +14,8 @@
 
 use faer::{MatRef, c64};
 
+use crate::dense::Scalar;
+
 /// The bracket is settled at this fraction of the spectral scale (steps can be decided by tiny
 /// eigenvalues).
 const RELATIVE_WIDTH: f64 = 1e-12;
@@ -41,8 +43,8 @@ pub(crate) struct SpectralWorkspace {
 
 /// A lower bound on the smallest eigenvalue of the Hermitian `a` (its lower triangle is read),
 /// tight to 1e-12 of the spectral range; `None` if `a` holds a NaN or an infinity.
-pub(crate) fn hermitian_min_eigenvalue_bound(
-    a: MatRef<'_, c64>,
+pub(crate) fn hermitian_min_eigenvalue_bound<T: Scalar>(
+    a: MatRef<'_, T>,
     work: &mut SpectralWorkspace,
 ) -> Option<f64> {
     let n = a.nrows();
@@ -54,12 +56,12 @@ pub(crate) fn hermitian_min_eigenvalue_bound(
 
 /// The reduction of one matrix (SIMD along its columns) and the eigenvalue iteration as one
 /// operation compiled for each instruction set.
-struct SmallestEigenvalue<'a, 'm> {
+struct SmallestEigenvalue<'a, 'm, T> {
     work: &'a mut SpectralWorkspace,
-    a: MatRef<'m, c64>,
+    a: MatRef<'m, T>,
 }
 
-impl pulp::WithSimd for SmallestEigenvalue<'_, '_> {
+impl<T: Scalar> pulp::WithSimd for SmallestEigenvalue<'_, '_, T> {
     type Output = Option<f64>;
 
     #[inline(always)]
@@ -78,8 +80,8 @@ impl pulp::WithSimd for SmallestEigenvalue<'_, '_> {
 /// horizontal sums that dominate a single reduction at n ≈ 40. The arithmetic of each matrix
 /// is its own, whatever the others are: the bounds do not depend on how the matrices are
 /// batched.
-pub(crate) fn hermitian_min_eigenvalue_bounds(
-    matrices: &[MatRef<'_, c64>],
+pub(crate) fn hermitian_min_eigenvalue_bounds<T: Scalar>(
+    matrices: &[MatRef<'_, T>],
     work: &mut SpectralWorkspace,
 ) -> Vec<Option<f64>> {
     if matrices.first().is_none_or(|m| m.nrows() == 0) {
@@ -88,12 +90,12 @@ pub(crate) fn hermitian_min_eigenvalue_bounds(
     pulp::Arch::new().dispatch(BatchedSmallestEigenvalues { work, matrices })
 }
 
-struct BatchedSmallestEigenvalues<'a, 'm> {
+struct BatchedSmallestEigenvalues<'a, 'm, T> {
     work: &'a mut SpectralWorkspace,
-    matrices: &'a [MatRef<'m, c64>],
+    matrices: &'a [MatRef<'m, T>],
 }
 
-impl pulp::WithSimd for BatchedSmallestEigenvalues<'_, '_> {
+impl<T: Scalar> pulp::WithSimd for BatchedSmallestEigenvalues<'_, '_, T> {
     type Output = Vec<Option<f64>>;
 
     #[inline(always)]
@@ -124,7 +126,7 @@ impl pulp::WithSimd for BatchedSmallestEigenvalues<'_, '_> {
 impl SpectralWorkspace {
     /// Interleaves the lower triangles of `batch` (at most `lanes` matrices of one size); lanes
     /// past the batch hold zero matrices, whose reduction is the identity.
-    fn load(&mut self, batch: &[MatRef<'_, c64>], lanes: usize) {
+    fn load<T: Scalar>(&mut self, batch: &[MatRef<'_, T>], lanes: usize) {
         let n = batch[0].nrows();
         // Every entry read later (the lower triangle, but for the imaginary parts of the
         // diagonal, which are never read) is written here, for every lane: no clearing.
@@ -136,7 +138,7 @@ impl SpectralWorkspace {
                 let at = (j * n + i) * lanes;
                 let (re, im) = (&mut self.re[at..at + lanes], &mut self.im[at..at + lanes]);
                 for lane in 0..lanes {
-                    let value = batch.get(lane).map_or(c64::new(0.0, 0.0), |a| a[(i, j)]);
+                    let value = batch.get(lane).map_or(c64::new(0.0, 0.0), |a| a[(i, j)].to_c64());
                     re[lane] = value.re;
                     im[lane] = value.im;
                 }

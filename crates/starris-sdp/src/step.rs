@@ -4,11 +4,10 @@
 use faer::{Mat, MatRef, Par, c64};
 
 use crate::block_diagonal::{BlockDiagonal, Dense};
-use crate::dense::{Pool, congruence_into};
+use crate::dense::{Pool, Scalar, congruence_into};
 use crate::factor::FactorBatch;
 use crate::factors::{BATCH_FROM, Factors, factorise};
 use crate::newton::Direction;
-use crate::problem::BlockKind;
 use crate::spectral::{
     SpectralWorkspace, hermitian_min_eigenvalue_bound, hermitian_min_eigenvalue_bounds,
 };
@@ -29,7 +28,6 @@ pub(crate) fn backtrack(
     z: &BlockDiagonal,
     direction: &Direction,
     step: f64,
-    kinds: &[BlockKind],
     (pool, batch): (&mut Pool, &mut FactorBatch),
     par: Par,
 ) -> Option<Stepped> {
@@ -37,8 +35,8 @@ pub(crate) fn backtrack(
     for _ in 0..5 {
         let mut new_x = BlockDiagonal::combination(pool, &[(1.0, x), (alpha, &direction.dx)]);
         let mut new_z = BlockDiagonal::combination(pool, &[(1.0, z), (alpha, &direction.dz)]);
-        new_x.project(kinds);
-        new_z.project(kinds);
+        new_x.make_hermitian();
+        new_z.make_hermitian();
         if let Some(factors) = factorise(&new_x, &new_z, (&mut *pool, &mut *batch), par) {
             return Some(Stepped { x: new_x, z: new_z, factors, alpha });
         }
@@ -60,17 +58,35 @@ pub(crate) struct StepLengths {
 pub(crate) struct StepWorkspace {
     spectral: SpectralWorkspace,
     /// Per side and block, L⁻¹ ΔV L⁻ᴴ and L⁻¹ ΔV (one pair each, so that blocks of different
-    /// sizes do not resize and refill a shared pair at every call).
+    /// sizes do not resize and refill a shared pair at every call), for complex blocks …
     products: Vec<(Mat<c64>, Mat<c64>)>,
+    /// … and for real ones.
+    products_real: Vec<(Mat<f64>, Mat<f64>)>,
+}
+
+/// Lower bounds on λ_min of `matrices` (one size), batched from [`BATCH_FROM`] on.
+fn min_eigenvalue_bounds<T: Scalar>(
+    matrices: &[MatRef<'_, T>],
+    spectral: &mut SpectralWorkspace,
+) -> Vec<Option<f64>> {
+    if matrices.len() >= BATCH_FROM {
+        hermitian_min_eigenvalue_bounds(matrices, spectral)
+    } else {
+        matrices.iter().map(|m| hermitian_min_eigenvalue_bound(*m, spectral)).collect()
+    }
 }
 
 impl StepWorkspace {
     pub(crate) fn new() -> Self {
-        StepWorkspace { spectral: SpectralWorkspace::default(), products: Vec::new() }
+        StepWorkspace {
+            spectral: SpectralWorkspace::default(),
+            products: Vec::new(),
+            products_real: Vec::new(),
+        }
     }
 
     /// The largest α_p with X + α_p ΔX ⪰ 0 and α_d with Z + α_d ΔZ ⪰ 0 over all blocks (∞ when
-    /// a side allows any α), from λ_min(L⁻¹ ΔV L⁻ᴴ) of every full block (with the `factors` of
+    /// a side allows any α), from λ_min(L⁻¹ ΔV L⁻ᴴ) of every dense block (with the `factors` of
     /// (X, Z)) and the entries of the diagonal ones; `None` if a value is not finite.
     pub(crate) fn max_steps(
         &mut self,
@@ -79,24 +95,31 @@ impl StepWorkspace {
         direction: &Direction,
         par: Par,
     ) -> Option<StepLengths> {
-        // Per side (X's first): the iterate V, the inverse factors of its full blocks and ΔV.
+        // Per side (X's first): the iterate V, the inverse factors of its dense blocks and ΔV.
         let sides = [(x, &factors.lx_inv, &direction.dx), (z, &factors.lz_inv, &direction.dz)];
         let mut alpha = [f64::INFINITY; 2];
         let blocks = sides[0].0.len();
-        let StepWorkspace { spectral, products } = self;
+        let StepWorkspace { spectral, products, products_real } = self;
         products.resize_with(2 * blocks, || (Mat::new(), Mat::new()));
-        // (side, index into `products`) of every full block's congruence.
-        let mut full: Vec<(usize, usize)> = Vec::with_capacity(2 * blocks);
+        products_real.resize_with(2 * blocks, || (Mat::new(), Mat::new()));
+        // (side, index into `products` or `products_real`) of every dense block's congruence.
+        let mut complex: Vec<(usize, usize)> = Vec::with_capacity(2 * blocks);
+        let mut real: Vec<(usize, usize)> = Vec::new();
         for (side, (v, inverse_factors, dv)) in sides.iter().enumerate() {
             for (block, ((vb, lb), db)) in
                 v.iter().zip(inverse_factors.iter()).zip(dv.iter()).enumerate()
             {
+                let index = side * blocks + block;
                 match (vb, lb, db) {
-                    (Dense::Full(_), Some(l_inv), Dense::Full(d)) => {
-                        let index = side * blocks + block;
+                    (Dense::Full(_), Some(Dense::Full(l_inv)), Dense::Full(d)) => {
                         let (scaled, half) = &mut products[index];
                         congruence_into(scaled, half, l_inv.as_ref(), d.as_ref(), par);
-                        full.push((side, index));
+                        complex.push((side, index));
+                    }
+                    (Dense::Real(_), Some(Dense::Real(l_inv)), Dense::Real(d)) => {
+                        let (scaled, half) = &mut products_real[index];
+                        congruence_into(scaled, half, l_inv.as_ref(), d.as_ref(), par);
+                        real.push((side, index));
                     }
                     (Dense::Diagonal(vd), None, Dense::Diagonal(d)) => {
                         for (value, delta) in vd.iter().zip(d) {
@@ -109,21 +132,30 @@ impl StepWorkspace {
                 }
             }
         }
-        // Group by size (the sort is stable: the order within a group is the blocks' order).
-        full.sort_by_key(|&(_, index)| products[index].0.nrows());
-        for group in full.chunk_by(|a, b| products[a.1].0.nrows() == products[b.1].0.nrows()) {
+        let grouped = |blocks: &mut Vec<(usize, usize)>, size: &dyn Fn(usize) -> usize| {
+            // Group by size (the sort is stable: the order within a group is the blocks' order).
+            blocks.sort_by_key(|&(_, index)| size(index));
+            blocks.chunk_by(|a, b| size(a.1) == size(b.1)).map(|g| g.to_vec()).collect::<Vec<_>>()
+        };
+        let complex_groups = grouped(&mut complex, &|i| products[i].0.nrows());
+        let real_groups = grouped(&mut real, &|i| products_real[i].0.nrows());
+        let mut found: Vec<(usize, Option<f64>)> = Vec::with_capacity(2 * blocks);
+        for group in complex_groups {
             let matrices: Vec<MatRef<'_, c64>> =
                 group.iter().map(|&(_, index)| products[index].0.as_ref()).collect();
-            let bounds = if matrices.len() >= BATCH_FROM {
-                hermitian_min_eigenvalue_bounds(&matrices, spectral)
-            } else {
-                matrices.iter().map(|m| hermitian_min_eigenvalue_bound(*m, spectral)).collect()
-            };
-            for (&(side, _), bound) in group.iter().zip(bounds) {
-                let lambda_min = bound?;
-                if lambda_min < 0.0 {
-                    alpha[side] = alpha[side].min(-1.0 / lambda_min);
-                }
+            let bounds = min_eigenvalue_bounds(&matrices, spectral);
+            found.extend(group.iter().map(|&(side, _)| side).zip(bounds));
+        }
+        for group in real_groups {
+            let matrices: Vec<MatRef<'_, f64>> =
+                group.iter().map(|&(_, index)| products_real[index].0.as_ref()).collect();
+            let bounds = min_eigenvalue_bounds(&matrices, spectral);
+            found.extend(group.iter().map(|&(side, _)| side).zip(bounds));
+        }
+        for (side, bound) in found {
+            let lambda_min = bound?;
+            if lambda_min < 0.0 {
+                alpha[side] = alpha[side].min(-1.0 / lambda_min);
             }
         }
         if alpha.iter().any(|a| a.is_nan()) {
