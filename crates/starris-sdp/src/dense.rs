@@ -46,6 +46,8 @@ pub(crate) trait Scalar:
     + Sync
     + 'static
 {
+    /// Whether the type is real (its imaginary parts are zero).
+    const REAL: bool;
     /// The value of a data entry (the real part for real blocks, whose data are validated real).
     fn from_c64(value: c64) -> Self;
     /// A real number.
@@ -67,6 +69,7 @@ pub(crate) trait Scalar:
 }
 
 impl Scalar for c64 {
+    const REAL: bool = false;
     fn from_c64(value: c64) -> c64 {
         value
     }
@@ -97,6 +100,7 @@ impl Scalar for c64 {
 }
 
 impl Scalar for f64 {
+    const REAL: bool = true;
     fn from_c64(value: c64) -> f64 {
         value.re
     }

@@ -25,6 +25,10 @@ const RELATIVE_WIDTH: f64 = 1e-12;
 /// one matrix when `lanes` is 1), and the vectors of their reduction.
 #[derive(Debug, Default)]
 pub(crate) struct SpectralWorkspace {
+    /// Whether the loaded matrices are real: their imaginary parts are zero and stay zero, so
+    /// the reduction skips them (the same numbers as the complex reduction, a quarter of its
+    /// multiply–adds).
+    real: bool,
     re: Vec<f64>,
     im: Vec<f64>,
     u_re: Vec<f64>,
@@ -128,6 +132,7 @@ impl SpectralWorkspace {
     /// past the batch hold zero matrices, whose reduction is the identity.
     fn load<T: Scalar>(&mut self, batch: &[MatRef<'_, T>], lanes: usize) {
         let n = batch[0].nrows();
+        self.real = T::REAL;
         // Every entry read later (the lower triangle, but for the imaginary parts of the
         // diagonal, which are never read) is written here, for every lane: no clearing.
         for buffer in [&mut self.re, &mut self.im] {
@@ -170,7 +175,8 @@ impl SpectralWorkspace {
     fn tridiagonalise<L: Layout>(&mut self, layout: L) {
         let lanes = layout.lanes();
         let n = self.u_re.len() / lanes;
-        let Self { re, im, u_re, u_im, p_re, p_im, tau, diagonal, off_squared, .. } = self;
+        let Self { real, re, im, u_re, u_im, p_re, p_im, tau, diagonal, off_squared, .. } = self;
+        let real = *real;
         for k in 0..n {
             diagonal[k * lanes..(k + 1) * lanes]
                 .copy_from_slice(&re[(k * n + k) * lanes..(k * n + k + 1) * lanes]);
@@ -230,6 +236,12 @@ impl SpectralWorkspace {
                 let (uj_re, uj_im) = (layout.mul(tau, u_re[j]), layout.mul(tau, u_im[j]));
                 // The diagonal entry is real.
                 p_re[j] = layout.mul_add(a_re[0], uj_re, p_re[j]);
+                if real {
+                    let dot =
+                        layout.axpy_and_dot(&a_re[1..], uj_re, &mut p_re[j + 1..], &u_re[j + 1..]);
+                    p_re[j] = layout.mul_add(tau, dot, p_re[j]);
+                    continue;
+                }
                 p_im[j] = layout.mul_add(a_re[0], uj_im, p_im[j]);
                 let (dot_re, dot_im) = layout.axpy_and_conjugate_dot(
                     (&a_re[1..], &a_im[1..]),
@@ -249,6 +261,11 @@ impl SpectralWorkspace {
             let (a_re_all, a_im_all) = (layout.values_mut(re), layout.values_mut(im));
             for j in 0..m {
                 let start = (first + j) * n + first + j;
+                if real {
+                    let a = &mut a_re_all[start..start + m - j];
+                    layout.subtract_real_rank_two(a, &u_re[j..], p_re[j], &p_re[j..], u_re[j]);
+                    continue;
+                }
                 layout.subtract_rank_two(
                     (&mut a_re_all[start..start + m - j], &mut a_im_all[start..start + m - j]),
                     (&u_re[j..], &u_im[j..]),
@@ -291,6 +308,23 @@ trait Layout: Copy {
         u: (&[Self::Value], &[Self::Value]),
         p: (&[Self::Value], &[Self::Value]),
     ) -> Self::Value;
+    /// [`Layout::axpy_and_conjugate_dot`] over real columns: `y += a s`, returning Σ a_i v_i.
+    fn axpy_and_dot(
+        self,
+        a: &[Self::Value],
+        s: Self::Value,
+        y: &mut [Self::Value],
+        v: &[Self::Value],
+    ) -> Self::Value;
+    /// [`Layout::subtract_rank_two`] over real columns: `a −= u w_j + w u_j`.
+    fn subtract_real_rank_two(
+        self,
+        a: &mut [Self::Value],
+        u: &[Self::Value],
+        w_j: Self::Value,
+        w: &[Self::Value],
+        u_j: Self::Value,
+    );
     /// `p += c u` over a real column.
     fn axpy(self, c: Self::Value, u: &[Self::Value], p: &mut [Self::Value]);
     /// `a −= u conj(w_j) + w conj(u_j)` over split complex columns.
@@ -349,6 +383,14 @@ impl<S: pulp::Simd> Layout for Columns<S> {
         v: (&[f64], &[f64]),
     ) -> (f64, f64) {
         axpy_and_conjugate_dot(self.0, a, s, y, v)
+    }
+    #[inline(always)]
+    fn axpy_and_dot(self, a: &[f64], s: f64, y: &mut [f64], v: &[f64]) -> f64 {
+        axpy_and_dot(self.0, a, s, y, v)
+    }
+    #[inline(always)]
+    fn subtract_real_rank_two(self, a: &mut [f64], u: &[f64], w_j: f64, w: &[f64], u_j: f64) {
+        subtract_real_rank_two(self.0, a, u, w_j, w, u_j);
     }
     #[inline(always)]
     fn real_dot(self, (u_re, u_im): (&[f64], &[f64]), (p_re, p_im): (&[f64], &[f64])) -> f64 {
@@ -440,6 +482,34 @@ impl<S: pulp::Simd> Layout for Interleaved<S> {
         (simd.add_f64s(dots[0], dots[1]), simd.sub_f64s(dots[2], dots[3]))
     }
     #[inline(always)]
+    fn axpy_and_dot(self, a: &[S::f64s], s: S::f64s, y: &mut [S::f64s], v: &[S::f64s]) -> S::f64s {
+        let simd = self.0;
+        // One sum, in the complex kernel's order for its real part (the same numbers).
+        let mut dot = simd.splat_f64s(0.0);
+        let (a, v) = (&a[..y.len()], &v[..y.len()]);
+        for i in 0..y.len() {
+            y[i] = simd.mul_add_e_f64s(a[i], s, y[i]);
+            dot = simd.mul_add_e_f64s(a[i], v[i], dot);
+        }
+        dot
+    }
+    #[inline(always)]
+    fn subtract_real_rank_two(
+        self,
+        a: &mut [S::f64s],
+        u: &[S::f64s],
+        w_j: S::f64s,
+        w: &[S::f64s],
+        u_j: S::f64s,
+    ) {
+        let simd = self.0;
+        let (nw_j, nu_j) = (simd.neg_f64s(w_j), simd.neg_f64s(u_j));
+        let (u, w) = (&u[..a.len()], &w[..a.len()]);
+        for i in 0..a.len() {
+            a[i] = simd.mul_add_e_f64s(u[i], nw_j, simd.mul_add_e_f64s(w[i], nu_j, a[i]));
+        }
+    }
+    #[inline(always)]
     fn real_dot(
         self,
         (u_re, u_im): (&[S::f64s], &[S::f64s]),
@@ -523,6 +593,52 @@ fn axpy_and_conjugate_dot<S: pulp::Simd>(
         tail_im += ar * vi - ai * vr;
     }
     (simd.reduce_sum_f64s(dot_re) + tail_re, simd.reduce_sum_f64s(dot_im) + tail_im)
+}
+
+/// [`axpy_and_conjugate_dot`] over real vectors: `y += a s`, returning Σ a_i v_i.
+#[inline(always)]
+fn axpy_and_dot<S: pulp::Simd>(simd: S, a: &[f64], s: f64, y: &mut [f64], v: &[f64]) -> f64 {
+    let len = a.len();
+    let (y, v) = (&mut y[..len], &v[..len]);
+    let (a_body, a_tail) = S::as_simd_f64s(a);
+    let (y_body, y_tail) = S::as_mut_simd_f64s(y);
+    let (v_body, v_tail) = S::as_simd_f64s(v);
+    let splat_s = simd.splat_f64s(s);
+    let mut dot = simd.splat_f64s(0.0);
+    for ((a, v), y) in a_body.iter().zip(v_body).zip(y_body.iter_mut()) {
+        *y = simd.mul_add_e_f64s(*a, splat_s, *y);
+        dot = simd.mul_add_e_f64s(*a, *v, dot);
+    }
+    let mut tail = 0.0;
+    for i in 0..a_tail.len() {
+        y_tail[i] += a_tail[i] * s;
+        tail += a_tail[i] * v_tail[i];
+    }
+    simd.reduce_sum_f64s(dot) + tail
+}
+
+/// `a −= u c_w + w c_u` over real vectors (c_w, c_u scalars).
+#[inline(always)]
+fn subtract_real_rank_two<S: pulp::Simd>(
+    simd: S,
+    a: &mut [f64],
+    u: &[f64],
+    c_w: f64,
+    w: &[f64],
+    c_u: f64,
+) {
+    let len = a.len();
+    let (u, w) = (&u[..len], &w[..len]);
+    let (a_body, a_tail) = S::as_mut_simd_f64s(a);
+    let (u_body, u_tail) = S::as_simd_f64s(u);
+    let (w_body, w_tail) = S::as_simd_f64s(w);
+    let (nc_w, nc_u) = (simd.splat_f64s(-c_w), simd.splat_f64s(-c_u));
+    for (a, (u, w)) in a_body.iter_mut().zip(u_body.iter().zip(w_body)) {
+        *a = simd.mul_add_e_f64s(*u, nc_w, simd.mul_add_e_f64s(*w, nc_u, *a));
+    }
+    for i in 0..a_tail.len() {
+        a_tail[i] -= u_tail[i] * c_w + w_tail[i] * c_u;
+    }
 }
 
 /// `a −= u c_w + w c_u` over split complex vectors (c_w, c_u scalars).
@@ -764,6 +880,34 @@ mod tests {
 
     /// Batched bounds are as tight as single ones, and a matrix's bound is the same bit for bit
     /// whatever else is in its batch.
+    /// Real matrices take the reduction without imaginary parts; its numbers are those of the
+    /// complex reduction of the same matrices (their imaginary parts zero), single and batched.
+    #[test]
+    fn real_matrices_give_the_complex_reductions_bounds() {
+        let mut work = SpectralWorkspace::default();
+        for (n, count) in [(1, 1), (3, 3), (7, 5), (41, 4), (100, 2)] {
+            let real: Vec<Mat<f64>> = (0..count)
+                .map(|s| {
+                    let h = random_hermitian(n, 7 * n as u64 + s as u64);
+                    Mat::from_fn(n, n, |i, j| h[(i, j)].re)
+                })
+                .collect();
+            let complex: Vec<Mat<c64>> =
+                real.iter().map(|m| Mat::from_fn(n, n, |i, j| c64::new(m[(i, j)], 0.0))).collect();
+            let real_refs: Vec<MatRef<'_, f64>> = real.iter().map(|m| m.as_ref()).collect();
+            let complex_refs: Vec<MatRef<'_, c64>> = complex.iter().map(|m| m.as_ref()).collect();
+            let batched = hermitian_min_eigenvalue_bounds(&real_refs, &mut work);
+            assert_eq!(batched, hermitian_min_eigenvalue_bounds(&complex_refs, &mut work), "n {n}");
+            for (r, c) in real_refs.iter().zip(&complex_refs) {
+                let single = hermitian_min_eigenvalue_bound(*r, &mut work);
+                assert_eq!(single, hermitian_min_eigenvalue_bound(*c, &mut work), "n {n}");
+                let exact = smallest_by_faer(&Mat::from_fn(n, n, |i, j| c[(i, j)]));
+                let bound = single.expect("finite");
+                assert!(bound <= exact + 1e-12 && exact - bound <= 1e-10, "n {n}: {bound} {exact}");
+            }
+        }
+    }
+
     #[test]
     fn batched_bounds_match_single_ones_and_do_not_depend_on_the_batch() {
         let mut single = SpectralWorkspace::default();
