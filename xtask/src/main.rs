@@ -10,6 +10,7 @@ mod figures;
 mod paper;
 mod regimes;
 mod report;
+mod sdpa;
 mod sweeps;
 
 use std::path::{Path, PathBuf};
@@ -92,6 +93,14 @@ enum Task {
         #[arg(long)]
         sdplib: bool,
     },
+    /// starris-sdp against SDPA on the in-repository SDPLIB problems, interleaved in one run: a
+    /// Markdown table (time, iterations, status, objective of each) and the time ratios. Needs
+    /// python3 with `pip install sdpa-python`; says it skipped otherwise.
+    Sdpa {
+        /// Alternating solves per problem and side; the fastest of each counts.
+        #[arg(long, default_value_t = 3)]
+        repeats: usize,
+    },
     /// Build and run a throwaway crate outside the workspace that depends on starris-channel and
     /// starris-sdp by path, so that both work as plain dependencies of someone else's crate.
     Downstream,
@@ -165,6 +174,11 @@ fn main() -> anyhow::Result<()> {
             use std::io::Write;
             let line = format!("wrote the summary table of {}\n", path.display());
             std::io::stdout().write_all(line.as_bytes()).context("writing to standard output")
+        }
+        Task::Sdpa { repeats } => {
+            let report = sdpa::compare(&sweeps::workspace_root(), repeats)?;
+            use std::io::Write;
+            std::io::stdout().write_all(report.as_bytes()).context("writing to standard output")
         }
         Task::Downstream => {
             let output = downstream::downstream()?;
