@@ -257,24 +257,38 @@ impl SpectralWorkspace {
             let neg_half = layout.mul(layout.splat(-0.5), layout.mul(tau, u_dot_p));
             layout.axpy(neg_half, u_re, p_re);
             layout.axpy(neg_half, u_im, p_im);
-            // A ← A − u wᴴ − w uᴴ on the lower triangle.
-            let (a_re_all, a_im_all) = (layout.values_mut(re), layout.values_mut(im));
-            for j in 0..m {
-                let start = (first + j) * n + first + j;
-                if real {
-                    let a = &mut a_re_all[start..start + m - j];
-                    layout.subtract_real_rank_two(a, &u_re[j..], p_re[j], &p_re[j..], u_re[j]);
-                    continue;
-                }
-                layout.subtract_rank_two(
-                    (&mut a_re_all[start..start + m - j], &mut a_im_all[start..start + m - j]),
-                    (&u_re[j..], &u_im[j..]),
-                    (p_re[j], p_im[j]),
-                    (&p_re[j..], &p_im[j..]),
-                    (u_re[j], u_im[j]),
-                );
-            }
+            let (a_re, a_im) = (layout.values_mut(re), layout.values_mut(im));
+            rank_two_update(layout, real, (first, n), (a_re, a_im), (u_re, u_im), (p_re, p_im));
         }
+    }
+}
+
+/// A ← A − u wᴴ − w uᴴ on the lower triangle of the trailing block from row and column `first`
+/// of the n × n matrices (w in `w`), real parts only when `real`.
+#[inline(always)]
+fn rank_two_update<L: Layout>(
+    layout: L,
+    real: bool,
+    (first, n): (usize, usize),
+    (a_re, a_im): (&mut [L::Value], &mut [L::Value]),
+    (u_re, u_im): (&[L::Value], &[L::Value]),
+    (w_re, w_im): (&[L::Value], &[L::Value]),
+) {
+    let m = n - first;
+    for j in 0..m {
+        let start = (first + j) * n + first + j;
+        if real {
+            let a = &mut a_re[start..start + m - j];
+            layout.subtract_real_rank_two(a, &u_re[j..], w_re[j], &w_re[j..], u_re[j]);
+            continue;
+        }
+        layout.subtract_rank_two(
+            (&mut a_re[start..start + m - j], &mut a_im[start..start + m - j]),
+            (&u_re[j..], &u_im[j..]),
+            (w_re[j], w_im[j]),
+            (&w_re[j..], &w_im[j..]),
+            (u_re[j], u_im[j]),
+        );
     }
 }
 
