@@ -69,7 +69,6 @@ fn routes(kind: BlockKind, size: usize, parts: &[Part]) -> Vec<SchurRoute> {
                 let pairs = full.len() * later_entries;
                 if size >= ROWS_FROM_SIZE
                     && part.low_rank.is_empty()
-                    && !rows.is_empty()
                     && product < PAIR_TO_PRODUCT_COST * pairs
                 {
                     SchurRoute::Rows(rows)
@@ -101,6 +100,15 @@ impl CompiledBlock {
     /// The low-rank vectors as a matrix of `T`, the block's scalar type.
     fn vectors<T: Stored>(&self) -> &Mat<T> {
         T::of(&self.low_rank_vectors).expect("vectors in the block's scalar type")
+    }
+
+    /// How many low-rank vectors the block's constraints have.
+    fn low_rank_vectors_count(&self) -> usize {
+        match &self.low_rank_vectors {
+            Dense::Full(m) => m.ncols(),
+            Dense::Real(m) => m.ncols(),
+            Dense::Diagonal(_) => 0,
+        }
     }
 }
 
@@ -187,16 +195,6 @@ pub(crate) fn zeros_like(kind: BlockKind, size: usize) -> Dense {
         BlockKind::Diagonal => Dense::Diagonal(vec![0.0; size]),
         BlockKind::Symmetric => Dense::Real(Mat::zeros(size, size)),
         BlockKind::Hermitian => Dense::Full(Mat::zeros(size, size)),
-    }
-}
-
-impl CompiledBlock {
-    fn low_rank_vectors_count(&self) -> usize {
-        match &self.low_rank_vectors {
-            Dense::Full(m) => m.ncols(),
-            Dense::Real(m) => m.ncols(),
-            Dense::Diagonal(_) => 0,
-        }
     }
 }
 

@@ -365,21 +365,15 @@ fn starting_point(data: &Compiled) -> Iterate {
                 x.push(Dense::Diagonal(vec![xi; block.size]));
                 z.push(Dense::Diagonal(vec![eta; block.size]));
             }
-            BlockKind::Symmetric => {
+            kind => {
                 let identity = |v: f64| {
-                    Mat::from_fn(block.size, block.size, |i, j| if i == j { v } else { 0.0 })
-                };
-                x.push(Dense::Real(identity(xi)));
-                z.push(Dense::Real(identity(eta)));
-            }
-            BlockKind::Hermitian => {
-                let identity = |v: f64| {
-                    Mat::from_fn(block.size, block.size, |i, j| {
+                    let m = Mat::from_fn(block.size, block.size, |i, j| {
                         c64::new(if i == j { v } else { 0.0 }, 0.0)
-                    })
+                    });
+                    Dense::of_kind(m, kind)
                 };
-                x.push(Dense::Full(identity(xi)));
-                z.push(Dense::Full(identity(eta)));
+                x.push(identity(xi));
+                z.push(identity(eta));
             }
         }
     }
