@@ -17,6 +17,16 @@ pub(crate) fn holds(condition: bool) -> &'static str {
     if condition { "**holds**" } else { "**does not hold**" }
 }
 
+/// Claim (b)'s resolution: a closest approach counts as closer than the pair's only when it is
+/// smaller by more than this (MODEL.md §7); the trajectory block's noise is about 1e-5 m.
+pub(crate) const APPROACH_RESOLUTION_M: f64 = 1e-3;
+
+/// Claim (b) in one seed: both STAR-RIS approaches closer than the pair's, beyond the resolution.
+pub(crate) fn closer_than(energy_splitting_m: f64, mode_selection_m: f64, pair_m: f64) -> bool {
+    energy_splitting_m < pair_m - APPROACH_RESOLUTION_M
+        && mode_selection_m < pair_m - APPROACH_RESOLUTION_M
+}
+
 /// The middle third of `slots` slots (indices).
 pub(crate) fn middle_slots(slots: usize) -> std::ops::Range<usize> {
     (slots / 3)..(2 * slots).div_ceil(3)
@@ -132,7 +142,7 @@ pub(crate) fn decide(
             approach.get(Scheme::ConventionalRis.name()),
         ) {
             compared += 1;
-            closer += usize::from(es < cp && ms < cp);
+            closer += usize::from(closer_than(*es, *ms, *cp));
         }
     }
     let stays_on_reflection_side = Verdict {
@@ -151,8 +161,8 @@ pub(crate) fn decide(
     let closer_than_pair = Verdict {
         holds: compared > 0 && closer == compared,
         evidence: format!(
-            "both STAR-RIS schemes come closer than the conventional pair in {closer} of \
-             {compared} seeds"
+            "both STAR-RIS schemes come closer than the conventional pair, by more than \
+             {APPROACH_RESOLUTION_M} m, in {closer} of {compared} seeds"
         ),
         short: format!("{closer}/{compared} seeds"),
     };
@@ -210,7 +220,9 @@ pub(crate) fn decide(
 
 #[cfg(test)]
 mod tests {
-    use super::{beta_pattern, grows_with_m, middle_slots, ordered};
+    use super::{
+        APPROACH_RESOLUTION_M, beta_pattern, closer_than, grows_with_m, middle_slots, ordered,
+    };
     use crate::data::{FIG2A_SCHEMES, Fig2a, RateLine, label, point};
 
     /// Fig. 2(a) data with one value per seed: `rates[scheme][m]`.
@@ -236,6 +248,15 @@ mod tests {
         assert_eq!(beta_pattern(&[0.8, 0.8, 0.9], &t), (true, false));
         assert_eq!(beta_pattern(&[0.1, 0.3, 0.9], &t), (false, true));
         assert_eq!(beta_pattern(&[], &[]), (false, false));
+    }
+
+    #[test]
+    fn approaches_closer_only_beyond_the_resolution() {
+        // The no-direct-link runs pass over the surface: approaches of 2e-5 to 3e-5 m are a tie.
+        assert!(!closer_than(2.1e-5, 2.4e-5, 2.9e-5));
+        assert!(closer_than(2.0, 1.5, 2.0 + 2.0 * APPROACH_RESOLUTION_M));
+        assert!(!closer_than(2.0, 5.0, 4.0), "both STAR-RIS schemes must be closer");
+        assert!(!closer_than(1.0, 1.0, 1.0 + 0.5 * APPROACH_RESOLUTION_M));
     }
 
     #[test]
