@@ -1,6 +1,7 @@
 //! Algorithm 1 for one slot (SCA on the Taylor point, SROCR on the rank), the three surface
 //! kinds, and the parallel map over slots.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use starris_channel::{
@@ -388,6 +389,19 @@ impl Beamformer {
         decisions: &[SlotDecision],
         threads: usize,
     ) -> Result<BeamformingBlock, SrocrError> {
+        self.optimise_block_until(model, trajectory_m, decisions, threads, &AtomicBool::new(false))
+    }
+
+    /// [`Beamformer::optimise_block`] that gives up with [`SrocrError::Stopped`] once `stop` is
+    /// set (checked before each slot), so that another thread can cancel a long block.
+    pub fn optimise_block_until(
+        &self,
+        model: &ChannelModel,
+        trajectory_m: &[[f64; 2]],
+        decisions: &[SlotDecision],
+        threads: usize,
+        stop: &AtomicBool,
+    ) -> Result<BeamformingBlock, SrocrError> {
         use rayon::prelude::*;
         let slots = model.scenario().slots();
         if decisions.len() != slots {
@@ -414,6 +428,9 @@ impl Beamformer {
             (0..slots)
                 .into_par_iter()
                 .map(|n| {
+                    if stop.load(Ordering::Relaxed) {
+                        return Err(SrocrError::Stopped);
+                    }
                     let channel = model.slot(n, trajectory_m[n])?;
                     let own = SlotInput::from_decision(
                         &channel,

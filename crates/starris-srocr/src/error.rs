@@ -37,6 +37,9 @@ pub enum SrocrError {
         /// Why not.
         reason: &'static str,
     },
+    /// The caller's stop flag was set before the block finished (no result).
+    #[error("stopped before the block finished")]
+    Stopped,
     /// The channel model refused a query (bad coefficients, powers or order).
     #[error(transparent)]
     Channel(#[from] starris_channel::ChannelError),

@@ -49,6 +49,10 @@ pub enum StarrisError {
         /// Why it is refused.
         reason: String,
     },
+    /// The caller's stop flag was set before the run finished ([`crate::JointOptimiser::run_until`]);
+    /// there is no result.
+    #[error("the run was stopped before it finished")]
+    Stopped,
     /// The channel model refused its input.
     #[error(transparent)]
     Channel(#[from] ChannelError),
@@ -67,7 +71,10 @@ pub enum StarrisError {
 
 impl From<SrocrError> for StarrisError {
     fn from(error: SrocrError) -> StarrisError {
-        StarrisError::Beamforming(error)
+        match error {
+            SrocrError::Stopped => StarrisError::Stopped,
+            error => StarrisError::Beamforming(error),
+        }
     }
 }
 

@@ -2,6 +2,7 @@
 //! block's output only if the exact objective does not decrease.
 
 use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use starris_channel::{ChannelModel, SlotDecision, ValidScenario, evaluate_rates};
@@ -114,6 +115,19 @@ impl JointOptimiser {
         scheme: Scheme,
         progress: &mut dyn FnMut(&Progress),
     ) -> Result<RunResult, StarrisError> {
+        self.run_until(scenario, scheme, progress, &AtomicBool::new(false))
+    }
+
+    /// [`JointOptimiser::run_with_progress`] that another thread can cancel: once `stop` is set
+    /// the run ends with [`StarrisError::Stopped`] at the next check (before every block and,
+    /// in the beamforming block, before every slot), without a result.
+    pub fn run_until(
+        &self,
+        scenario: &ValidScenario,
+        scheme: Scheme,
+        progress: &mut dyn FnMut(&Progress),
+        stop: &AtomicBool,
+    ) -> Result<RunResult, StarrisError> {
         let started = Instant::now();
         let s = &self.settings;
         let model = ChannelModel::for_scenario(scenario, scheme.surface())?;
@@ -132,9 +146,12 @@ impl JointOptimiser {
             let start_objective = point.objective_bps_hz;
             resorted_slots.push(self.refresh_orders(&model, &mut point)?);
             for &block in &blocks {
+                if stop.load(Ordering::Relaxed) {
+                    return Err(StarrisError::Stopped);
+                }
                 let block_started = Instant::now();
                 let proposal = match block {
-                    Block::Beamforming => self.beamforming(&model, &point)?,
+                    Block::Beamforming => self.beamforming(&model, &point, stop)?,
                     Block::Trajectory => self.trajectory(&model, &point, scheme)?,
                     Block::Power => self.power(&model, &point)?,
                 };
@@ -213,12 +230,18 @@ impl JointOptimiser {
         Ok(changed)
     }
 
-    fn beamforming(&self, model: &ChannelModel, point: &Point) -> Result<Proposal, StarrisError> {
-        let block = self.beamformer.optimise_block(
+    fn beamforming(
+        &self,
+        model: &ChannelModel,
+        point: &Point,
+        stop: &AtomicBool,
+    ) -> Result<Proposal, StarrisError> {
+        let block = self.beamformer.optimise_block_until(
             model,
             &point.trajectory_m,
             &point.decisions,
             self.settings.threads,
+            stop,
         )?;
         let fell_back = block.slots.iter().filter(|slot| slot.fell_back).map(|_| "fell-back");
         let status = counted(block.slots.iter().map(|slot| slot.status.name()).chain(fell_back));
