@@ -187,6 +187,16 @@ impl Beamformer {
     /// to {0, 1}, then the phases re-solved with that diagonal fixed; the conventional pair with
     /// unit-modulus phases. The result is never worse than the start by the exact sum rate.
     pub fn optimise_slot(&self, input: &SlotInput<'_>) -> Result<SlotBeamforming, SrocrError> {
+        self.optimise_slot_until(input, &AtomicBool::new(false))
+    }
+
+    /// [`Beamformer::optimise_slot`] that gives up with [`SrocrError::Stopped`] once `stop` is
+    /// set (checked before each SDP of Algorithm 1).
+    pub fn optimise_slot_until(
+        &self,
+        input: &SlotInput<'_>,
+        stop: &AtomicBool,
+    ) -> Result<SlotBeamforming, SrocrError> {
         let started = Instant::now();
         let users = input.order.len();
         for (field, got) in
@@ -199,7 +209,7 @@ impl Beamformer {
         let (before, start_decision) = exact(input, input.start)?;
         let run = match (input.kind, self.settings.method) {
             (SurfaceKind::NoSurface, _) => None,
-            (_, BeamformingMethod::Srocr) => Some(self.srocr(input, before)?),
+            (_, BeamformingMethod::Srocr) => Some(self.srocr(input, before, stop)?),
             (_, BeamformingMethod::Aligned) => Some(crate::aligned::run(input, before)?),
             (_, BeamformingMethod::Gradient) => {
                 let limits = AscentLimits {
@@ -251,21 +261,26 @@ impl Beamformer {
     }
 
     /// Algorithm 1 for the slot's surface kind (not `NoSurface`).
-    fn srocr(&self, input: &SlotInput<'_>, before: f64) -> Result<Run, SrocrError> {
+    fn srocr(
+        &self,
+        input: &SlotInput<'_>,
+        before: f64,
+        stop: &AtomicBool,
+    ) -> Result<Run, SrocrError> {
         let elements = input.start.reflection.len();
         let all: Vec<usize> = (0..elements).collect();
         let every_element =
             |diagonal| Layout { active: PerSide::both(all.clone()), diagonal, elements };
         match input.kind {
             SurfaceKind::NoSurface | SurfaceKind::EnergySplitting => {
-                self.run(input, &every_element(Diagonal::Coupled), input.start, before)
+                self.run(input, &every_element(Diagonal::Coupled), input.start, before, stop)
             }
             SurfaceKind::ConventionalPair => {
-                self.run(input, &every_element(Diagonal::Unit), input.start, before)
+                self.run(input, &every_element(Diagonal::Unit), input.start, before, stop)
             }
             SurfaceKind::ModeSelection => {
                 let split = every_element(Diagonal::Coupled);
-                let relaxed = self.run(input, &split, input.start, f64::NEG_INFINITY)?;
+                let relaxed = self.run(input, &split, input.start, f64::NEG_INFINITY, stop)?;
                 let Rounded { coefficients: rounded, rate: rounded_rate, to_reflection } =
                     best_rounding(input, &relaxed.best)?;
                 let active = PerSide {
@@ -273,7 +288,8 @@ impl Beamformer {
                     transmission: (0..elements).filter(|&m| !to_reflection[m]).collect(),
                 };
                 let layout = Layout { active, diagonal: Diagonal::Unit, elements };
-                let mut phases = self.run(input, &layout, &rounded, rounded_rate.max(before))?;
+                let mut phases =
+                    self.run(input, &layout, &rounded, rounded_rate.max(before), stop)?;
                 phases.trace.splice(0..0, relaxed.trace);
                 if !phases.improved && rounded_rate > before {
                     (phases.best, phases.improved) = (rounded, true);
@@ -291,6 +307,7 @@ impl Beamformer {
         layout: &Layout,
         start: &SlotCoefficients,
         floor: f64,
+        stop: &AtomicBool,
     ) -> Result<Run, SrocrError> {
         // The order and powers in force at the start (the caller's unless the start breaks it).
         let (_, in_force) = exact(input, start)?;
@@ -308,6 +325,9 @@ impl Beamformer {
         let mut trace = Vec::new();
         let mut status = SrocrStatus::IterationLimit;
         for iteration in 0..s.max_iterations {
+            if stop.load(Ordering::Relaxed) {
+                return Err(SrocrError::Stopped);
+            }
             let outcome = solve(&P3Input {
                 sizes,
                 auxiliary,
@@ -393,7 +413,7 @@ impl Beamformer {
     }
 
     /// [`Beamformer::optimise_block`] that gives up with [`SrocrError::Stopped`] once `stop` is
-    /// set (checked before each slot), so that another thread can cancel a long block.
+    /// set (checked before each slot and each SDP), so that another thread can cancel a block.
     pub fn optimise_block_until(
         &self,
         model: &ChannelModel,
@@ -439,12 +459,13 @@ impl Beamformer {
                         model.noise_power(),
                     );
                     let start = best_start(&own, decisions, n)?;
-                    self.optimise_slot(&SlotInput::from_decision(
+                    let input = SlotInput::from_decision(
                         &channel,
                         model.kind(),
                         &start,
                         model.noise_power(),
-                    ))
+                    );
+                    self.optimise_slot_until(&input, stop)
                 })
                 .collect::<Result<Vec<_>, _>>()
         })?;

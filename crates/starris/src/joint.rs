@@ -120,7 +120,7 @@ impl JointOptimiser {
 
     /// [`JointOptimiser::run_with_progress`] that another thread can cancel: once `stop` is set
     /// the run ends with [`StarrisError::Stopped`] at the next check (before every block and,
-    /// in the beamforming block, before every slot), without a result.
+    /// in the beamforming block, before every slot and every SDP), without a result.
     pub fn run_until(
         &self,
         scenario: &ValidScenario,
