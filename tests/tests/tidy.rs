@@ -33,12 +33,25 @@ fn rust_files() -> Vec<PathBuf> {
     found
 }
 
+/// The folders the root manifest excludes from the workspace (the Python package).
+fn excluded() -> Vec<PathBuf> {
+    let text = std::fs::read_to_string(root().join("Cargo.toml")).unwrap();
+    let manifest = text.parse::<toml::Table>().unwrap();
+    manifest["workspace"]
+        .get("exclude")
+        .and_then(|e| e.as_array())
+        .map(|e| e.iter().map(|p| root().join(p.as_str().unwrap())).collect())
+        .unwrap_or_default()
+}
+
 fn member_manifests() -> Vec<(PathBuf, toml::Table)> {
     let mut manifests = Vec::new();
+    let excluded = excluded();
     let mut folders: Vec<PathBuf> = std::fs::read_dir(root().join("crates"))
         .expect("crates/ exists")
         .flatten()
         .map(|e| e.path())
+        .filter(|folder| !excluded.contains(folder))
         .collect();
     folders.extend([root().join("xtask"), root().join("tests")]);
     for folder in folders {
@@ -104,6 +117,37 @@ fn only_the_modelling_crate_names_clarabel() {
             let text = std::fs::read_to_string(&path).unwrap();
             // Spelt in two pieces so that this file does not match itself.
             assert!(!text.contains(concat!("clarabel", "::")), "{} names clarabel", path.display());
+        }
+    }
+}
+
+#[test]
+fn only_the_python_crate_names_pyo3_and_it_pins_the_workspaces_versions() {
+    let python = root().join("crates/starris-py");
+    assert_eq!(excluded(), std::slice::from_ref(&python), "only the Python package is outside");
+    for (folder, manifest) in member_manifests() {
+        let name = manifest["package"]["name"].as_str().unwrap();
+        let mentions = ["dependencies", "dev-dependencies"]
+            .iter()
+            .filter_map(|t| manifest.get(*t).and_then(|d| d.as_table()))
+            .any(|deps| deps.contains_key("pyo3"));
+        assert!(!mentions, "{name} depends on pyo3; only starris-py may");
+        let mut sources = Vec::new();
+        files_with_extension(&folder, "rs", &mut sources);
+        for path in sources {
+            let text = std::fs::read_to_string(&path).unwrap();
+            assert!(!text.contains(concat!("pyo3", "::")), "{} names pyo3", path.display());
+        }
+    }
+    // Its own workspace, but the same pinned versions, so that one build cache serves both.
+    let root_manifest =
+        std::fs::read_to_string(root().join("Cargo.toml")).unwrap().parse::<toml::Table>().unwrap();
+    let pinned = root_manifest["workspace"]["dependencies"].as_table().unwrap();
+    let text = std::fs::read_to_string(python.join("Cargo.toml")).unwrap();
+    let manifest = text.parse::<toml::Table>().unwrap();
+    for (dep, spec) in manifest["dependencies"].as_table().unwrap() {
+        if let Some(ours) = pinned.get(dep).filter(|_| spec.get("path").is_none()) {
+            assert_eq!(spec.get("version"), ours.get("version"), "starris-py: {dep}");
         }
     }
 }

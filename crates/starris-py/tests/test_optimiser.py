@@ -1,0 +1,160 @@
+"""The optimiser from Python: the default scenario gives the CLI's result bit for bit, bad input
+raises naming the field, results round-trip and are re-checked, Ctrl-C stops a run."""
+
+import _thread
+import json
+import os
+import pathlib
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import starris
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
+
+
+def cli(*args):
+    """The `starris` command: $STARRIS_CLI, or built from this checkout with cargo."""
+    binary = os.environ.get("STARRIS_CLI")
+    command = [binary] if binary else ["cargo", "run", "--release", "-q", "-p", "starris-cli", "--"]
+    subprocess.run(command + list(args), cwd=ROOT, check=True, capture_output=True)
+
+
+def without_times(data):
+    if isinstance(data, dict):
+        return {k: without_times(v) for k, v in data.items() if k not in ("time_s", "timings")}
+    if isinstance(data, list):
+        return [without_times(v) for v in data]
+    return data
+
+
+def test_the_default_scenario_gives_the_clis_result(tmp_path):
+    scenario = starris.Scenario.default().validate()
+    result = starris.run(scenario, "energy-splitting", threads=2)
+    assert starris.evaluate(scenario, result).passed
+    path = tmp_path / "paper.toml"
+    path.write_text(scenario.to_toml())
+    out = tmp_path / "cli.json"
+    cli("run", str(path), "--scheme", "energy-splitting", "--threads", "2", "--quiet", "--out", str(out))
+    ours, theirs = json.loads(result.to_json()), json.loads(out.read_text())
+    # Every number but the wall times, compared as text: bit for bit.
+    assert json.dumps(without_times(ours)) == json.dumps(without_times(theirs))
+    assert result.trajectory_m.shape == (scenario.uav.slots + 1, 2)
+    slots, users, m = scenario.uav.slots, len(scenario.users), scenario.surface.elements
+    assert result.power_w.shape == result.rate_bps_hz.shape == (slots, users)
+    for side in ("reflection", "transmission"):
+        assert result.beta[side].shape == result.theta_rad[side].shape == (slots, m)
+    assert result.fading.shape == (users, slots) and result.fading.dtype == complex
+    assert result.trajectory_m[0].tolist() == scenario.uav.start_m
+    np.testing.assert_allclose(result.rate_bps_hz.sum(), result.objective_bps_hz, rtol=1e-12)
+    assert result.beta["reflection"].flags.writeable is False
+
+
+def test_every_field_is_an_attribute_and_round_trips():
+    scenario = starris.Scenario.default()
+    assert scenario.fading.coherence == "slot" and scenario.propagation.direct_link is True
+    scenario.surface.elements = np.int64(10)
+    scenario.users[0].position_m = np.array([31.0, -20.0])
+    scenario.propagation.direct_link_loss_db = 10.0
+    again = starris.Scenario.from_toml(scenario.to_toml())
+    assert again == scenario
+    assert starris.Scenario.from_json(scenario.to_json()) == scenario
+    with pytest.raises(AttributeError, match="max_step"):
+        scenario.uav.max_stepp_m = 3.0
+
+
+@pytest.mark.parametrize(
+    "change, field",
+    [
+        (lambda s: setattr(s.uav, "max_step_m", -1.0), "uav.max_step_m"),
+        (lambda s: setattr(s.propagation, "direct_link_loss_db", -3.0), "propagation.direct_link_loss_db"),
+        (lambda s: setattr(s.surface, "elements", 7), "surface.elements"),
+        (lambda s: setattr(s.uav, "altitude_m", 10.0), "uav.altitude_m"),
+    ],
+)
+def test_invalid_scenarios_raise_naming_the_field(change, field):
+    scenario = starris.Scenario.default()
+    change(scenario)
+    with pytest.raises(starris.ScenarioError) as error:
+        scenario.validate()
+    assert error.value.field == field, error.value
+    with pytest.raises(starris.ScenarioError):
+        starris.run(scenario, "no-surface")
+
+
+def test_unreadable_scenarios_and_settings_raise():
+    with pytest.raises(starris.ScenarioError, match="coherence"):
+        starris.Scenario.from_toml(
+            starris.Scenario.default().to_toml() + '\n[fading]\ncoherence = "hourly"\n'
+        )
+    nan = starris.Scenario.default()
+    nan.users[2].position_m = [float("nan"), 0.0]
+    with pytest.raises(starris.ScenarioError, match="not a number"):
+        nan.validate()
+    with pytest.raises(starris.ScenarioError, match="unknown field"):
+        starris.Scenario.from_json('{"seed": 1, "colour": "red"}')
+    scenario = starris.Scenario.default()
+    with pytest.raises(starris.SettingsError) as error:
+        starris.run(scenario, "no-surface", threads=0)
+    assert error.value.field == "threads"
+    with pytest.raises(starris.SettingsError) as error:
+        starris.run(scenario, "no-surface", settings={"beamforming": {"rank_tolerance": 2.0}})
+    assert error.value.field == "rank_tolerance"
+    with pytest.raises(starris.SettingsError, match="unknown setting"):
+        starris.run(scenario, "no-surface", settings={"trajectori": {}})
+    with pytest.raises(starris.SettingsError, match="unknown scheme"):
+        starris.run(scenario, "best-scheme")
+
+
+def test_results_round_trip_and_evaluate_catches_tampering():
+    scenario = starris.Scenario.default()
+    scenario.surface.elements = 10
+    result = starris.run(scenario, "conventional-ris", threads=2)
+    again = starris.Result.from_json(result.to_json())
+    assert again.to_json() == result.to_json()
+    np.testing.assert_array_equal(again.trajectory_m, result.trajectory_m)
+    np.testing.assert_array_equal(again.fading, result.fading)
+    assert starris.evaluate(scenario, again).passed
+    data = result.to_dict()
+    data["trajectory_m"][5][0] += 30.0
+    tampered = starris.Result.from_json(json.dumps(data))
+    assert not starris.evaluate(scenario, tampered).passed
+    with pytest.raises(starris.ResultError):
+        starris.Result.from_json('{"format": "starris-result/1"}')
+
+
+def test_progress_is_reported_after_every_block():
+    scenario = starris.Scenario.default()
+    scenario.surface.elements = 10
+    seen = []
+    result = starris.run(scenario, "conventional-ris", threads=2, progress=seen.append)
+    assert [e["block"] for e in seen] == [r["block"] for r in result.trace]
+    assert seen[-1]["objective_bps_hz"] == result.objective_bps_hz
+
+
+def test_an_exception_in_the_progress_callback_stops_the_run():
+    scenario = starris.Scenario.default()
+    scenario.surface.elements = 10
+
+    def fail(_event):
+        raise RuntimeError("from the callback")
+
+    with pytest.raises(RuntimeError, match="from the callback"):
+        starris.run(scenario, "conventional-ris", threads=2, progress=fail)
+
+
+def test_ctrl_c_stops_a_long_run_within_a_second():
+    scenario = starris.Scenario.default()
+    scenario.propagation.direct_link = False  # one beamforming block takes tens of seconds
+    timer = threading.Timer(0.5, _thread.interrupt_main)
+    started = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        starris.run(scenario, "energy-splitting", threads=2)
+    stopped = time.monotonic() - started - 0.5
+    timer.join()
+    assert stopped < 1.0, f"took {stopped:.2f} s after Ctrl-C"
