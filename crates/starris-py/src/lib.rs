@@ -95,7 +95,7 @@ fn read_scenario(text: &str, toml: bool, full: bool) -> PyResult<String> {
     }
 }
 
-/// The scenario as commented-free TOML.
+/// The scenario as TOML (without the comments of `scenarios/paper.toml`).
 #[pyfunction]
 fn scenario_to_toml(scenario_json: &str) -> PyResult<String> {
     Ok(Scenario::from_json(scenario_json).map_err(scenario_error)?.to_toml())
