@@ -305,7 +305,7 @@ def run(
     ``{"beamforming": {"method": "gradient"}}``); ``threads``: threads over the slots (default:
     the settings', one per core). ``progress`` is called after every block with a dict
     (``iteration``, ``max_iterations``, ``block``, ``objective_bps_hz``). The GIL is released
-    while it runs; Ctrl-C stops it within a slot and raises ``KeyboardInterrupt``.
+    while it runs; Ctrl-C stops it at the next SDP, slot or block and raises ``KeyboardInterrupt``.
     """
     if not isinstance(scenario, Scenario):
         raise TypeError(f"scenario must be a starris.Scenario, not {type(scenario).__name__}")
