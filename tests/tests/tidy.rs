@@ -33,11 +33,13 @@ fn rust_files() -> Vec<PathBuf> {
     found
 }
 
+fn root_manifest() -> toml::Table {
+    std::fs::read_to_string(root().join("Cargo.toml")).unwrap().parse().unwrap()
+}
+
 /// The folders the root manifest excludes from the workspace (the Python package).
 fn excluded() -> Vec<PathBuf> {
-    let text = std::fs::read_to_string(root().join("Cargo.toml")).unwrap();
-    let manifest = text.parse::<toml::Table>().unwrap();
-    manifest["workspace"]
+    root_manifest()["workspace"]
         .get("exclude")
         .and_then(|e| e.as_array())
         .map(|e| e.iter().map(|p| root().join(p.as_str().unwrap())).collect())
@@ -99,49 +101,41 @@ fn dependency_versions_are_pinned_in_the_workspace_only() {
     }
 }
 
-#[test]
-fn only_the_modelling_crate_names_clarabel() {
+/// No workspace member but `allowed` depends on `dependency` or names `dependency::` in code.
+fn only_one_crate_names(dependency: &str, allowed: &str) {
     for (folder, manifest) in member_manifests() {
         let name = manifest["package"]["name"].as_str().unwrap();
-        if name == "starris-conic" {
+        if name == allowed {
             continue;
         }
         let mentions = ["dependencies", "dev-dependencies"]
             .iter()
             .filter_map(|t| manifest.get(*t).and_then(|d| d.as_table()))
-            .any(|deps| deps.contains_key("clarabel"));
-        assert!(!mentions, "{name} depends on clarabel; only starris-conic may");
+            .any(|deps| deps.contains_key(dependency));
+        assert!(!mentions, "{name} depends on {dependency}; only {allowed} may");
         let mut sources = Vec::new();
         files_with_extension(&folder, "rs", &mut sources);
+        // Built at run time so that this file does not match itself.
+        let path_prefix = format!("{dependency}::");
         for path in sources {
             let text = std::fs::read_to_string(&path).unwrap();
-            // Spelt in two pieces so that this file does not match itself.
-            assert!(!text.contains(concat!("clarabel", "::")), "{} names clarabel", path.display());
+            assert!(!text.contains(&path_prefix), "{} names {dependency}", path.display());
         }
     }
+}
+
+#[test]
+fn only_the_modelling_crate_names_clarabel() {
+    only_one_crate_names("clarabel", "starris-conic");
 }
 
 #[test]
 fn only_the_python_crate_names_pyo3_and_it_pins_the_workspaces_versions() {
     let python = root().join("crates/starris-py");
     assert_eq!(excluded(), std::slice::from_ref(&python), "only the Python package is outside");
-    for (folder, manifest) in member_manifests() {
-        let name = manifest["package"]["name"].as_str().unwrap();
-        let mentions = ["dependencies", "dev-dependencies"]
-            .iter()
-            .filter_map(|t| manifest.get(*t).and_then(|d| d.as_table()))
-            .any(|deps| deps.contains_key("pyo3"));
-        assert!(!mentions, "{name} depends on pyo3; only starris-py may");
-        let mut sources = Vec::new();
-        files_with_extension(&folder, "rs", &mut sources);
-        for path in sources {
-            let text = std::fs::read_to_string(&path).unwrap();
-            assert!(!text.contains(concat!("pyo3", "::")), "{} names pyo3", path.display());
-        }
-    }
+    only_one_crate_names("pyo3", "starris-py");
     // Its own workspace, but the same pinned versions, so that one build cache serves both.
-    let root_manifest =
-        std::fs::read_to_string(root().join("Cargo.toml")).unwrap().parse::<toml::Table>().unwrap();
+    let root_manifest = root_manifest();
     let pinned = root_manifest["workspace"]["dependencies"].as_table().unwrap();
     let text = std::fs::read_to_string(python.join("Cargo.toml")).unwrap();
     let manifest = text.parse::<toml::Table>().unwrap();
