@@ -123,15 +123,15 @@ fn default_settings_json() -> PyResult<String> {
 struct Report {
     iteration: usize,
     max_iterations: usize,
-    block: &'static str,
+    block: String,
     objective_bps_hz: f64,
 }
 
-fn block_name(block: starris::Block) -> &'static str {
-    match block {
-        starris::Block::Beamforming => "beamforming",
-        starris::Block::Trajectory => "trajectory",
-        starris::Block::Power => "power",
+/// The block's name as results spell it (`beamforming`, `trajectory`, `power`).
+fn block_name(block: starris::Block) -> String {
+    match serde_json::to_value(block) {
+        Ok(serde_json::Value::String(name)) => name,
+        _ => format!("{block:?}"),
     }
 }
 
@@ -245,12 +245,18 @@ fn sdp_error(error: starris_sdp::SdpError) -> PyErr {
     input_error("sdp", error.to_string(), None)
 }
 
-fn status_name(status: &Status) -> (&'static str, String) {
+/// The status's name; for SDPA files in SDPA's naming, whose (P) is the solver's dual.
+fn status_name(status: &Status, sdpa_convention: bool) -> (&'static str, String) {
+    let (primal, dual) = if sdpa_convention {
+        ("dual_infeasible", "primal_infeasible")
+    } else {
+        ("primal_infeasible", "dual_infeasible")
+    };
     let name = match status {
         Status::Optimal => "optimal",
         Status::NearOptimal { .. } => "near_optimal",
-        Status::PrimalInfeasible { .. } => "primal_infeasible",
-        Status::DualInfeasible { .. } => "dual_infeasible",
+        Status::PrimalInfeasible { .. } => primal,
+        Status::DualInfeasible { .. } => dual,
         Status::IterationLimit { .. } => "iteration_limit",
         Status::NumericalFailure { .. } => "numerical_failure",
     };
@@ -284,7 +290,7 @@ fn solution_dict<'py>(
     sdpa_convention: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
-    let (name, detail) = status_name(&solution.status);
+    let (name, detail) = status_name(&solution.status, sdpa_convention);
     out.set_item("status", name)?;
     out.set_item("status_detail", detail)?;
     let (primal, dual) = if sdpa_convention {

@@ -2,6 +2,8 @@
 max-cut relaxation, a Lovász theta, a complex Hermitian problem and an SOC + PSD problem;
 infeasible and unbounded problems are reported as such."""
 
+import pathlib
+
 import numpy as np
 import pytest
 
@@ -111,3 +113,11 @@ def test_solve_sdpa_reads_a_file(tmp_path):
     path.write_text("1\n1\n2\n")
     with pytest.raises(sdp.SdpInputError):
         sdp.solve_sdpa(path)
+
+
+@pytest.mark.parametrize("name, status", [("infp1", "primal_infeasible"), ("infd1", "dual_infeasible")])
+def test_sdpa_files_report_infeasibility_in_sdpas_naming(name, status):
+    # SDPLIB's infp1 has an infeasible (P) in SDPA's form, infd1 an infeasible (D).
+    data = pathlib.Path(__file__).resolve().parents[2] / "starris-sdp/tests/data/sdplib"
+    solution = sdp.solve_sdpa(data / f"{name}.dat-s")
+    assert solution.status == status and not solution.solved

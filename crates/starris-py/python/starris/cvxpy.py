@@ -146,7 +146,6 @@ class StarrisSdp(ConicSolver):
         "iteration_limit": s.USER_LIMIT,
         "numerical_failure": s.SOLVER_ERROR,
     }
-    LAYOUT = "starris_layout"
 
     def name(self) -> str:
         return "STARRIS_SDP"
@@ -203,9 +202,9 @@ class StarrisSdp(ConicSolver):
             "objective": {"entries": objective, "low_rank": []},
             "constraints": [{"entries": e, "low_rank": []} for e in constraints],
         }
-        settings = {key: value for key, value in solver_opts.items()}
+        # Solver options are starris-sdp's settings (tolerance_gap, max_iterations, …).
         with _translated():
-            raw = _starris.solve_sdp(json.dumps(problem), False, json.dumps(settings))
+            raw = _starris.solve_sdp(json.dumps(problem), False, json.dumps(dict(solver_opts)))
         raw["layout"] = layout
         return raw
 

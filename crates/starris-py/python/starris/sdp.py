@@ -72,8 +72,8 @@ def _solve(text: str, sdpa: bool, settings: Optional[dict]) -> SdpSolution:
 
 
 def solve_sdpa(path: Union[str, os.PathLike], settings: Optional[dict] = None) -> SdpSolution:
-    """Solves an SDPA sparse file (``.dat-s``); objectives in SDPA's convention (as the
-    ``starris sdp`` command prints them)."""
+    """Solves an SDPA sparse file (``.dat-s``); objectives and infeasibility statuses in SDPA's
+    convention, whose (P) is the solver's dual (as the ``starris sdp`` command prints them)."""
     with open(os.fspath(path), encoding="utf-8") as file:
         return _solve(file.read(), True, settings)
 
