@@ -201,8 +201,8 @@ impl<'s> Method<'s> {
         let predicted = predict(&newton, point, &factors, (*nu, mu), work, par)?;
         let (sigma, predicted_step) = (predicted.sigma, predicted.step_min);
         let corrector = correct(&newton, &point.x, &factors, predicted, mu, &mut work.pool);
-        // Equal primal and dual steps keep infeasibility and μ shrinking together; with
-        // separate steps μ outran the primal residual on SDPLIB's control2 and stalled.
+        // Equal primal and dual steps keep infeasibility and μ shrinking together; separate
+        // ones gained nothing on SDPLIB (docs/performance.md, hinf1).
         let lengths = work
             .steps
             .max_steps((&point.x, &point.z), &factors, &corrector, par)
