@@ -33,6 +33,10 @@ pub(crate) struct BeamformArgs {
     /// Print the report as JSON (`starris-beamform/1`).
     #[arg(long)]
     pub(crate) json: bool,
+    /// Also report every P3 solve of `srocr` (α and λ_max/Tr per side, the solver's status, the
+    /// SDP objective and the extracted point's exact sum rate), in order.
+    #[arg(long)]
+    pub(crate) trace: bool,
 }
 
 /// One slot of the report.
@@ -44,6 +48,33 @@ struct SlotReport {
     status: &'static str,
     iterations: usize,
     fell_back: bool,
+    /// Every P3 solve, with `--trace` (left out otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    trace: Option<Vec<StepReport>>,
+}
+
+/// One P3 solve of a slot; NaN (null in JSON) where the solve failed or the side has no matrix.
+#[derive(Debug, Serialize)]
+struct StepReport {
+    /// `[reflection, transmission]`, as everywhere in the result formats.
+    alpha: [f64; 2],
+    rank_ratio: [f64; 2],
+    status: &'static str,
+    sdp_objective_bps_hz: f64,
+    exact_bps_hz: f64,
+}
+
+impl From<&starris::SrocrStep> for StepReport {
+    fn from(step: &starris::SrocrStep) -> Self {
+        let pair = |p: starris_channel::PerSide<f64>| [p.reflection, p.transmission];
+        StepReport {
+            alpha: pair(step.alpha),
+            rank_ratio: pair(step.rank_ratio),
+            status: step.status.name(),
+            sdp_objective_bps_hz: step.sdp_objective_bps_hz,
+            exact_bps_hz: step.exact_bps_hz,
+        }
+    }
 }
 
 /// The report.
@@ -101,6 +132,7 @@ pub(crate) fn beamform(args: &BeamformArgs, scenario: &ValidScenario) -> anyhow:
             status: s.status.name(),
             iterations: s.iterations,
             fell_back: s.fell_back,
+            trace: args.trace.then(|| s.trace.iter().map(StepReport::from).collect()),
         })
         .collect();
     let report = Report {
@@ -142,6 +174,18 @@ pub(crate) fn beamform(args: &BeamformArgs, scenario: &ValidScenario) -> anyhow:
             s.iterations,
             if s.fell_back { " (kept its start)" } else { "" }
         );
+        for (k, step) in s.trace.iter().flatten().enumerate() {
+            text += &format!(
+                "  P3 {k:3}: alpha {:.6} {:.6}  rank ratio {:.6} {:.6}  {}  SDP {:.6}  exact {:.6}\n",
+                step.alpha[0],
+                step.alpha[1],
+                step.rank_ratio[0],
+                step.rank_ratio[1],
+                step.status,
+                step.sdp_objective_bps_hz,
+                step.exact_bps_hz
+            );
+        }
     }
     Ok(text)
 }

@@ -39,6 +39,22 @@ impl Status {
     pub fn is_solved(&self) -> bool {
         matches!(self, Status::Optimal | Status::AlmostOptimal)
     }
+
+    /// The status in kebab case, as reports print it (`almost-optimal`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Status::Optimal => "optimal",
+            Status::AlmostOptimal => "almost-optimal",
+            Status::Infeasible => "infeasible",
+            Status::AlmostInfeasible => "almost-infeasible",
+            Status::Unbounded => "unbounded",
+            Status::AlmostUnbounded => "almost-unbounded",
+            Status::IterationLimit => "iteration-limit",
+            Status::TimeLimit => "time-limit",
+            Status::InsufficientProgress => "insufficient-progress",
+            Status::NumericalError => "numerical-error",
+        }
+    }
 }
 
 /// The outcome of a solve.

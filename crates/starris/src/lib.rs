@@ -59,7 +59,7 @@ pub use settings::{JointSettings, MAX_THREADS};
 pub use starris_channel::{Scenario, ValidScenario};
 pub use starris_power::PowerSettings;
 pub use starris_srocr::{
-    BeamformingBlock, BeamformingMethod, BeamformingSettings, SlotBeamforming,
+    BeamformingBlock, BeamformingMethod, BeamformingSettings, SlotBeamforming, SrocrStep,
 };
 pub use starris_trajectory::TrajectorySettings;
 pub use sweep::{
