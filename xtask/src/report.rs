@@ -108,7 +108,8 @@ fn setup(out: &mut String, input: &ReportInput<'_>) {
         let _ = writeln!(
             out,
             "\nOptimiser settings (ours): outer relative tolerance {:e}, at most {} outer \
-             iterations; SROCR rank tolerance {:e}, SDP tolerance {:e}; trajectory relative \
+             iterations; SROCR rank tolerance {:e}, rank-one polish {} (MODEL.md §8), SDP \
+             tolerance {:e}; trajectory relative \
              tolerance {:e}, trust radius {} m; power relative tolerance {:e}. Initial point: \
              straight line, equal powers, β = 1/2 (mode selection: half the elements each way; \
              conventional pair: β = 1), phases aligned to each side's strongest user \
@@ -116,6 +117,7 @@ fn setup(out: &mut String, input: &ReportInput<'_>) {
             st.relative_tolerance,
             st.max_outer_iterations,
             st.beamforming.rank_tolerance,
+            if st.beamforming.rank_one_polish { "on" } else { "off" },
             st.beamforming.solver_tolerance,
             st.trajectory.relative_tolerance,
             st.trajectory.initial_trust_radius_m,

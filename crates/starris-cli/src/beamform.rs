@@ -34,7 +34,8 @@ pub(crate) struct BeamformArgs {
     #[arg(long)]
     pub(crate) json: bool,
     /// Also report every P3 solve of `srocr` (α and λ_max/Tr per side, the solver's status, the
-    /// SDP objective and the extracted point's exact sum rate), in order.
+    /// SDP objective and the extracted point's exact sum rate), in order, and the best exact sum
+    /// rate of the slot's ascents (the rank-one polish, or `gradient`).
     #[arg(long)]
     pub(crate) trace: bool,
 }
@@ -47,10 +48,17 @@ struct SlotReport {
     time_s: f64,
     status: &'static str,
     iterations: usize,
+    /// P3 solves (`srocr`).
+    solves: usize,
+    /// Iterations of `gradient` ascents (the `gradient` method, `srocr`'s rank-one polish).
+    ascent_iterations: usize,
     fell_back: bool,
     /// Every P3 solve, with `--trace` (left out otherwise).
     #[serde(skip_serializing_if = "Option::is_none")]
     trace: Option<Vec<StepReport>>,
+    /// The best exact sum rate an ascent reached, with `--trace` (null without an ascent).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ascent_best_bps_hz: Option<f64>,
 }
 
 /// One P3 solve of a slot; NaN (null in JSON) where the solve failed or the side has no matrix.
@@ -131,8 +139,13 @@ pub(crate) fn beamform(args: &BeamformArgs, scenario: &ValidScenario) -> anyhow:
             time_s: s.time.as_secs_f64(),
             status: s.status.name(),
             iterations: s.iterations,
+            solves: s.trace.len(),
+            ascent_iterations: s.ascent.len(),
             fell_back: s.fell_back,
             trace: args.trace.then(|| s.trace.iter().map(StepReport::from).collect()),
+            ascent_best_bps_hz: args
+                .trace
+                .then(|| s.ascent.iter().map(|a| a.exact_bps_hz).fold(f64::NAN, f64::max)),
         })
         .collect();
     let report = Report {
@@ -151,6 +164,11 @@ pub(crate) fn beamform(args: &BeamformArgs, scenario: &ValidScenario) -> anyhow:
     if args.json {
         return Ok(serde_json::to_string_pretty(&report)? + "\n");
     }
+    Ok(text_report(&report))
+}
+
+/// The report as text: a line per slot, with `--trace` a line per solve below it.
+fn text_report(report: &Report) -> String {
     let mut text = format!(
         "{} with {} on {} (M = {}): {:.6} -> {:.6} bit/s/Hz over {} slots in {:.3} s on {} thread(s)\n",
         report.scheme,
@@ -186,6 +204,10 @@ pub(crate) fn beamform(args: &BeamformArgs, scenario: &ValidScenario) -> anyhow:
                 step.exact_bps_hz
             );
         }
+        if let Some(best) = s.ascent_best_bps_hz.filter(|b| !b.is_nan()) {
+            text +=
+                &format!("  ascent: {} iterations, best exact {best:.6}\n", s.ascent_iterations);
+        }
     }
-    Ok(text)
+    text
 }

@@ -1,5 +1,5 @@
 //! `starris beamform --trace`: every P3 solve of a slot is reported, and the slot's result is
-//! the best extracted point of its trace.
+//! the best extracted or polished point of its trace.
 
 mod common;
 
@@ -40,9 +40,12 @@ fn the_trace_lists_every_solve_and_the_slot_keeps_its_best_point() {
     let mut solves = 0;
     for slot in reported {
         let trace = slot["trace"].as_array().unwrap();
-        assert_eq!(trace.len() as u64, slot["iterations"].as_u64().unwrap(), "{slot}");
+        assert_eq!(trace.len() as u64, slot["solves"].as_u64().unwrap(), "{slot}");
+        let ascent = slot["ascent_iterations"].as_u64().unwrap();
+        assert_eq!(trace.len() as u64 + ascent, slot["iterations"].as_u64().unwrap(), "{slot}");
         solves += trace.len();
-        let mut best = f64::NEG_INFINITY;
+        // The rank-one polish's points count too (null: no ascent ran).
+        let mut best = slot["ascent_best_bps_hz"].as_f64().unwrap_or(f64::NEG_INFINITY);
         for step in trace {
             assert!(STATUSES.contains(&step["status"].as_str().unwrap()), "{step}");
             assert_eq!(step["alpha"].as_array().unwrap().len(), 2);

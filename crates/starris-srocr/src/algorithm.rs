@@ -6,15 +6,16 @@ use std::time::Instant;
 
 use starris_channel::{
     ChannelModel, Complex64, PerSide, Side, SlotCoefficients, SlotDecision, SurfaceKind,
+    sic_rates_bps_hz,
 };
 use starris_conic::c64;
 
 use crate::error::SrocrError;
 use crate::extract::{coefficients_from, principal};
-use crate::gradient::AscentLimits;
+use crate::gradient::{AscentLimits, Parametrisation, polish};
 use crate::p3::{Diagonal, P3, P3Input, P3Solution, P3User, solve};
 use crate::slot::{
-    BeamformingBlock, Rounded, Run, SlotBeamforming, SlotInput, SrocrStatus, SrocrStep,
+    AscentStep, BeamformingBlock, Rounded, Run, SlotBeamforming, SlotInput, SrocrStatus, SrocrStep,
     best_rounding, exact,
 };
 
@@ -32,6 +33,7 @@ use crate::slot::{
 /// | `method` | `srocr` | the beamformer: `srocr` (Algorithm 1), `aligned` or `gradient` |
 /// | `gradient_tolerance` | 1e-9 | `gradient`: stop when an iteration gains less, relative |
 /// | `gradient_max_iterations` | 500 | `gradient`: cap on iterations per start |
+/// | `rank_one_polish` | `true` | `srocr`: ascend from rank-one points (MODEL.md §3) |
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct BeamformingSettings {
@@ -53,6 +55,10 @@ pub struct BeamformingSettings {
     pub gradient_tolerance: f64,
     /// `gradient`: cap on iterations per start.
     pub gradient_max_iterations: usize,
+    /// `srocr`: once every side's solution is rank one, the extracted point is improved by the
+    /// `gradient` ascent (same feasible set, order and limits) before it becomes the next Taylor
+    /// point (MODEL.md §3); `false` runs Algorithm 1 as the letter writes it.
+    pub rank_one_polish: bool,
 }
 
 /// The beamformer of a slot (MODEL.md §3); every one keeps the decoding order feasible and never
@@ -114,6 +120,7 @@ impl Default for BeamformingSettings {
             method: BeamformingMethod::Srocr,
             gradient_tolerance: 1e-9,
             gradient_max_iterations: 500,
+            rank_one_polish: true,
         }
     }
 }
@@ -174,6 +181,123 @@ struct Layout {
     diagonal: Diagonal,
     /// Element count per side.
     elements: usize,
+}
+
+impl Layout {
+    /// The `gradient` ascent's variables over the same feasible set.
+    fn parametrisation(&self) -> Parametrisation {
+        match self.diagonal {
+            Diagonal::Coupled => Parametrisation::Split,
+            Diagonal::Unit => Parametrisation::Unit {
+                active: PerSide::from_fn(|side| {
+                    let mut on = vec![false; self.elements];
+                    for &m in &self.active[side] {
+                        on[m] = true;
+                    }
+                    on
+                }),
+            },
+        }
+    }
+}
+
+/// `rank_one_polish`: the `gradient` ascent over a layout's feasible set with the settings'
+/// ascent limits, in the order of its start (re-sorted there) and again in the order of its end
+/// while that differs (up to [`ORDER_ROUNDS`] ascents).
+struct Polisher<'a> {
+    parametrisation: Parametrisation,
+    limits: AscentLimits,
+    /// P3's order and powers.
+    p3: &'a SlotDecision,
+}
+
+/// Ascents of one polish at most: each in the order its start's gains give.
+const ORDER_ROUNDS: usize = 3;
+
+/// A polished point: its coefficients, exact rate (order re-sorted) and gains, and P3's
+/// objective with it as the Taylor point (the SIC rate in P3's order).
+struct Polished {
+    coefficients: SlotCoefficients,
+    rate: f64,
+    gains: Vec<f64>,
+    at_taylor_bps_hz: f64,
+    /// Whether its gains follow P3's order (7h).
+    keeps_order: bool,
+}
+
+impl<'a> Polisher<'a> {
+    fn new(in_force: &'a SlotDecision, layout: &Layout, s: &BeamformingSettings) -> Polisher<'a> {
+        Polisher {
+            parametrisation: layout.parametrisation(),
+            limits: AscentLimits {
+                relative_tolerance: s.gradient_tolerance,
+                max_iterations: s.gradient_max_iterations,
+            },
+            p3: in_force,
+        }
+    }
+
+    /// The ascent from `from` (never below it), its iterations appended to `ascent`.
+    fn run(
+        &self,
+        outer: &SlotInput<'_>,
+        from: &SlotCoefficients,
+        ascent: &mut Vec<AscentStep>,
+    ) -> Result<Polished, SrocrError> {
+        let (mut rate, mut decision) = exact(outer, from)?;
+        for _ in 0..ORDER_ROUNDS {
+            let input = SlotInput::from_decision(outer.channel, outer.kind, &decision, outer.noise);
+            let found =
+                polish(&input, &self.parametrisation, &decision.coefficients, self.limits, ascent)?;
+            let (found_rate, found_decision) = exact(outer, &found.coefficients)?;
+            if found_rate <= rate {
+                break;
+            }
+            let same_order = found_decision.order == decision.order;
+            (rate, decision) = (found_rate, found_decision);
+            if same_order {
+                break;
+            }
+        }
+        let gains = outer.channel.gains(&decision.coefficients)?;
+        let p3 = self.p3;
+        let at_taylor = sic_rates_bps_hz(&gains, &p3.powers_w, &p3.order, outer.noise)?;
+        Ok(Polished {
+            at_taylor_bps_hz: at_taylor.iter().sum(),
+            keeps_order: p3.order.gain_order_violation(&gains) <= 0.0,
+            coefficients: decision.coefficients,
+            rate,
+            gains,
+        })
+    }
+}
+
+/// When P3's objective has settled: it changed by at most the slack since the previous solve,
+/// or, after a polish, it found at most the slack more than the polished point.
+struct Settling {
+    previous_bps_hz: f64,
+    floor_bps_hz: Option<f64>,
+}
+
+impl Settling {
+    fn settled(&mut self, objective_bps_hz: f64, slack: f64) -> bool {
+        let settled = match self.floor_bps_hz.take() {
+            Some(floor) => objective_bps_hz <= floor + slack,
+            None => (objective_bps_hz - self.previous_bps_hz).abs() <= slack,
+        };
+        self.previous_bps_hz = objective_bps_hz;
+        settled
+    }
+}
+
+/// The next Taylor point from these gains; users on a side without a matrix keep their start
+/// gain (their direct link, constant in P3).
+fn set_taylor(taylor: &mut [f64], gains: &[f64], sizes: PerSide<usize>, users: &[P3User]) {
+    for (k, gain) in gains.iter().enumerate() {
+        if sizes[users[k].side] > 0 {
+            taylor[k] = gain.max(f64::MIN_POSITIVE);
+        }
+    }
 }
 
 impl Beamformer {
@@ -291,6 +415,7 @@ impl Beamformer {
                 let mut phases =
                     self.run(input, &layout, &rounded, rounded_rate.max(before), stop)?;
                 phases.trace.splice(0..0, relaxed.trace);
+                phases.ascent.splice(0..0, relaxed.ascent);
                 if !phases.improved && rounded_rate > before {
                     (phases.best, phases.improved) = (rounded, true);
                 }
@@ -319,10 +444,12 @@ impl Beamformer {
         let mut best = start.clone();
         let mut best_rate = floor;
         let mut improved = false;
-        let mut rule = SrocrRule::new(sizes);
+        let mut rule = SrocrRule::new(sizes, s);
         let mut sdp_objective = f64::NAN;
-        let mut previous_objective = f64::NAN;
+        let mut settling = Settling { previous_bps_hz: f64::NAN, floor_bps_hz: None };
         let mut trace = Vec::new();
+        let mut ascent = Vec::new();
+        let polisher = Polisher::new(&in_force, layout, s);
         let mut status = SrocrStatus::IterationLimit;
         for iteration in 0..s.max_iterations {
             if stop.load(Ordering::Relaxed) {
@@ -342,23 +469,12 @@ impl Beamformer {
             let solution = match outcome {
                 P3::Solved(solution) => solution,
                 P3::Unsolved(conic_status) => {
-                    trace.push(SrocrStep {
-                        alpha: used_alpha,
-                        status: conic_status,
-                        sdp_objective_bps_hz: f64::NAN,
-                        rank_ratio: PerSide::both(f64::NAN),
-                        exact_bps_hz: f64::NAN,
-                    });
-                    // Without an SROCR constraint to loosen, a failed step is the solver's.
-                    if iteration == 0 || rule.alpha.iter().all(|&a| a == 0.0) {
-                        status = SrocrStatus::SolverTrouble(conic_status);
-                        break;
+                    trace.push(SrocrStep::unsolved(used_alpha, conic_status));
+                    match rule.after_unsolved(iteration == 0, s.delta_floor, conic_status) {
+                        Some(end) => status = end,
+                        None => continue,
                     }
-                    if rule.loosen(s.delta_floor) {
-                        status = SrocrStatus::DeltaFloor;
-                        break;
-                    }
-                    continue;
+                    break;
                 }
             };
             let Some(candidate) = extract(&solution, (sizes, auxiliary), layout, &mut rule) else {
@@ -367,35 +483,46 @@ impl Beamformer {
             };
             let (rate, _) = exact(input, &candidate)?;
             if rate > best_rate {
-                (best, best_rate, improved) = (candidate, rate, true);
+                (best, best_rate, improved) = (candidate.clone(), rate, true);
             }
             trace.push(SrocrStep {
                 alpha: used_alpha,
                 status: solution.status,
                 sdp_objective_bps_hz: solution.objective_bps_hz,
-                rank_ratio: PerSide::from_fn(|side| {
-                    if sizes[side] > 0 { rule.ratio[side] } else { f64::NAN }
-                }),
+                rank_ratio: rule.ratio_used(),
                 exact_bps_hz: rate,
             });
             sdp_objective = solution.objective_bps_hz;
-            // Users on a side without a matrix keep their start gain (their direct link).
-            for (k, gain) in solution.gains.iter().enumerate() {
-                if sizes[p3_users[k].side] > 0 {
-                    taylor[k] = gain.max(f64::MIN_POSITIVE);
-                }
-            }
+            set_taylor(&mut taylor, &solution.gains, sizes, &p3_users);
             let rank_one = rule.tighten(s);
-            let settled = (sdp_objective - previous_objective).abs()
-                <= s.objective_tolerance * sdp_objective.abs().max(1.0);
-            previous_objective = sdp_objective;
-            if rank_one && settled {
+            let slack = s.objective_tolerance * sdp_objective.abs().max(1.0);
+            if settling.settled(sdp_objective, slack) && rank_one {
                 status = SrocrStatus::Converged;
                 break;
             }
+            // The Taylor-point SCA converges linearly on a rank-one point; the ascent takes it to
+            // a stationary point of the exact rate in a fraction of one SDP's time.
+            if rank_one && s.rank_one_polish {
+                let polished = polisher.run(input, &candidate, &mut ascent)?;
+                // A gain within the settling slack is no new Taylor point (the SCA is at a fixed
+                // point already); otherwise the next SDP has settled when it finds no more than
+                // P3's objective at the polished point (the SCA step from there gains nothing).
+                if polished.rate > rate + slack {
+                    set_taylor(&mut taylor, &polished.gains, sizes, &p3_users);
+                    settling.floor_bps_hz = Some(polished.at_taylor_bps_hz);
+                    // Centred on a point that breaks P3's order, the constraint would leave P3
+                    // without a feasible point.
+                    if polished.keeps_order {
+                        rule.recentre(layout, auxiliary, &polished.coefficients);
+                    }
+                }
+                if polished.rate > best_rate {
+                    (best, best_rate, improved) = (polished.coefficients, polished.rate, true);
+                }
+            }
         }
         let SrocrRule { alpha, ratio, .. } = rule;
-        let plain = Run::without_sdp(best, improved, status, Vec::new());
+        let plain = Run::without_sdp(best, improved, status, ascent);
         Ok(Run { sdp_objective, alpha, rank_ratio: ratio, trace, ..plain })
     }
 
@@ -524,11 +651,15 @@ struct SrocrRule {
     delta: PerSide<f64>,
     e_max: PerSide<Vec<c64>>,
     ratio: PerSide<f64>,
+    /// The largest α: 1 as the letter writes it; 1 − υ/2 with `rank_one_polish`, which holds
+    /// constraints on rank-one sides (at α = 1 P3 has no interior, and α ≥ 1 − υ is rank one).
+    alpha_cap: f64,
 }
 
 impl SrocrRule {
-    fn new(sizes: PerSide<usize>) -> SrocrRule {
+    fn new(sizes: PerSide<usize>, s: &BeamformingSettings) -> SrocrRule {
         SrocrRule {
+            alpha_cap: if s.rank_one_polish { 1.0 - 0.5 * s.rank_tolerance } else { 1.0 },
             sizes,
             alpha: PerSide::both(0.0),
             delta: PerSide::both(f64::NAN),
@@ -545,9 +676,46 @@ impl SrocrRule {
         })
     }
 
+    /// λ_max/Tr as the trace records it (NaN for a side without a matrix).
+    fn ratio_used(&self) -> PerSide<f64> {
+        PerSide::from_fn(|side| if self.sizes[side] > 0 { self.ratio[side] } else { f64::NAN })
+    }
+
     /// α as the trace records it (NaN for a side without a matrix).
     fn alpha_used(&self) -> PerSide<f64> {
         PerSide::from_fn(|side| if self.sizes[side] > 0 { self.alpha[side] } else { f64::NAN })
+    }
+
+    /// Centres each side's constraint on `point` (its lifted, normalised e = [u; 1]).
+    fn recentre(&mut self, layout: &Layout, auxiliary: PerSide<bool>, point: &SlotCoefficients) {
+        for p in Side::BOTH {
+            if self.sizes[p] == 0 {
+                continue;
+            }
+            let side = point.side(p);
+            let mut e: Vec<c64> = layout.active[p].iter().map(|&m| side[m]).collect();
+            if auxiliary[p] {
+                e.push(c64::new(1.0, 0.0));
+            }
+            let norm = e.iter().map(|v| v.norm_sqr()).sum::<f64>().sqrt();
+            if norm > 0.0 {
+                self.e_max[p] = e.iter().map(|v| v / norm).collect();
+            }
+        }
+    }
+
+    /// After an unsolved P3: the status that ends the run, or `None` once α is loosened.
+    fn after_unsolved(
+        &mut self,
+        first: bool,
+        floor: f64,
+        conic_status: starris_conic::Status,
+    ) -> Option<SrocrStatus> {
+        // Without an SROCR constraint to loosen, a failed step is the solver's.
+        if first || self.alpha.iter().all(|&a| a == 0.0) {
+            return Some(SrocrStatus::SolverTrouble(conic_status));
+        }
+        self.loosen(floor).then_some(SrocrStatus::DeltaFloor)
     }
 
     /// After an infeasible step: keep the previous E, halve Δ; true when Δ fell below `floor`.
@@ -557,7 +725,7 @@ impl SrocrRule {
             if self.sizes[p] > 0 && self.alpha[p] > 0.0 {
                 self.delta[p] *= 0.5;
                 floor_hit |= self.delta[p] < floor;
-                self.alpha[p] = (self.ratio[p] + self.delta[p]).min(1.0);
+                self.alpha[p] = (self.ratio[p] + self.delta[p]).min(self.alpha_cap);
             }
         }
         floor_hit
@@ -565,13 +733,17 @@ impl SrocrRule {
 
     /// After a solved step: SROCR only where the solution is not yet rank one (a rank-one side
     /// gets α = 0: with α → 1 the constraint pins E to the previous e_max and the Taylor-point
-    /// SCA only creeps). Returns whether every side is rank one.
+    /// SCA only creeps), except, with `rank_one_polish`, a side whose rank one came under a
+    /// constraint. Returns whether every side is rank one.
     fn tighten(&mut self, s: &BeamformingSettings) -> bool {
         for p in Side::BOTH {
             if self.sizes[p] == 0 {
                 continue;
             }
-            if 1.0 - self.ratio[p] <= s.rank_tolerance {
+            let rank_one = 1.0 - self.ratio[p] <= s.rank_tolerance;
+            // With the polish, a side that SROCR brought to rank one keeps its constraint:
+            // releasing it undoes that work and the steps cycle.
+            if rank_one && !(s.rank_one_polish && self.alpha[p] > 0.0) {
                 self.alpha[p] = 0.0;
                 continue;
             }
@@ -579,7 +751,7 @@ impl SrocrRule {
                 self.delta[p] =
                     s.initial_delta.unwrap_or(0.5 * (1.0 - self.ratio[p])).max(s.delta_floor);
             }
-            self.alpha[p] = (self.ratio[p] + self.delta[p]).min(1.0);
+            self.alpha[p] = (self.ratio[p] + self.delta[p]).min(self.alpha_cap);
         }
         Side::BOTH
             .into_iter()

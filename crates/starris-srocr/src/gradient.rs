@@ -110,6 +110,19 @@ pub(crate) fn run(
     Ok(Run::without_sdp(best.coefficients, best.rate > before, status, ascent))
 }
 
+/// The ascent of `srocr`'s `rank_one_polish` from a rank-one point of Algorithm 1 over the
+/// same feasible set; never below `from` by the exact sum rate.
+pub(crate) fn polish(
+    input: &SlotInput<'_>,
+    parametrisation: &Parametrisation,
+    from: &SlotCoefficients,
+    settings: AscentLimits,
+    trace: &mut Vec<AscentStep>,
+) -> Result<aligned::Candidate, SrocrError> {
+    let found = ascend(input, parametrisation, from, AscentStart::RankOnePoint, settings, trace)?;
+    Ok(found.candidate)
+}
+
 /// How the coefficients follow from the ascent's variables x; every x is feasible.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum Parametrisation {

@@ -65,6 +65,20 @@ pub struct SrocrStep {
     pub exact_bps_hz: f64,
 }
 
+impl SrocrStep {
+    /// A solve that ended without a solution.
+    pub(crate) fn unsolved(alpha: PerSide<f64>, status: starris_conic::Status) -> SrocrStep {
+        let nan = PerSide::both(f64::NAN);
+        SrocrStep {
+            alpha,
+            status,
+            sdp_objective_bps_hz: f64::NAN,
+            rank_ratio: nan,
+            exact_bps_hz: f64::NAN,
+        }
+    }
+}
+
 /// The beamforming of one slot.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SlotBeamforming {
@@ -106,6 +120,9 @@ pub enum AscentStart {
     SlotStart,
     /// Mode selection: the phases re-optimised on the rounded element assignment.
     Rounded,
+    /// `srocr` with `rank_one_polish`: a rank-one point of Algorithm 1, before it becomes the
+    /// next Taylor point.
+    RankOnePoint,
 }
 
 /// One iteration of the `gradient` beamformer.

@@ -353,10 +353,15 @@ fn malformed_inputs_are_refused() {
 /// than its start.
 #[test]
 fn srocr_constraint_holds_when_it_is_imposed() {
-    let beamformer =
-        BeamformingSettings { rank_tolerance: 1e-9, max_iterations: 12, ..Default::default() }
-            .validate()
-            .unwrap();
+    // As the letter writes it: the polish ends these slots before any constraint is needed.
+    let beamformer = BeamformingSettings {
+        rank_tolerance: 1e-9,
+        max_iterations: 12,
+        rank_one_polish: false,
+        ..Default::default()
+    }
+    .validate()
+    .unwrap();
     let (model, line, decisions) =
         common::straight_line(Scenario::paper(), SurfaceKind::EnergySplitting);
     let mut imposed = 0;
@@ -430,4 +435,65 @@ fn hovering_slots_start_from_their_best_neighbour() {
     );
     let slots = beamformer.optimise_block(&model, &hover, &planted, 2).unwrap().slots;
     assert!(slots[1].exact_after_bps_hz >= neighbour, "{:?} below {neighbour}", slots[1]);
+}
+
+/// The largest partial derivative of the exact sum rate at `decision` (its order and powers held)
+/// over energy splitting's angles: u^r_m = cos φ_m e^{jθ^r_m}, u^t_m = sin φ_m e^{jθ^t_m}; central
+/// differences.
+fn split_gradient_norm(
+    channel: &starris_channel::SlotChannel,
+    decision: &starris_channel::SlotDecision,
+) -> f64 {
+    let (r, t) = (&decision.coefficients.reflection, &decision.coefficients.transmission);
+    let m = r.len();
+    let phi = r.iter().zip(t).map(|(r, t)| t.norm().atan2(r.norm()));
+    let x: Vec<f64> = phi.chain(r.iter().chain(t).map(|u| u.arg())).collect();
+    let rate = |x: &[f64]| -> f64 {
+        let c = SlotCoefficients {
+            reflection: (0..m).map(|i| Complex64::from_polar(x[i].cos(), x[m + i])).collect(),
+            transmission: (0..m).map(|i| Complex64::from_polar(x[i].sin(), x[2 * m + i])).collect(),
+        };
+        let gains = channel.gains(&c).unwrap();
+        sic_rates_bps_hz(&gains, &decision.powers_w, &decision.order, 1.0).unwrap().iter().sum()
+    };
+    let h = 1e-6;
+    (0..x.len())
+        .map(|i| {
+            let (mut up, mut down) = (x.clone(), x.clone());
+            up[i] += h;
+            down[i] -= h;
+            ((rate(&up) - rate(&down)) / (2.0 * h)).abs()
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Without direct links, from the straight line, Algorithm 1 as the letter writes it creeps: it
+/// hits the cap of 50 solves away from a stationary point (docs/performance.md). With
+/// `rank_one_polish` (the default) the slot converges in a quarter of the solves, at least as
+/// high, at a stationary point of the exact rate in its own decoding order.
+#[test]
+fn the_rank_one_polish_ends_where_the_creep_would_not() {
+    let mut scenario = Scenario::paper();
+    scenario.propagation.direct_link = false;
+    let kind = SurfaceKind::EnergySplitting;
+    let (model, line, decisions) = common::straight_line(scenario, kind);
+    let n = 12;
+    let channel = model.slot(n, line[n]).unwrap();
+    let input = SlotInput::from_decision(&channel, kind, &decisions[n], 1.0);
+    let run = |settings: BeamformingSettings| settings.validate().unwrap().optimise_slot(&input);
+    let polished = run(BeamformingSettings::default()).unwrap();
+    let letter = run(BeamformingSettings { rank_one_polish: false, ..Default::default() }).unwrap();
+    assert_eq!(polished.status, starris_srocr::SrocrStatus::Converged);
+    assert!(!polished.ascent.is_empty() && letter.ascent.is_empty());
+    assert!(
+        polished.trace.len() * 4 <= letter.trace.len(),
+        "{} solves polished, {} as the letter writes it",
+        polished.trace.len(),
+        letter.trace.len()
+    );
+    assert!(polished.exact_after_bps_hz >= letter.exact_after_bps_hz, "{polished:?} {letter:?}");
+    let polished_gradient = split_gradient_norm(&channel, &polished.decision);
+    let letter_gradient = split_gradient_norm(&channel, &letter.decision);
+    assert!(polished_gradient <= 2e-5, "polished: |∂R/∂x|∞ = {polished_gradient}");
+    assert!(letter_gradient >= 1e-3, "the letter's loop: |∂R/∂x|∞ = {letter_gradient}");
 }
