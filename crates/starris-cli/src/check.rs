@@ -5,9 +5,9 @@ use starris::BeamformingMethod;
 use starris_channel::{Side, ValidScenario, coherent_cascade_snr_db, mean_direct_snr_db};
 
 /// SROCR's time per slot at M = 40 on one core (s) and its growth exponent in M: the least-squares
-/// fit of `cargo xtask beamformers` over M = 16…256 (results/beamformers/REPORT.md, scaling).
-const SROCR_SLOT_AT_40_S: f64 = 0.393;
-const SROCR_EXPONENT: f64 = 3.08;
+/// fit of `cargo xtask beamformers` over M = 16…256 (results/beamformers/scaling.csv).
+const SROCR_SLOT_AT_40_S: f64 = 0.0946;
+const SROCR_EXPONENT: f64 = 2.39;
 /// Beamforming passes of a typical run (outer iterations; the whole runs of that report).
 const PASSES: f64 = 3.0;
 /// A run estimated longer than this gets a warning.
