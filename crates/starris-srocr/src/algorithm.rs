@@ -33,7 +33,7 @@ use crate::slot::{
 /// | `method` | `srocr` | the beamformer: `srocr` (Algorithm 1), `aligned` or `gradient` |
 /// | `gradient_tolerance` | 1e-9 | `gradient`: stop when an iteration gains less, relative |
 /// | `gradient_max_iterations` | 500 | `gradient`: cap on iterations per start |
-/// | `rank_one_polish` | `true` | `srocr`: ascend from rank-one points (MODEL.md §3) |
+/// | `rank_one_polish` | `true` | `srocr`: ascend from rank-one points (MODEL.md §8) |
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct BeamformingSettings {
@@ -56,8 +56,8 @@ pub struct BeamformingSettings {
     /// `gradient`: cap on iterations per start.
     pub gradient_max_iterations: usize,
     /// `srocr`: once every side's solution is rank one, the extracted point is improved by the
-    /// `gradient` ascent (same feasible set, order and limits) before it becomes the next Taylor
-    /// point (MODEL.md §3); `false` runs Algorithm 1 as the letter writes it.
+    /// `gradient` ascent (same feasible set and limits) before it becomes the next Taylor point
+    /// (MODEL.md §8); `false` runs Algorithm 1 as the letter writes it.
     pub rank_one_polish: bool,
 }
 
