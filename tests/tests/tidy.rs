@@ -441,3 +441,58 @@ fn the_reference_checks_catch_planted_mistakes() {
     let dangling = dangling_model_citations(&planted("MODEL.md §2 and §9"), model);
     assert_eq!(dangling, [format!("{file}: MODEL.md §9")]);
 }
+
+/// The number of fields of each record of a CSV text (RFC 4180: a quoted field may hold commas,
+/// doubled quotes and line breaks); `Err` with the line of an unterminated quote.
+fn csv_field_counts(text: &str) -> Result<Vec<usize>, usize> {
+    let (mut counts, mut fields, mut quoted, mut line) = (Vec::new(), 1, false, 1);
+    let mut chars = text.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => fields += 1,
+            ('\n', false) => {
+                counts.push(fields);
+                (fields, line) = (1, line + 1);
+            }
+            ('\n', true) => line += 1,
+            _ => {}
+        }
+    }
+    if quoted {
+        return Err(line);
+    }
+    if !text.is_empty() && !text.ends_with('\n') {
+        counts.push(fields);
+    }
+    Ok(counts)
+}
+
+/// Why a CSV text is not a table: the first record whose field count differs from the header's.
+fn csv_shape_error(text: &str) -> Option<String> {
+    let counts = match csv_field_counts(text) {
+        Err(line) => return Some(format!("a quote opened on line {line} is never closed")),
+        Ok(counts) => counts,
+    };
+    let header = *counts.first()?;
+    let (record, fields) = counts.iter().enumerate().find(|&(_, &n)| n != header)?;
+    Some(format!("record {} has {fields} fields, the header {header}", record + 1))
+}
+
+#[test]
+fn every_tracked_csv_is_a_table() {
+    let broken: Vec<String> = tracked_texts()
+        .iter()
+        .filter(|(path, _)| path.extension().is_some_and(|e| e == "csv"))
+        .filter_map(|(path, text)| Some(format!("{}: {}", path.display(), csv_shape_error(text)?)))
+        .collect();
+    assert!(broken.is_empty(), "CSV files whose rows do not match their header: {broken:?}");
+    let planted = "trajectory,point,x_m,y_m\nSTAR-RIS, energy splitting,1,10,-250\n";
+    assert_eq!(csv_shape_error(planted).as_deref(), Some("record 2 has 5 fields, the header 4"));
+    let quoted = "trajectory,point\n\"STAR-RIS, \"\"ES\"\"\",1\n\"two\nlines\",2\n";
+    assert_eq!(csv_shape_error(quoted), None);
+    assert!(csv_shape_error("a,b\n\"open,1\n").is_some());
+}

@@ -147,6 +147,17 @@ pub(crate) struct Fig2c {
     pub(crate) mean_beta_transmission: Vec<f64>,
 }
 
+/// A text field of a CSV row, quoted (RFC 4180: labels such as "STAR-RIS, energy splitting" hold
+/// commas).
+pub(crate) fn csv_text(text: &str) -> String {
+    format!("\"{}\"", text.replace('"', "\"\""))
+}
+
+/// "1 thread", "2 threads": a thread count for the reports' prose.
+pub(crate) fn threads_text(threads: usize) -> String {
+    if threads == 1 { "1 thread".to_owned() } else { format!("{threads} threads") }
+}
+
 pub(crate) fn label(scheme: Scheme) -> &'static str {
     match scheme {
         Scheme::EnergySplitting => "STAR-RIS, energy splitting",

@@ -11,8 +11,8 @@ use starris::{RunResult, Scenario, Scheme};
 use starris_channel::Side;
 
 use crate::data::{
-    FIG2A_SCHEMES, FIGURE_ELEMENTS, Fig2a, Fig2b, Fig2c, Plan, RunMap, Trajectory, fig2a_data,
-    fig2b_data, mean_beta,
+    FIG2A_SCHEMES, FIGURE_ELEMENTS, Fig2a, Fig2b, Fig2c, Plan, RunMap, Trajectory, csv_text,
+    fig2a_data, fig2b_data, mean_beta,
 };
 use crate::figures::draw;
 use crate::sweeps::{Sweep, Sweeper, workspace_root};
@@ -170,7 +170,7 @@ pub(crate) fn fig2b_csv(data: &Fig2b) -> String {
     let mut csv = String::from("trajectory,point,x_m,y_m\n");
     for t in &data.trajectories {
         for (i, p) in t.points_m.iter().enumerate() {
-            csv += &format!("{},{},{},{}\n", t.label, i + 1, p[0], p[1]);
+            csv += &format!("{},{},{},{}\n", csv_text(&t.label), i + 1, p[0], p[1]);
         }
     }
     csv

@@ -15,7 +15,8 @@ use starris_channel::{Coherence, Side, ValidScenario};
 use crate::claims::holds;
 use crate::data::{
     Claims, FIG2A_SCHEMES, FIGURE_ELEMENTS, Fig2a, Fig2b, Regime, RegimeSummary, RunMap,
-    Trajectory, Verdict, closest_approach_m, fig2a_data, fig2b_data, label, mean_beta,
+    Trajectory, Verdict, closest_approach_m, csv_text, fig2a_data, fig2b_data, label, mean_beta,
+    threads_text,
 };
 use crate::figures::{HeatPanels, LinePanels, Series, TrajectoryPanels, draw};
 use crate::sweeps::{Sweep, Sweeper, workspace_root};
@@ -248,10 +249,10 @@ fn claims_csv(measured: &[RegimeRuns]) -> String {
         for (name, verdict) in claim_list(&m.summary.claims) {
             let _ = writeln!(
                 csv,
-                "\"{}\",{name},{},\"{}\"",
-                m.summary.label,
+                "{},{name},{},{}",
+                csv_text(&m.summary.label),
                 verdict.is_some_and(|v| v.holds),
-                verdict.map_or("not decided", |v| v.short.as_str())
+                csv_text(verdict.map_or("not decided", |v| v.short.as_str()))
             );
         }
     }
@@ -283,7 +284,8 @@ impl LinePanels {
         for (title, series) in &self.panels {
             for s in series {
                 for p in &s.points {
-                    let _ = writeln!(csv, "\"{title}\",\"{}\",{},{},{}", s.label, p.0, p.1, p.2);
+                    let (title, label) = (csv_text(title), csv_text(&s.label));
+                    let _ = writeln!(csv, "{title},{label},{},{},{}", p.0, p.1, p.2);
                 }
             }
         }
@@ -296,7 +298,7 @@ fn heat_csv(heat: &HeatPanels) -> String {
     for (title, rows) in &heat.panels {
         for (row, values) in rows {
             for (n, v) in values.iter().enumerate() {
-                let _ = writeln!(csv, "\"{title}\",\"{row}\",{},{v}", n + 1);
+                let _ = writeln!(csv, "{},{},{},{v}", csv_text(title), csv_text(row), n + 1);
             }
         }
     }
@@ -308,7 +310,8 @@ fn trajectories_csv(t: &TrajectoryPanels) -> String {
     for (title, data) in &t.panels {
         for tr in &data.trajectories {
             for (i, p) in tr.points_m.iter().enumerate() {
-                let _ = writeln!(csv, "\"{title}\",\"{}\",{},{},{}", tr.label, i + 1, p[0], p[1]);
+                let (title, label) = (csv_text(title), csv_text(&tr.label));
+                let _ = writeln!(csv, "{title},{label},{},{},{}", i + 1, p[0], p[1]);
             }
         }
     }
@@ -472,15 +475,18 @@ fn report(input: &ReportInput<'_>) -> String {
         if input.plan.quick { "cargo xtask regimes --quick" } else { "cargo xtask regimes" };
     let _ = writeln!(
         out,
-        "# Where the letter's effects appear: the regime study\n\nWritten by `{command}` ({} \
-         threads per case). The grid was fixed before any of its results were seen (MODEL.md \
+        "# Where the letter's effects appear: the regime study\n\nWritten by `{command}` ({} per \
+         case). The grid was fixed before any of its results were seen (MODEL.md \
          §7): direct-link loss L and the fading's coherence as below, the schemes of Fig. 2(a), \
          M ∈ {:?}, fading seeds {:?}; everything else is the default scenario (MODEL.md §1). \
          Every point of the grid is reported. Each claim is decided by the same code as \
          `results/paper/REPORT.md`'s (xtask/src/claims.rs); Fig. 2(b) and 2(c) use M = 40 and \
          seed {} for the figures. Every result passed `starris evaluate` (`starris merge` \
          re-evaluates each and fails otherwise).\n",
-        input.plan.threads, input.elements, input.seeds, input.seeds[0]
+        threads_text(input.plan.threads),
+        input.elements,
+        input.seeds,
+        input.seeds[0]
     );
     out.push_str("## Claims by regime\n\n| regime | surface's share at M = 40 |");
     for t in CLAIM_TITLES {
@@ -670,11 +676,11 @@ fn report(input: &ReportInput<'_>) -> String {
         out,
         "\n## Convergence and run time\n\n{converged} of {} runs converged (an outer iteration \
          gained less than the relative tolerance), the others stopped at the cap. Their own \
-         optimisation times add up to {case_s:.1} s (release build, {} threads per case). This \
+         optimisation times add up to {case_s:.1} s (release build, {} per case). This \
          invocation computed {} of them and read {} from the cache: release build {:.1} s, \
          sweeps and evaluation {:.1} s, {:.1} s in all (wall time), on the machine that ran it.",
         runs.len(),
-        input.plan.threads,
+        threads_text(input.plan.threads),
         input.computed,
         runs.len() - input.computed,
         input.build_s,

@@ -10,7 +10,7 @@ use starris_channel::{Side, ValidScenario};
 use crate::claims::{holds, middle_slots};
 use crate::data::{
     Claims, FIG2A_SCHEMES, FIGURE_ELEMENTS, Fig2a, Fig2c, Plan, RegimeSummary, RunMap, Verdict,
-    closest_approach_m, deepest_crossing_m, label,
+    closest_approach_m, deepest_crossing_m, label, threads_text,
 };
 
 /// What the report is written from.
@@ -446,10 +446,11 @@ pub(crate) fn report(input: &ReportInput<'_>) -> anyhow::Result<String> {
     let _ = writeln!(
         out,
         "# Reproduction of Fig. 2 of Zhang et al., IEEE WCL 2022\n\nWritten by `{command}` \
-         (seeds {:?}, {} threads). Every number below was computed by this run or read from \
+         (seeds {:?}, {}). Every number below was computed by this run or read from \
          the cached results of an identical earlier run (cases are keyed by a hash of their \
          inputs). Parameters are never tuned to make a claim hold (MODEL.md §7).\n\n## Setup\n",
-        input.plan.seeds, input.plan.threads
+        input.plan.seeds,
+        threads_text(input.plan.threads)
     );
     setup(&mut out, input);
     fig2a_section(&mut out, input);
@@ -461,10 +462,10 @@ pub(crate) fn report(input: &ReportInput<'_>) -> anyhow::Result<String> {
     let _ = writeln!(
         out,
         "\n## Run time\n\n{cases} cases; their own optimisation times add up to {case_s:.1} s \
-         (release build, {} threads per case). This invocation computed {} of them and read {} \
+         (release build, {} per case). This invocation computed {} of them and read {} \
          from the cache: release build {:.1} s, sweeps and evaluation {:.1} s, {:.1} s in all \
          (wall time), on the machine that ran it.",
-        input.plan.threads,
+        threads_text(input.plan.threads),
         input.computed,
         cases - input.computed,
         input.build_s,
