@@ -497,3 +497,39 @@ fn the_rank_one_polish_ends_where_the_creep_would_not() {
     assert!(polished_gradient <= 2e-5, "polished: |∂R/∂x|∞ = {polished_gradient}");
     assert!(letter_gradient >= 1e-3, "the letter's loop: |∂R/∂x|∞ = {letter_gradient}");
 }
+
+/// With `rank_one_polish`, a side that an SROCR constraint brought to rank one keeps the
+/// constraint, with α at most 1 − υ/2 (MODEL.md §3): without direct links, from the straight
+/// line, the constraint is held and capped, and every solved step honours it.
+#[test]
+fn the_polish_holds_the_constraint_that_brought_a_side_to_rank_one() {
+    let mut scenario = Scenario::paper();
+    scenario.propagation.direct_link = false;
+    let kind = SurfaceKind::EnergySplitting;
+    let settings = BeamformingSettings::default().validate().unwrap();
+    let tolerance = BeamformingSettings::default().rank_tolerance;
+    let cap = 1.0 - 0.5 * tolerance;
+    let (model, line, decisions) = common::straight_line(scenario, kind);
+    let (mut held, mut capped) = (0, 0);
+    for n in [0, 7, 13] {
+        let channel = model.slot(n, line[n]).unwrap();
+        let result =
+            settings.optimise_slot(&SlotInput::from_decision(&channel, kind, &decisions[n], 1.0));
+        let result = result.unwrap();
+        assert!(result.exact_after_bps_hz >= result.exact_before_bps_hz, "slot {n}");
+        for (i, step) in result.trace.iter().enumerate() {
+            for p in Side::BOTH.into_iter().filter(|&p| step.alpha[p] > 0.0) {
+                assert!(step.alpha[p] <= cap, "slot {n}, solve {i}: α above the cap: {step:?}");
+                capped += usize::from(step.alpha[p] == cap);
+                let rank_one_before = i > 0
+                    && result.trace[i - 1].alpha[p] > 0.0
+                    && 1.0 - result.trace[i - 1].rank_ratio[p] <= tolerance;
+                held += usize::from(rank_one_before);
+                if step.status == starris_conic::Status::Optimal {
+                    assert!(step.rank_ratio[p] >= step.alpha[p] - 1e-6, "slot {n}: {step:?}");
+                }
+            }
+        }
+    }
+    assert!(held > 0 && capped > 0, "held {held} times, capped {capped} times");
+}
