@@ -18,7 +18,8 @@ enum Expected {
     /// one unit of its last digit, not to half of one, and that is what is checked, with the
     /// high-precision value to 1e-8 relative.
     OptimumLastDigit { published: &'static str, high_precision: f64 },
-    /// hinf1: ill-posed (no strictly complementary solution); the gap stalls near 1e-5, so the
+    /// hinf1: ill-posed (no strictly feasible X, by a combination of constraints that
+    /// facial.rs does not look for; y diverges); the gap stalls near 1e-5, so the
     /// solve must end solved or stalled with relative gap ≤ 2e-5 and the objective within 1e-4.
     IllPosed(&'static str),
     /// SDPA's (P) infeasible: our dual infeasible.
