@@ -46,10 +46,11 @@
 //! dual has no optimal solution, the removed multiplier grows like 1/μ and Z's rounding with
 //! it; the lifted accuracy then decides the status ([`Trouble::Lifting`]). Problems that are
 //! ill-posed in other ways (no strictly feasible X that any single constraint reveals, as
-//! SDPLIB's hinf1, where y diverges) can still end with the Newton systems losing their digits; the solver refines each of them against the operator itself,
-//! to 1e-3 of the primal residual, and reports a stall ([`Trouble::Stalled`]: near optimal when
-//! the best iterate is within `tolerance_near`, a numerical failure otherwise). The project's
-//! `docs/performance.md` has what SDPLIB's gpp100 and hinf1 showed.
+//! SDPLIB's hinf1, where y diverges) can still end with the Newton systems losing their digits;
+//! the solver refines each of them against the operator itself, to 1e-3 of the primal residual,
+//! and reports a stall ([`Trouble::Stalled`]: near optimal when the best iterate is within
+//! `tolerance_near`, a numerical failure otherwise). The project's `docs/performance.md` has
+//! what SDPLIB's gpp100 and hinf1 showed.
 //!
 //! Input is checked when a [`Problem`] is built ([`ProblemBuilder::build`]) or read
 //! ([`sdpa::read`]); settings when validated ([`Settings::validate`]). A solve never fails:

@@ -513,9 +513,8 @@ fn the_polish_holds_the_constraint_that_brought_a_side_to_rank_one() {
     let (mut held, mut capped) = (0, 0);
     for n in [0, 7, 13] {
         let channel = model.slot(n, line[n]).unwrap();
-        let result =
-            settings.optimise_slot(&SlotInput::from_decision(&channel, kind, &decisions[n], 1.0));
-        let result = result.unwrap();
+        let input = SlotInput::from_decision(&channel, kind, &decisions[n], 1.0);
+        let result = settings.optimise_slot(&input).unwrap();
         assert!(result.exact_after_bps_hz >= result.exact_before_bps_hz, "slot {n}");
         for (i, step) in result.trace.iter().enumerate() {
             for p in Side::BOTH.into_iter().filter(|&p| step.alpha[p] > 0.0) {
