@@ -82,9 +82,10 @@ fn map_status(status: starris_sdp::Status) -> Status {
         starris_sdp::Status::PrimalInfeasible { .. } => Status::Infeasible,
         starris_sdp::Status::DualInfeasible { .. } => Status::Unbounded,
         starris_sdp::Status::IterationLimit { .. } => Status::IterationLimit,
-        starris_sdp::Status::NumericalFailure { trouble: Trouble::Stalled, .. } => {
-            Status::InsufficientProgress
-        }
+        starris_sdp::Status::NumericalFailure {
+            trouble: Trouble::Stalled | Trouble::NoInterior,
+            ..
+        } => Status::InsufficientProgress,
         starris_sdp::Status::NumericalFailure { .. } => Status::NumericalError,
     }
 }

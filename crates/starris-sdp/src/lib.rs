@@ -48,7 +48,8 @@
 //! ill-posed in other ways (no strictly feasible X that any single constraint reveals, as
 //! SDPLIB's hinf1, where y diverges) can still end with the Newton systems losing their digits;
 //! the solver refines each of them against the operator itself, to 1e-3 of the primal residual,
-//! and reports a stall ([`Trouble::Stalled`]: near optimal when the best iterate is within
+//! and reports a stall ([`Trouble::Stalled`], or [`Trouble::NoInterior`] when the growth of y
+//! certifies that no X is strictly feasible: near optimal when the best iterate is within
 //! `tolerance_near`, a numerical failure otherwise). The project's `docs/performance.md` has
 //! what SDPLIB's gpp100 and hinf1 showed.
 //!

@@ -31,6 +31,13 @@ pub enum Trouble {
     /// the best before them near a solution (≤ 1e-3), or none of the gap and the residuals
     /// 10% below its best before them anywhere.
     Stalled,
+    /// A stall (as [`Trouble::Stalled`]) whose multipliers grew along a direction d that
+    /// certifies that no X is strictly feasible: W = −𝒜*(d) ⪰ 0 and bᵀd = 0, so every feasible
+    /// X has ⟨W, X⟩ = 0 and lies in W's null space, a face of the cone that no single constraint
+    /// shows (facial reduction removes only those). d is the change of y over the stall's
+    /// iterates, and the certificate is accepted at `tolerance_near`: λ_min(W) ≥ −tol ‖W‖_F and
+    /// |bᵀd| ≤ tol ‖b‖ ‖d‖. SDPLIB's hinf1 ends so.
+    NoInterior,
     /// A NaN or infinity appeared.
     NotFinite,
     /// The facially reduced problem was solved, but its solution lifted back to the original

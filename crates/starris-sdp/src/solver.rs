@@ -4,6 +4,7 @@
 //! ask [`Termination`] whether to stop, then step ([`Method::step`]): factor the iterate, build
 //! the Newton system, predict, correct, find the step length and take the step.
 
+use std::collections::VecDeque;
 use std::time::Instant;
 
 use faer::{Mat, Par, c64};
@@ -20,7 +21,7 @@ use crate::residuals::{Residuals, Scales};
 use crate::settings::{Settings, Solver};
 use crate::solution::{Accuracy, BlockValue, Iteration, Solution, Status, Trouble};
 use crate::step::{StepWorkspace, Stepped, backtrack};
-use crate::termination::{Termination, merit};
+use crate::termination::{STALL_WINDOW, Termination, merit};
 
 impl Solver {
     /// Solves `problem`. Never panics on a validated problem; trouble is a [`Status`].
@@ -113,6 +114,8 @@ struct Method<'s> {
     best_point: Option<Iterate>,
     /// Cholesky factors of the current iterate, when the last step already computed them.
     carried: Option<Factors>,
+    /// y of the last [`STALL_WINDOW`] + 1 iterates, oldest first: a stall's change of y.
+    y_history: VecDeque<Vec<f64>>,
     work: Workspace,
 }
 
@@ -131,6 +134,7 @@ impl<'s> Method<'s> {
             best: None,
             best_point: None,
             carried: None,
+            y_history: VecDeque::with_capacity(STALL_WINDOW + 1),
             work: Workspace {
                 pool: Pool::default(),
                 factor_batch: FactorBatch::default(),
@@ -149,7 +153,7 @@ impl<'s> Method<'s> {
             let best = self.best_accuracy();
             let (trace, z, pool) = (&self.trace, &self.point.z, &mut self.work.pool);
             if let Some(status) = self.termination.check(&residuals, mu, z, trace, best, pool) {
-                break status;
+                break self.diagnosed(status, best);
             }
             if let Err(trouble) = self.step(residuals, mu) {
                 break self.termination.stopped(best, trouble);
@@ -158,8 +162,38 @@ impl<'s> Method<'s> {
         self.finish(status)
     }
 
+    /// A stall whose change of y over its iterates certifies that no X is strictly feasible
+    /// becomes [`Trouble::NoInterior`]; any other status is returned as it is.
+    fn diagnosed(&mut self, status: Status, best: Accuracy) -> Status {
+        let stalled = matches!(
+            status,
+            Status::NearOptimal { stopped: Trouble::Stalled, .. }
+                | Status::NumericalFailure { trouble: Trouble::Stalled, .. }
+        );
+        let (true, Some(start), Some(end)) =
+            (stalled, self.y_history.front(), self.y_history.back())
+        else {
+            return status;
+        };
+        let d: Vec<f64> = end.iter().zip(start).map(|(e, s)| e - s).collect();
+        if self.termination.reveals_no_interior(&self.data, &d, &mut self.work.pool) {
+            self.termination.stopped(best, Trouble::NoInterior)
+        } else {
+            status
+        }
+    }
+
     /// Appends the iterate to the trace, and keeps it as the best if its merit is.
     fn record(&mut self, residuals: &Residuals, mu: f64) {
+        // The oldest entry's buffer is reused for the newest.
+        let mut y = if self.y_history.len() > STALL_WINDOW {
+            self.y_history.pop_front().unwrap_or_default()
+        } else {
+            Vec::with_capacity(self.point.y.len())
+        };
+        y.clear();
+        y.extend_from_slice(&self.point.y);
+        self.y_history.push_back(y);
         let iteration = self.trace.len();
         self.trace.push(Iteration {
             iteration,

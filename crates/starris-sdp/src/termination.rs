@@ -1,13 +1,16 @@
 //! When the method stops, and with which status: every termination test in one place.
 
-use crate::block_diagonal::{BlockDiagonal, vector_norm};
-use crate::dense::Pool;
+use faer::Par;
+
+use crate::block_diagonal::{BlockDiagonal, Dense, vector_norm};
+use crate::dense::{Pool, hermitian_eigen};
+use crate::operators::Compiled;
 use crate::residuals::Residuals;
 use crate::settings::Settings;
 use crate::solution::{Accuracy, Iteration, Status, Trouble};
 
 /// Iterations over which progress is judged for [`Trouble::Stalled`].
-const STALL_WINDOW: usize = 15;
+pub(crate) const STALL_WINDOW: usize = 15;
 
 /// At or below this merit a stall is judged by the merit alone ([`stalled`]).
 const STALL_MERIT: f64 = 1e-3;
@@ -101,6 +104,37 @@ impl Termination {
         }
         None
     }
+
+    /// Whether `d`, the change of the multipliers over a stall, certifies that no X is strictly
+    /// feasible ([`Trouble::NoInterior`]): λ_max(𝒜*(d)) ≤ tol ‖𝒜*(d)‖_F and
+    /// |bᵀd| ≤ tol ‖b‖ ‖d‖ with tol = `tolerance_near`.
+    pub(crate) fn reveals_no_interior(&self, data: &Compiled, d: &[f64], pool: &mut Pool) -> bool {
+        let adjoint = data.adjoint(d, pool);
+        let norm = adjoint.norm();
+        let largest = adjoint
+            .iter()
+            .map(largest_eigenvalue)
+            .try_fold(f64::NEG_INFINITY, |a, b| b.map(|b| a.max(b)));
+        pool.recycle(adjoint);
+        let Some(largest) = largest else { return false };
+        let tol = self.tolerance_near;
+        let b_dot_d: f64 = data.rhs.iter().zip(d).map(|(b, d)| b * d).sum();
+        norm > 0.0
+            && norm.is_finite()
+            && largest <= tol * norm
+            && b_dot_d.abs() <= tol * vector_norm(&data.rhs) * vector_norm(d)
+    }
+}
+
+/// The largest eigenvalue of a block; `None` if the decomposition fails.
+fn largest_eigenvalue(block: &Dense) -> Option<f64> {
+    match block {
+        Dense::Diagonal(d) => Some(d.iter().copied().fold(f64::NEG_INFINITY, f64::max)),
+        Dense::Full(_) | Dense::Real(_) => {
+            let eigen = hermitian_eigen(block.to_complex().as_ref(), Par::Seq)?;
+            Some(eigen.values.last().copied().unwrap_or(f64::NEG_INFINITY))
+        }
+    }
 }
 
 /// Over the last [`STALL_WINDOW`] iterates either the best merit is not 10% below the best
@@ -174,6 +208,30 @@ mod tests {
         let rows = (0..24).map(|i| (0.9, 2f64.powi(-i / 2), 2f64.powi(1 - i / 2)));
         let trace = trace(rows);
         assert!((1..=trace.len()).all(|n| !stalled(&trace[..n])));
+    }
+
+    /// A 2 × 2 problem with ⟨E₁₁, X⟩ = 0 and tr X = 1 has no interior: d = (−1, 0) certifies
+    /// it (𝒜*(d) = −E₁₁ ⪯ 0, bᵀd = 0); d = (1, 0), d = (−1, 1e-3) and d = (0, −1) do not.
+    #[test]
+    fn the_no_interior_certificate_is_checked() {
+        use crate::problem::{Block, ProblemBuilder};
+        let mut builder = ProblemBuilder::new(vec![Block::symmetric(2)]);
+        let corner = builder.add_constraint(0.0);
+        builder.constraint_entry(corner, 0, 0, 0, faer::c64::new(1.0, 0.0));
+        let trace = builder.add_constraint(1.0);
+        for i in 0..2 {
+            builder.constraint_entry(trace, 0, i, i, faer::c64::new(1.0, 0.0));
+        }
+        let data = Compiled::new(&builder.build().unwrap());
+        let termination = Termination::new(&Settings::default());
+        let mut pool = Pool::default();
+        assert!(termination.reveals_no_interior(&data, &[-1.0, 0.0], &mut pool));
+        assert!(termination.reveals_no_interior(&data, &[-3.0, 0.0], &mut pool));
+        assert!(!termination.reveals_no_interior(&data, &[1.0, 0.0], &mut pool));
+        assert!(!termination.reveals_no_interior(&data, &[-1.0, 1e-3], &mut pool));
+        // 𝒜*(d) = −I ⪯ 0, but bᵀd = −1: tr X = 1 rules out no X ≻ 0.
+        assert!(!termination.reveals_no_interior(&data, &[0.0, -1.0], &mut pool));
+        assert!(!termination.reveals_no_interior(&data, &[0.0, 0.0], &mut pool));
     }
 
     /// Near a solution the merit alone decides: a gap stuck at 1e-5 while the residuals still

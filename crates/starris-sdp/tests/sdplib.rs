@@ -19,8 +19,9 @@ enum Expected {
     /// high-precision value to 1e-8 relative.
     OptimumLastDigit { published: &'static str, high_precision: f64 },
     /// hinf1: ill-posed (no strictly feasible X, by a combination of constraints that
-    /// facial.rs does not look for; y diverges); the gap stalls near 1e-5, so the
-    /// solve must end solved or stalled with relative gap ≤ 2e-5 and the objective within 1e-4.
+    /// facial.rs does not look for; y diverges); the gap stalls near 1e-5, so the solve must
+    /// end stalled with that diagnosis (`Trouble::NoInterior`), relative gap ≤ 2e-5 and the
+    /// objective within 1e-4.
     IllPosed(&'static str),
     /// SDPA's (P) infeasible: our dual infeasible.
     SdpaPrimalInfeasible,
@@ -74,11 +75,11 @@ fn check(name: &str, expected: Expected) {
         }
         Expected::IllPosed(published) => {
             let value: f64 = published.parse().unwrap();
+            let no_interior = starris_sdp::Trouble::NoInterior;
             let acceptable = matches!(
                 solution.status,
-                Status::Optimal
-                    | Status::NearOptimal { .. }
-                    | Status::NumericalFailure { trouble: starris_sdp::Trouble::Stalled, .. }
+                Status::NearOptimal { stopped, .. } | Status::NumericalFailure { trouble: stopped, .. }
+                    if stopped == no_interior
             );
             assert!(acceptable, "{name}: {:?}", solution.status);
             assert!(solution.accuracy.relative_gap <= 2e-5, "{name}: {:?}", solution.accuracy);
