@@ -1,13 +1,12 @@
 //! When the method stops, and with which status: every termination test in one place.
 
-use faer::Par;
-
 use crate::block_diagonal::{BlockDiagonal, Dense, vector_norm};
-use crate::dense::{Pool, hermitian_eigen};
+use crate::dense::Pool;
 use crate::operators::Compiled;
 use crate::residuals::Residuals;
 use crate::settings::Settings;
 use crate::solution::{Accuracy, Iteration, Status, Trouble};
+use crate::spectral::{SpectralWorkspace, hermitian_min_eigenvalue_bound};
 
 /// Iterations over which progress is judged for [`Trouble::Stalled`].
 pub(crate) const STALL_WINDOW: usize = 15;
@@ -106,34 +105,35 @@ impl Termination {
     }
 
     /// Whether `d`, the change of the multipliers over a stall, certifies that no X is strictly
-    /// feasible ([`Trouble::NoInterior`]): λ_max(𝒜*(d)) ≤ tol ‖𝒜*(d)‖_F and
+    /// feasible ([`Trouble::NoInterior`]): W = −𝒜*(d) has λ_min(W) ≥ −tol ‖W‖_F and
     /// |bᵀd| ≤ tol ‖b‖ ‖d‖ with tol = `tolerance_near`.
     pub(crate) fn reveals_no_interior(&self, data: &Compiled, d: &[f64], pool: &mut Pool) -> bool {
-        let adjoint = data.adjoint(d, pool);
-        let norm = adjoint.norm();
-        let largest = adjoint
+        let minus_d: Vec<f64> = d.iter().map(|v| -v).collect();
+        let w = data.adjoint(&minus_d, pool);
+        let norm = w.norm();
+        let mut spectral = SpectralWorkspace::default();
+        let smallest = w
             .iter()
-            .map(largest_eigenvalue)
-            .try_fold(f64::NEG_INFINITY, |a, b| b.map(|b| a.max(b)));
-        pool.recycle(adjoint);
-        let Some(largest) = largest else { return false };
+            .map(|block| smallest_eigenvalue(block, &mut spectral))
+            .try_fold(f64::INFINITY, |a, b| b.map(|b| a.min(b)));
+        pool.recycle(w);
+        let Some(smallest) = smallest else { return false };
         let tol = self.tolerance_near;
         let b_dot_d: f64 = data.rhs.iter().zip(d).map(|(b, d)| b * d).sum();
         norm > 0.0
             && norm.is_finite()
-            && largest <= tol * norm
+            && smallest >= -tol * norm
             && b_dot_d.abs() <= tol * vector_norm(&data.rhs) * vector_norm(d)
     }
 }
 
-/// The largest eigenvalue of a block; `None` if the decomposition fails.
-fn largest_eigenvalue(block: &Dense) -> Option<f64> {
+/// A lower bound on a block's smallest eigenvalue (the step length's kernel); `None` if the
+/// block holds a NaN or an infinity.
+fn smallest_eigenvalue(block: &Dense, spectral: &mut SpectralWorkspace) -> Option<f64> {
     match block {
-        Dense::Diagonal(d) => Some(d.iter().copied().fold(f64::NEG_INFINITY, f64::max)),
-        Dense::Full(_) | Dense::Real(_) => {
-            let eigen = hermitian_eigen(block.to_complex().as_ref(), Par::Seq)?;
-            Some(eigen.values.last().copied().unwrap_or(f64::NEG_INFINITY))
-        }
+        Dense::Diagonal(d) => Some(d.iter().copied().fold(f64::INFINITY, f64::min)),
+        Dense::Full(m) => hermitian_min_eigenvalue_bound(m.as_ref(), spectral),
+        Dense::Real(m) => hermitian_min_eigenvalue_bound(m.as_ref(), spectral),
     }
 }
 
