@@ -3,7 +3,7 @@
 
 use serde_json::Value;
 use starris::{
-    Block, JointSettings, RATE_TOLERANCE_BPS_HZ, RunResult, RunStatus, Scenario, Scheme,
+    Block, JointSettings, RATE_TOLERANCE_BPS_HZ, RunResult, Scenario, Scheme, Termination,
     ValidScenario, evaluate,
 };
 
@@ -208,7 +208,7 @@ fn default_scenario_energy_splitting_converges_above_its_start() {
     let s = Scenario::paper().validate().unwrap();
     let result = run(&s, Scheme::EnergySplitting);
     assert_monotone(&result);
-    assert_eq!(result.status, RunStatus::Converged);
+    assert_eq!(result.status, Termination::Converged);
     assert!(result.outer_iterations < JointSettings::default().max_outer_iterations);
     assert!(
         result.objective_bps_hz > 1.1 * result.initial_objective_bps_hz,

@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use serde::Serialize;
-use starris::{RunResult, RunStatus, Scheme};
+use starris::{RunResult, Scheme, Termination};
 use starris_channel::{Coherence, Side, ValidScenario};
 
 use crate::claims::holds;
@@ -670,7 +670,7 @@ fn report(input: &ReportInput<'_>) -> String {
         }
     }
     let runs: Vec<&RunResult> = input.measured.iter().flat_map(|m| m.runs.runs()).collect();
-    let converged = runs.iter().filter(|r| r.status == RunStatus::Converged).count();
+    let converged = runs.iter().filter(|r| r.status == Termination::Converged).count();
     let case_s: f64 = runs.iter().map(|r| r.timings.total_s).sum();
     let _ = writeln!(
         out,

@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-use starris::{RunResult, RunStatus, Scheme};
+use starris::{RunResult, Scheme, Termination};
 use starris_channel::{Side, ValidScenario};
 
 use crate::claims::{holds, middle_slots};
@@ -387,7 +387,7 @@ fn fig2c_section(out: &mut String, input: &ReportInput<'_>) {
 fn convergence_section(out: &mut String, input: &ReportInput<'_>) {
     out.push_str("\n## Convergence\n\n");
     let total = input.runs.len();
-    let converged = input.runs.runs().filter(|r| r.status == RunStatus::Converged).count();
+    let converged = input.runs.runs().filter(|r| r.status == Termination::Converged).count();
     let most = input.runs.runs().map(|r| r.outer_iterations).max().unwrap_or(0);
     let monotone = input.runs.runs().all(|r| {
         let mut current = r.initial_objective_bps_hz;

@@ -26,6 +26,7 @@
 #[doc = include_str!("../README.md")]
 pub struct ReadmeExamples;
 
+mod block;
 mod budget;
 mod channel;
 mod constraints;
@@ -37,6 +38,10 @@ mod scenario;
 mod side;
 mod surface;
 
+pub use block::{
+    Block, BlockControl, BlockEvent, BlockInput, BlockOptimiser, BlockOutcome, BlockReport,
+    BlockStep, ControlError, Observer, StatusCounts, Termination,
+};
 pub use budget::{coherent_cascade_snr_db, mean_direct_snr_db};
 pub use channel::{ChannelModel, Normalisation, SlotChannel};
 pub use constraints::{TrajectoryViolation, trajectory_violation};

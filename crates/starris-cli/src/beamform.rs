@@ -137,7 +137,7 @@ pub(crate) fn beamform(args: &BeamformArgs, scenario: &ValidScenario) -> anyhow:
             before_bps_hz: s.exact_before_bps_hz,
             after_bps_hz: s.exact_after_bps_hz,
             time_s: s.time.as_secs_f64(),
-            status: s.status.name(),
+            status: s.status.termination.name(),
             iterations: s.iterations,
             solves: s.trace.len(),
             ascent_iterations: s.ascent.len(),

@@ -143,6 +143,9 @@ fn main() -> ExitCode {
     }
 }
 
+/// The exit code of a run stopped by a signal (128 + SIGINT, as a shell reports Ctrl-C).
+const STOPPED_EXIT_CODE: u8 = 130;
+
 /// How a command that ran ends (an error ends it with exit code 1).
 enum Outcome {
     /// Exit code 0.
@@ -165,8 +168,15 @@ fn run(cli: Cli) -> anyhow::Result<Outcome> {
         Command::Run(args) => {
             let scheme: starris::Scheme = args.scheme.parse()?;
             let scenario = read_scenario(&args.scenario)?;
-            output::stdout(&run::run(&args, &scenario, scheme)?)?;
-            Ok(Outcome::Passed)
+            match run::run(&args, &scenario, scheme)? {
+                run::RunEnd::Finished(summary) => {
+                    output::stdout(&summary).map(|()| Outcome::Passed)
+                }
+                run::RunEnd::Stopped(message) => {
+                    output::progress_line(&message);
+                    Ok(Outcome::Code(STOPPED_EXIT_CODE))
+                }
+            }
         }
         Command::Beamform(args) => {
             let scenario = read_scenario(&args.scenario)?;

@@ -19,6 +19,11 @@ pub(crate) fn error(message: &str) {
     let _ = writeln!(std::io::stderr().lock(), "error: {message}");
 }
 
+/// Prints a line on standard error, as it is (progress lines, what a signal stopped).
+pub(crate) fn progress_line(line: &str) {
+    let _ = writeln!(std::io::stderr().lock(), "{line}");
+}
+
 /// Reads `bytes` as UTF-8 text; the error gives the byte offset of the first invalid byte.
 pub(crate) fn utf8_text(bytes: Vec<u8>) -> anyhow::Result<String> {
     String::from_utf8(bytes).map_err(|e| {

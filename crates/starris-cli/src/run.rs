@@ -2,10 +2,15 @@
 //! independent re-check of a result file.
 
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use starris::{BeamformingMethod, Evaluation, JointSettings, RunResult, Scheme, ValidScenario};
+use starris::{
+    BeamformingMethod, BlockStep, Evaluation, JointSettings, Progress, RunResult, Scheme, Stage,
+    StarrisError, ValidScenario,
+};
 
 use crate::output;
 
@@ -42,9 +47,51 @@ pub(crate) struct RunArgs {
     /// (ascent on the exact rate; for large M) [default: the settings file's, else srocr].
     #[arg(long)]
     pub(crate) beamformer: Option<BeamformingMethod>,
-    /// No progress display (it is also hidden when standard error is not a terminal).
+    /// How progress is shown on standard error: `bar` (a status line, only on a terminal),
+    /// `lines` (a line per block step, for logs and batch jobs) or `none`.
+    #[arg(long, value_enum, default_value = "bar")]
+    pub(crate) progress: ProgressMode,
+    /// No progress display (the same as --progress none).
     #[arg(long)]
     pub(crate) quiet: bool,
+}
+
+/// How `starris run` shows its progress.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum ProgressMode {
+    /// A status line on standard error when it is a terminal.
+    Bar,
+    /// One line per block step on standard error.
+    Lines,
+    /// Nothing.
+    None,
+}
+
+/// How `starris run` ended.
+pub(crate) enum RunEnd {
+    /// The result was written; the summary.
+    Finished(String),
+    /// A signal stopped the run; what was stopped (nothing was written).
+    Stopped(String),
+}
+
+/// Set by SIGINT, SIGTERM or SIGHUP: the run stops at its next block step.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// A progress event in words: the iteration, the block and where it is.
+pub(crate) fn progress_text(p: &Progress) -> String {
+    let at = match p.stage {
+        Stage::Step(BlockStep::Slot { slot, done, slots }) => {
+            format!("slot {slot} done ({done}/{slots})")
+        }
+        Stage::Step(BlockStep::Step { step, max_steps }) => format!("step {step}/{max_steps} done"),
+        Stage::Finished { accepted: true } => "finished, kept".to_owned(),
+        Stage::Finished { accepted: false } => "finished, not kept".to_owned(),
+    };
+    format!(
+        "iteration {}/{}, {} block: {at}, objective {:.4} bit/s/Hz",
+        p.iteration, p.max_iterations, p.block, p.objective_bps_hz
+    )
 }
 
 /// The default result path: `<scenario stem>.<scheme>.result.json` in the current folder.
@@ -56,12 +103,13 @@ fn default_out(scenario_path: &Path, scheme: Scheme) -> PathBuf {
     PathBuf::from(format!("{stem}.{scheme}.result.json"))
 }
 
-/// Runs the optimisation and writes the result atomically; returns the summary text.
+/// Runs the optimisation and writes the result atomically; returns the summary text, or what a
+/// signal stopped.
 pub(crate) fn run(
     request: &RunArgs,
     scenario: &ValidScenario,
     scheme: Scheme,
-) -> anyhow::Result<String> {
+) -> anyhow::Result<RunEnd> {
     let mut settings = match &request.settings {
         Some(path) => {
             let text = output::read_text(path, "settings")?;
@@ -81,28 +129,79 @@ pub(crate) fn run(
     let out = request.out.clone().unwrap_or_else(|| default_out(&request.scenario, scheme));
     // Before the optimisation, not after it: a target that cannot be written fails at once.
     starris::check_writable(&out).with_context(|| format!("cannot write {}", out.display()))?;
-    let bar = if request.quiet {
-        ProgressBar::hidden()
-    } else {
-        let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
-        bar.set_style(
-            ProgressStyle::with_template("{spinner} [{elapsed_precise}] {msg}")
-                .unwrap_or_else(|_| ProgressStyle::default_spinner()),
-        );
-        bar.set_message(format!("{}: initial point", scheme));
-        bar.enable_steady_tick(std::time::Duration::from_millis(200));
-        bar
+    let mode = if request.quiet { ProgressMode::None } else { request.progress };
+    let bar = progress_bar(mode, scheme);
+    // The last progress event, to say where a stopped run was.
+    let last = Mutex::new(None::<Progress>);
+    let observe = |p: &Progress| {
+        if let Ok(mut last) = last.lock() {
+            *last = Some(*p);
+        }
+        match mode {
+            ProgressMode::Bar => bar.set_message(format!("{scheme}: {}", progress_text(p))),
+            ProgressMode::Lines => {
+                output::progress_line(&format!("{scheme}: {}", progress_text(p)))
+            }
+            ProgressMode::None => {}
+        }
     };
-    let result = optimiser.run_with_progress(scenario, scheme, &mut |p| {
-        bar.set_message(format!(
-            "{}: iteration {}/{}, {:?} done, objective {:.4} bit/s/Hz",
-            scheme, p.iteration, p.max_iterations, p.block, p.objective_bps_hz
-        ));
-    });
+    // Without the handler a signal would still end the process before anything is written;
+    // with it the run says where it stopped.
+    let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed));
+    let result = optimiser.run_until(scenario, scheme, &observe, &STOP);
     bar.finish_and_clear();
-    let result = result.context("the optimisation failed")?;
+    let result = match result {
+        Err(StarrisError::Stopped) => {
+            let last = last.lock().ok().and_then(|last| *last);
+            return Ok(RunEnd::Stopped(stopped_text(scheme, last.as_ref(), &out)));
+        }
+        other => other.context("the optimisation failed")?,
+    };
     output::write_atomically(&out, result.to_json()?.as_bytes())?;
-    Ok(summary(&result, &out))
+    Ok(RunEnd::Finished(summary(&result, &out)))
+}
+
+/// The spinner of `--progress bar` (hidden for the other modes and off a terminal).
+fn progress_bar(mode: ProgressMode, scheme: Scheme) -> ProgressBar {
+    if mode != ProgressMode::Bar {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+    );
+    bar.set_message(format!("{scheme}: initial point"));
+    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    bar
+}
+
+/// What a signal stopped: the block and the last step it finished, and that nothing was
+/// written.
+fn stopped_text(scheme: Scheme, last: Option<&Progress>, out: &Path) -> String {
+    let at = match last {
+        None => "before its first block step".to_owned(),
+        Some(p) => {
+            let (block, iteration) = (p.block, p.iteration);
+            match p.stage {
+                Stage::Finished { .. } => {
+                    format!("after the {block} block of iteration {iteration}")
+                }
+                Stage::Step(BlockStep::Slot { slot, done, slots }) => format!(
+                    "in the {block} block of iteration {iteration}, after slot {slot} \
+                     ({done} of {slots} slots done)"
+                ),
+                Stage::Step(BlockStep::Step { step, max_steps }) => format!(
+                    "in the {block} block of iteration {iteration}, after step {step} of at most \
+                     {max_steps}"
+                ),
+            }
+        }
+    };
+    format!(
+        "stopped: the {scheme} run was interrupted {at}; nothing written ({} not created)",
+        out.display()
+    )
 }
 
 /// The short summary printed after a run.

@@ -158,11 +158,8 @@ pub(crate) fn sweep(request: SweepRequest) -> anyhow::Result<SweepDone> {
             None => {
                 ran += 1;
                 optimiser
-                    .run_with_progress(&case.scenario, case.scheme, &mut |p| {
-                        bar.set_message(format!(
-                            "{label}: iteration {} {:?}",
-                            p.iteration, p.block
-                        ));
+                    .run_with_progress(&case.scenario, case.scheme, &|p: &starris::Progress| {
+                        bar.set_message(format!("{label}: {}", crate::run::progress_text(p)));
                     })
                     .with_context(|| format!("case {} ({label})", case.id))?
             }

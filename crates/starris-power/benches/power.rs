@@ -4,8 +4,8 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use starris_channel::{
-    ChannelModel, Scenario, SlotCoefficients, SurfaceKind, decisions_along,
-    geometry::straight_line_m,
+    BlockControl, BlockInput, BlockOptimiser, ChannelModel, Scenario, SlotCoefficients,
+    SurfaceKind, decisions_along, geometry::straight_line_m,
 };
 use starris_power::{PowerSettings, equal_split};
 
@@ -32,7 +32,10 @@ fn power(c: &mut Criterion) {
         [("block/N30_K5/weakest_start", &weakest), ("block/N30_K5/equal_start", &decisions)]
     {
         group.bench_function(name, |b| {
-            b.iter(|| optimiser.optimise_block(&model, &line, starts, 1).unwrap())
+            b.iter(|| {
+                let input = BlockInput::new(&model, &line, starts).unwrap();
+                optimiser.propose(&input, &BlockControl::single_thread()).unwrap()
+            })
         });
     }
     group.finish();

@@ -56,14 +56,9 @@ pub enum PowerError {
         /// What is accepted.
         reason: &'static str,
     },
-    /// A thread count the block cannot run with.
-    #[error("threads = {threads}: {reason}")]
-    Threads {
-        /// The count given.
-        threads: usize,
-        /// Why it is refused.
-        reason: &'static str,
-    },
+    /// The block's control: the stop flag was set (no result), or its threads could not run.
+    #[error(transparent)]
+    Control(#[from] starris_channel::ControlError),
     /// The block refused one slot's input.
     #[error("slot {slot}: {error}")]
     Slot {

@@ -3,7 +3,7 @@
 //! Algorithm 3, successive convex approximation on P8 in ψ_i = Σ_{j ≥ i} p_π(j) (eq. 21–22).
 //!
 //! The slots separate, so each slot is solved alone ([`PowerOptimiser::optimise_slot`]; the
-//! block, [`PowerOptimiser::optimise_block`], runs them all). With SIC and the gain
+//! block, the contract's `propose`, runs them all). With SIC and the gain
 //! order (7h), the sum rate telescopes (MODEL.md §5) and the equal split p = P_max/K is optimal
 //! ([`equal_split`]); the SCA must converge there from any feasible start, which the tests check.
 //! P7 is concave in ψ, so a returned [`KktCertificate`] proves a slot's powers globally optimal.
@@ -16,13 +16,16 @@
 #[doc = include_str!("../README.md")]
 pub struct ReadmeExamples;
 
+mod algorithm;
+mod block;
 mod error;
 mod kkt;
-mod sca;
+mod outcome;
+mod settings;
 
+pub use algorithm::{equal_split, surrogate_bps_hz};
+pub use block::PowerOptimiser;
 pub use error::PowerError;
 pub use kkt::KktCertificate;
-pub use sca::{
-    PowerBlock, PowerOptimiser, PowerSettings, PowerStatus, PowerStep, SlotInput, SlotPower,
-    StepKind, equal_split, surrogate_bps_hz,
-};
+pub use outcome::{PowerReport, PowerStep, SlotPower, SlotPowerInput, StepKind};
+pub use settings::PowerSettings;

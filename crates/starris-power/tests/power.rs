@@ -1,9 +1,12 @@
 //! Algorithm 3 against the closed form, the bounds it relies on, and refused inputs.
 
 use proptest::prelude::*;
-use starris_channel::{DecodingOrder, sic_rates_bps_hz};
+use starris_channel::{
+    BlockControl, BlockInput, BlockOptimiser, ControlError, DecodingOrder, Termination,
+    sic_rates_bps_hz,
+};
 use starris_power::{
-    PowerError, PowerSettings, PowerStatus, SlotInput, SlotPower, equal_split, surrogate_bps_hz,
+    PowerError, PowerSettings, SlotPower, SlotPowerInput, equal_split, surrogate_bps_hz,
 };
 
 /// Algorithm 3 on one slot (gains, order, budget, start; noise 1) with `settings`.
@@ -14,7 +17,7 @@ fn optimise_slot(
     start_w: &[f64],
     settings: &PowerSettings,
 ) -> Result<SlotPower, PowerError> {
-    let input = SlotInput { gains, order, start_w, max_power_w, noise: 1.0 };
+    let input = SlotPowerInput { gains, order, start_w, max_power_w, noise: 1.0 };
     settings.validate()?.optimise_slot(&input)
 }
 
@@ -60,7 +63,7 @@ proptest! {
     ) {
         let (gains, order, start) = instance(&exponents[..k], &shares[..k], fill, &shuffle[..k], budget);
         let result = optimise_slot(&gains, &order, budget, &start, &PowerSettings::default()).unwrap();
-        prop_assert_eq!(result.status, PowerStatus::Optimal);
+        prop_assert_eq!(result.termination, Termination::Optimal);
         for (p, q) in result.powers_w.iter().zip(equal_split(k, budget)) {
             prop_assert!((p - q).abs() <= 1e-6 * q, "{:?} vs {}", result.powers_w, q);
         }
@@ -171,7 +174,7 @@ fn far_start_takes_sca_steps() {
     let mut start = [0.0; 3];
     start[order.as_slice()[0]] = 1.0;
     let result = optimise_slot(&gains, &order, 1.0, &start, &PowerSettings::default()).unwrap();
-    assert_eq!(result.status, PowerStatus::Optimal);
+    assert_eq!(result.termination, Termination::Optimal);
     assert!(!result.trace.is_empty() && result.trace.iter().any(|e| e.accepted));
     for p in result.powers_w {
         assert!((p - 1.0 / 3.0).abs() <= 1e-6 / 3.0);
@@ -200,31 +203,34 @@ fn the_block_certifies_every_slot_and_names_a_bad_one() {
         d.powers_w[d.order.as_slice()[0]] = s.max_power_w();
     }
     let optimiser = PowerSettings::default().validate().unwrap();
-    let one = optimiser.optimise_block(&model, &line, &decisions, 1).unwrap();
-    let two = optimiser.optimise_block(&model, &line, &decisions, 2).unwrap();
+    let input = BlockInput::new(&model, &line, &decisions).unwrap();
+    let one = optimiser.propose(&input, &BlockControl::new(1).unwrap()).unwrap();
+    let two = optimiser.propose(&input, &BlockControl::new(2).unwrap()).unwrap();
     assert_eq!(one, two);
+    for (n, decision) in one.decisions.iter().enumerate() {
+        assert_eq!(decision.powers_w, one.report.slots[n].powers_w);
+        assert_eq!(
+            (&decision.coefficients, &decision.order),
+            (&decisions[n].coefficients, &decisions[n].order)
+        );
+    }
+    let one = one.report;
     assert_eq!(one.slots.len(), s.slots());
     for slot in &one.slots {
-        assert_eq!(slot.status, PowerStatus::Optimal);
-        assert_eq!(slot.status.name(), "optimal");
+        assert_eq!(slot.termination, Termination::Optimal);
+        assert_eq!(slot.termination.name(), "optimal");
         for (p, q) in slot.powers_w.iter().zip(&equal) {
             assert!((p - q).abs() <= 1e-6 * q, "{:?}", slot.powers_w);
         }
     }
-    assert!(matches!(
-        optimiser.optimise_block(&model, &line[1..], &decisions, 1),
-        Err(PowerError::Length { field: "trajectory_m", got: 30, expected: 31 })
-    ));
-    assert!(matches!(
-        optimiser.optimise_block(&model, &line, &decisions[1..], 1),
-        Err(PowerError::Length { field: "decisions", got: 29, expected: 30 })
-    ));
-    assert!(matches!(
-        optimiser.optimise_block(&model, &line, &decisions, 0),
-        Err(PowerError::Threads { threads: 0, .. })
-    ));
+    let short = BlockInput::new(&model, &line[1..], &decisions).unwrap_err();
+    assert_eq!(short.to_string(), "invalid trajectory_m: has length 30, expected 31");
+    let short = BlockInput::new(&model, &line, &decisions[1..]).unwrap_err();
+    assert_eq!(short.to_string(), "invalid decisions: has length 29, expected 30");
+    assert!(matches!(BlockControl::new(0), Err(ControlError::Threads { threads: 0, .. })));
     decisions[7].powers_w[0] = f64::NAN;
-    let error = optimiser.optimise_block(&model, &line, &decisions, 2).unwrap_err();
+    let input = BlockInput::new(&model, &line, &decisions).unwrap();
+    let error = optimiser.propose(&input, &BlockControl::new(2).unwrap()).unwrap_err();
     assert!(matches!(&error, PowerError::Slot { slot: 7, .. }), "{error}");
     assert!(error.to_string().starts_with("slot 7: "), "{error}");
 }

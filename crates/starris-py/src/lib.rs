@@ -11,7 +11,7 @@ use std::time::Duration;
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use starris::{JointSettings, RunResult, Scheme, StarrisError};
+use starris::{BlockStep, JointSettings, RunResult, Scheme, Stage, StarrisError};
 use starris_channel::{ChannelError, Scenario, ValidScenario};
 use starris_sdp::{BlockValue, Settings, Solution, Status, json, sdpa};
 
@@ -120,25 +120,46 @@ fn default_settings_json() -> PyResult<String> {
 }
 
 /// A progress report crossing from the optimising thread.
-struct Report {
-    iteration: usize,
-    max_iterations: usize,
-    block: String,
-    objective_bps_hz: f64,
-}
+type Report = starris::Progress;
 
-/// The block's name as results spell it (`beamforming`, `trajectory`, `power`).
-fn block_name(block: starris::Block) -> String {
-    match serde_json::to_value(block) {
-        Ok(serde_json::Value::String(name)) => name,
-        _ => format!("{block:?}"),
+/// A progress report as the Python callback gets it: `iteration`, `max_iterations`, `block`
+/// (as results spell it), `objective_bps_hz`, and `stage`: `"step"` with `slot`, `done` and
+/// `slots` (per-slot blocks) or `step` and `max_steps` (the trajectory block), or `"finished"`
+/// with `accepted`.
+fn event_dict<'py>(py: Python<'py>, report: &Report) -> PyResult<Bound<'py, PyDict>> {
+    let event = PyDict::new(py);
+    event.set_item("iteration", report.iteration)?;
+    event.set_item("max_iterations", report.max_iterations)?;
+    event.set_item("block", report.block.name())?;
+    event.set_item("objective_bps_hz", report.objective_bps_hz)?;
+    match report.stage {
+        Stage::Step(step) => {
+            event.set_item("stage", "step")?;
+            match step {
+                BlockStep::Slot { slot, done, slots } => {
+                    event.set_item("slot", slot)?;
+                    event.set_item("done", done)?;
+                    event.set_item("slots", slots)?;
+                }
+                BlockStep::Step { step, max_steps } => {
+                    event.set_item("step", step)?;
+                    event.set_item("max_steps", max_steps)?;
+                }
+            }
+        }
+        Stage::Finished { accepted } => {
+            event.set_item("stage", "finished")?;
+            event.set_item("accepted", accepted)?;
+        }
     }
+    Ok(event)
 }
 
 /// Runs `scheme` on the scenario with the settings (JSON) and returns the result's JSON
 /// (`starris-result/1`, as `starris run` writes it). The optimisation runs on its own thread
-/// without the GIL; this thread calls `progress` after every block and checks for Ctrl-C, which
-/// stops the run (at the next slot) and raises `KeyboardInterrupt`.
+/// without the GIL; this thread calls `progress` after every block step and every block (see
+/// `event_dict`) and checks for Ctrl-C, which stops the run at the next step of whichever block
+/// runs and raises `KeyboardInterrupt`.
 #[pyfunction]
 #[pyo3(signature = (scenario_json, scheme, settings_json, progress=None))]
 fn run(
@@ -160,17 +181,13 @@ fn run(
     let (scenario, optimiser, stop_flag) = (&scenario, &optimiser, &stop);
     std::thread::scope(|scope| {
         let worker = scope.spawn(move || {
+            // Per-slot blocks report from their pool's threads (a `Sender` is `Sync`).
             optimiser.run_until(
                 scenario,
                 scheme,
-                &mut |p| {
+                &|p: &starris::Progress| {
                     // The receiver outlives the worker unless this thread is being abandoned.
-                    let _ = sender.send(Report {
-                        iteration: p.iteration,
-                        max_iterations: p.max_iterations,
-                        block: block_name(p.block),
-                        objective_bps_hz: p.objective_bps_hz,
-                    });
+                    let _ = sender.send(*p);
                 },
                 stop_flag,
             )
@@ -183,18 +200,15 @@ fn run(
             });
             match next {
                 Ok(report) => {
-                    let Some(callback) = &progress else { continue };
-                    if failure.is_some() {
-                        continue;
-                    }
-                    let event = PyDict::new(py);
-                    let called = event
-                        .set_item("iteration", report.iteration)
-                        .and_then(|()| event.set_item("max_iterations", report.max_iterations))
-                        .and_then(|()| event.set_item("block", report.block))
-                        .and_then(|()| event.set_item("objective_bps_hz", report.objective_bps_hz))
-                        .and_then(|()| callback.call1(py, (event,)).map(|_| ()));
-                    if let Err(error) = called {
+                    let called = match (&progress, &failure) {
+                        (Some(callback), None) => event_dict(py, &report)
+                            .and_then(|event| callback.call1(py, (event,)).map(|_| ())),
+                        _ => Ok(()),
+                    };
+                    // Ctrl-C is looked for after every report too: steps can come faster than
+                    // the poll.
+                    if let (None, Err(error)) = (&failure, called.and_then(|()| py.check_signals()))
+                    {
                         stop.store(true, Ordering::Relaxed);
                         failure = Some(error);
                     }

@@ -127,13 +127,28 @@ def test_results_round_trip_and_evaluate_catches_tampering():
         starris.Result.from_json('{"format": "starris-result/1"}')
 
 
-def test_progress_is_reported_after_every_block():
+def test_progress_is_reported_after_every_step_and_every_block():
     scenario = starris.Scenario.default()
     scenario.surface.elements = 10
     seen = []
     result = starris.run(scenario, "conventional-ris", threads=2, progress=seen.append)
-    assert [e["block"] for e in seen] == [r["block"] for r in result.trace]
+    finished = [e for e in seen if e["stage"] == "finished"]
+    assert [e["block"] for e in finished] == [r["block"] for r in result.trace]
+    assert [e["accepted"] for e in finished] == [r["accepted"] for r in result.trace]
+    assert finished[-1] is seen[-1]
     assert seen[-1]["objective_bps_hz"] == result.objective_bps_hz
+    # Every slot of every per-slot block, and every P6 solve of the trajectory block.
+    for record in result.trace:
+        steps = [
+            e for e in seen
+            if e["stage"] == "step" and e["iteration"] == record["iteration"]
+            and e["block"] == record["block"]
+        ]
+        if record["block"] == "trajectory":
+            assert [e["step"] for e in steps] == list(range(1, record["status"]["steps"] + 1))
+        else:
+            assert sorted(e["slot"] for e in steps) == list(range(scenario.uav.slots))
+            assert sorted(e["done"] for e in steps) == list(range(1, scenario.uav.slots + 1))
 
 
 def test_an_exception_in_the_progress_callback_stops_the_run():
@@ -145,6 +160,26 @@ def test_an_exception_in_the_progress_callback_stops_the_run():
 
     with pytest.raises(RuntimeError, match="from the callback"):
         starris.run(scenario, "conventional-ris", threads=2, progress=fail)
+
+
+@pytest.mark.parametrize("block", ["beamforming", "trajectory", "power"])
+def test_ctrl_c_in_any_block_stops_the_run_there(block):
+    scenario = starris.Scenario.default()
+    scenario.surface.elements = 10
+    seen = []
+
+    def interrupt_in_block(event):
+        seen.append(event)
+        if event["block"] == block and event["stage"] == "step":
+            _thread.interrupt_main()
+
+    with pytest.raises(KeyboardInterrupt):
+        starris.run(scenario, "energy-splitting", threads=1, progress=interrupt_in_block)
+    # The interrupt was raised at the first step of that block, in the first iteration; no
+    # later block finished.
+    steps = [e for e in seen if e["stage"] == "step" and e["block"] == block]
+    assert len(steps) == 1 and seen[-1] is steps[0], seen[-3:]
+    assert all(e["iteration"] == 1 for e in seen)
 
 
 def test_ctrl_c_stops_a_long_run_within_a_second():

@@ -4,8 +4,8 @@
 //! `gradient`) on the same slot at M = 10…1024 (group `fast`), to be read against `srocr/slot`.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use starris_channel::{Scenario, SurfaceKind};
-use starris_srocr::{BeamformingMethod, BeamformingSettings, SlotInput};
+use starris_channel::{BlockControl, BlockInput, BlockOptimiser, Scenario, SurfaceKind};
+use starris_srocr::{BeamformingMethod, BeamformingSettings, SlotBeamformingInput};
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -20,8 +20,12 @@ fn srocr(c: &mut Criterion) {
         let (model, line, decisions) =
             common::straight_line(scenario, SurfaceKind::EnergySplitting);
         let channel = model.slot(15, line[15]).unwrap();
-        let input =
-            SlotInput::from_decision(&channel, SurfaceKind::EnergySplitting, &decisions[15], 1.0);
+        let input = SlotBeamformingInput::from_decision(
+            &channel,
+            SurfaceKind::EnergySplitting,
+            &decisions[15],
+            1.0,
+        );
         group.bench_with_input(BenchmarkId::new("slot", elements), &input, |b, input| {
             b.iter(|| beamformer.optimise_slot(input).unwrap())
         });
@@ -30,7 +34,14 @@ fn srocr(c: &mut Criterion) {
         common::straight_line(Scenario::paper(), SurfaceKind::EnergySplitting);
     for threads in [1, 2] {
         group.bench_function(BenchmarkId::new("block_M40_N30_threads", threads), |b| {
-            b.iter(|| beamformer.optimise_block(&model, &line, &decisions, threads).unwrap())
+            b.iter(|| {
+                beamformer
+                    .propose(
+                        &BlockInput::new(&model, &line, &decisions).unwrap(),
+                        &BlockControl::new(threads).unwrap(),
+                    )
+                    .unwrap()
+            })
         });
     }
     group.finish();
@@ -48,7 +59,7 @@ fn fast(c: &mut Criterion) {
             let (model, line, decisions) =
                 common::straight_line(scenario, SurfaceKind::EnergySplitting);
             let channel = model.slot(15, line[15]).unwrap();
-            let input = SlotInput::from_decision(
+            let input = SlotBeamformingInput::from_decision(
                 &channel,
                 SurfaceKind::EnergySplitting,
                 &decisions[15],

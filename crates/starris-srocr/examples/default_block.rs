@@ -5,7 +5,7 @@
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-use starris_channel::{Scenario, SurfaceKind};
+use starris_channel::{BlockControl, BlockInput, BlockOptimiser, Scenario, SurfaceKind};
 use starris_srocr::{BeamformingMethod, BeamformingSettings};
 
 fn main() {
@@ -26,7 +26,14 @@ fn main() {
     let beamformer =
         BeamformingSettings { method, ..BeamformingSettings::default() }.validate().unwrap();
     let started = std::time::Instant::now();
-    let slots = beamformer.optimise_block(&model, &line, &decisions, threads).unwrap().slots;
+    let slots = beamformer
+        .propose(
+            &BlockInput::new(&model, &line, &decisions).unwrap(),
+            &BlockControl::new(threads).unwrap(),
+        )
+        .unwrap()
+        .report
+        .slots;
     let elapsed = started.elapsed();
     let (mut before, mut after) = (0.0, 0.0);
     for (n, slot) in slots.iter().enumerate() {

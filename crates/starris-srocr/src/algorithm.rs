@@ -1,178 +1,23 @@
-//! Algorithm 1 for one slot (SCA on the Taylor point, SROCR on the rank), the three surface
-//! kinds, and the parallel map over slots.
+//! Algorithm 1 for one slot (SCA on the Taylor point, SROCR on the rank, the rank-one polish),
+//! the three surface kinds, and the choice of beamformer.
 
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use starris_channel::{
-    ChannelModel, Complex64, PerSide, Side, SlotCoefficients, SlotDecision, SurfaceKind,
-    sic_rates_bps_hz,
+    BlockControl, Complex64, PerSide, Side, SlotCoefficients, SlotDecision, SurfaceKind,
+    Termination, sic_rates_bps_hz,
 };
 use starris_conic::c64;
 
 use crate::error::SrocrError;
 use crate::extract::{coefficients_from, principal};
 use crate::gradient::{AscentLimits, Parametrisation, polish};
-use crate::p3::{Diagonal, P3, P3Input, P3Solution, P3User, solve};
-use crate::slot::{
-    AscentStep, BeamformingBlock, Rounded, Run, SlotBeamforming, SlotInput, SrocrStatus, SrocrStep,
-    best_rounding, exact,
+use crate::outcome::{
+    AscentStep, BeamformingStatus, SlotBeamforming, SlotBeamformingInput, SrocrStep,
 };
-
-/// Settings of Algorithm 1; [`BeamformingSettings::validate`] turns them into the
-/// [`Beamformer`] that runs it.
-///
-/// | field | default | meaning |
-/// |---|---|---|
-/// | `rank_tolerance` (υ) | 1e-4 | stop once λ_max/Tr ≥ 1 − υ on every side … |
-/// | `objective_tolerance` | 1e-6 | … and the SDP objective changed by less than this, relative |
-/// | `delta_floor` | 1e-6 | stop when halving Δ takes it below this |
-/// | `initial_delta` | `None` | Δ⁰; `None`: 0.5 (1 − λ_max/Tr) of the relaxed solution, per side |
-/// | `max_iterations` | 50 | cap on P3 solves per run |
-/// | `solver_tolerance` | 1e-8 | relative gap and residual tolerance of each SDP |
-/// | `method` | `srocr` | the beamformer: `srocr` (Algorithm 1), `aligned` or `gradient` |
-/// | `gradient_tolerance` | 1e-9 | `gradient`: stop when an iteration gains less, relative |
-/// | `gradient_max_iterations` | 500 | `gradient`: cap on iterations per start |
-/// | `rank_one_polish` | `true` | `srocr`: ascend from rank-one points (MODEL.md §8) |
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct BeamformingSettings {
-    /// υ: the rank criterion |1 − λ_max/Tr| ≤ υ.
-    pub rank_tolerance: f64,
-    /// Relative change of the SDP objective below which it has converged.
-    pub objective_tolerance: f64,
-    /// Floor of the SROCR step Δ.
-    pub delta_floor: f64,
-    /// Δ⁰ (the same on both sides); `None` for the rule in the table.
-    pub initial_delta: Option<f64>,
-    /// Cap on P3 solves per run (mode selection runs twice).
-    pub max_iterations: usize,
-    /// Tolerance of each SDP.
-    pub solver_tolerance: f64,
-    /// Which beamformer runs (MODEL.md §3).
-    pub method: BeamformingMethod,
-    /// `gradient`: relative gain of an iteration below which the ascent stops.
-    pub gradient_tolerance: f64,
-    /// `gradient`: cap on iterations per start.
-    pub gradient_max_iterations: usize,
-    /// `srocr`: once every side's solution is rank one, the extracted point is improved by the
-    /// `gradient` ascent (same feasible set and limits) before it becomes the next Taylor point
-    /// (MODEL.md §8); `false` runs Algorithm 1 as the letter writes it.
-    pub rank_one_polish: bool,
-}
-
-/// The beamformer of a slot (MODEL.md §3); every one keeps the decoding order feasible and never
-/// returns a slot below its start by the exact sum rate.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum BeamformingMethod {
-    /// Algorithm 1: SCA with SROCR on the lifted SDP P3 (the letter's method).
-    #[default]
-    Srocr,
-    /// Closed form: each side co-phased to one of its users, the split or the element
-    /// assignment searched on the exact sum rate; no solver.
-    Aligned,
-    /// L-BFGS ascent on the exact sum rate, from `aligned` and from the slot's start.
-    Gradient,
-}
-
-impl BeamformingMethod {
-    /// Every method, in the order of the CLI's help.
-    pub const ALL: [BeamformingMethod; 3] =
-        [BeamformingMethod::Srocr, BeamformingMethod::Aligned, BeamformingMethod::Gradient];
-
-    /// The name in settings files and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            BeamformingMethod::Srocr => "srocr",
-            BeamformingMethod::Aligned => "aligned",
-            BeamformingMethod::Gradient => "gradient",
-        }
-    }
-}
-
-impl std::fmt::Display for BeamformingMethod {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl std::str::FromStr for BeamformingMethod {
-    type Err = SrocrError;
-
-    fn from_str(text: &str) -> Result<Self, Self::Err> {
-        BeamformingMethod::ALL
-            .into_iter()
-            .find(|method| method.name() == text)
-            .ok_or_else(|| SrocrError::UnknownMethod { name: text.to_owned() })
-    }
-}
-
-impl Default for BeamformingSettings {
-    fn default() -> Self {
-        BeamformingSettings {
-            rank_tolerance: 1e-4,
-            objective_tolerance: 1e-6,
-            delta_floor: 1e-6,
-            initial_delta: None,
-            max_iterations: 50,
-            solver_tolerance: 1e-8,
-            method: BeamformingMethod::Srocr,
-            gradient_tolerance: 1e-9,
-            gradient_max_iterations: 500,
-            rank_one_polish: true,
-        }
-    }
-}
-
-impl BeamformingSettings {
-    /// Checks every field; the error names the first one out of range.
-    pub fn validate(self) -> Result<Beamformer, SrocrError> {
-        let check = |field, value: f64, ok: bool, reason| {
-            if value.is_finite() && ok {
-                Ok(())
-            } else {
-                Err(SrocrError::InvalidSetting { field, value, reason })
-            }
-        };
-        let (rank, objective) = (self.rank_tolerance, self.objective_tolerance);
-        check("rank_tolerance", rank, rank > 0.0 && rank < 1.0, "must lie in (0, 1)")?;
-        check("objective_tolerance", objective, objective > 0.0, "must be positive")?;
-        check("delta_floor", self.delta_floor, self.delta_floor > 0.0, "must be positive")?;
-        if let Some(delta) = self.initial_delta {
-            check("initial_delta", delta, delta > 0.0 && delta <= 1.0, "must lie in (0, 1]")?;
-        }
-        let solver = self.solver_tolerance;
-        check("solver_tolerance", solver, solver > 0.0 && solver < 1e-2, "must lie in (0, 0.01)")?;
-        let gradient = self.gradient_tolerance;
-        check(
-            "gradient_tolerance",
-            gradient,
-            gradient > 0.0 && gradient < 1.0,
-            "must lie in (0, 1)",
-        )?;
-        for (field, cap) in [
-            ("max_iterations", self.max_iterations),
-            ("gradient_max_iterations", self.gradient_max_iterations),
-        ] {
-            if cap == 0 {
-                return Err(SrocrError::InvalidSetting {
-                    field,
-                    value: 0.0,
-                    reason: "must be at least 1",
-                });
-            }
-        }
-        Ok(Beamformer { settings: self })
-    }
-}
-
-/// Runs the beamformer of its settings (Algorithm 1 by default); built by
-/// [`BeamformingSettings::validate`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Beamformer {
-    settings: BeamformingSettings,
-}
+use crate::p3::{Diagonal, P3, P3Input, P3Solution, P3User, solve};
+use crate::settings::{BeamformingMethod, BeamformingSettings};
+use crate::slot::{Rounded, Run, best_rounding, exact};
 
 /// Which elements each side's matrix covers, and its diagonal rule.
 struct Layout {
@@ -240,13 +85,18 @@ impl<'a> Polisher<'a> {
     /// The ascent from `from` (never below it), its iterations appended to `ascent`.
     fn run(
         &self,
-        outer: &SlotInput<'_>,
+        outer: &SlotBeamformingInput<'_>,
         from: &SlotCoefficients,
         ascent: &mut Vec<AscentStep>,
     ) -> Result<Polished, SrocrError> {
         let (mut rate, mut decision) = exact(outer, from)?;
         for _ in 0..ORDER_ROUNDS {
-            let input = SlotInput::from_decision(outer.channel, outer.kind, &decision, outer.noise);
+            let input = SlotBeamformingInput::from_decision(
+                outer.channel,
+                outer.kind,
+                &decision,
+                outer.noise,
+            );
             let found =
                 polish(&input, &self.parametrisation, &decision.coefficients, self.limits, ascent)?;
             let (found_rate, found_decision) = exact(outer, &found.coefficients)?;
@@ -300,304 +150,221 @@ fn set_taylor(taylor: &mut [f64], gains: &[f64], sizes: PerSide<usize>, users: &
     }
 }
 
-impl Beamformer {
-    /// The settings it runs with.
-    pub fn settings(&self) -> &BeamformingSettings {
-        &self.settings
-    }
-
-    /// The settings' beamformer on one slot for its surface kind (MODEL.md §3 and §6). For
-    /// Algorithm 1: energy splitting with β free; mode selection as energy splitting, β rounded
-    /// to {0, 1}, then the phases re-solved with that diagonal fixed; the conventional pair with
-    /// unit-modulus phases. The result is never worse than the start by the exact sum rate.
-    pub fn optimise_slot(&self, input: &SlotInput<'_>) -> Result<SlotBeamforming, SrocrError> {
-        self.optimise_slot_until(input, &AtomicBool::new(false))
-    }
-
-    /// [`Beamformer::optimise_slot`] that gives up with [`SrocrError::Stopped`] once `stop` is
-    /// set (checked before each SDP of Algorithm 1).
-    pub fn optimise_slot_until(
-        &self,
-        input: &SlotInput<'_>,
-        stop: &AtomicBool,
-    ) -> Result<SlotBeamforming, SrocrError> {
-        let started = Instant::now();
-        let users = input.order.len();
-        for (field, got) in
-            [("powers_w", input.powers_w.len()), ("channel", input.channel.direct.len())]
-        {
-            if got != users {
-                return Err(SrocrError::Length { field, got, expected: users });
-            }
+/// The beamformer of `s` on one slot (`crate::Beamformer::optimise_slot`), the stop flag
+/// checked before each SDP of Algorithm 1.
+pub(crate) fn optimise_slot(
+    s: &BeamformingSettings,
+    input: &SlotBeamformingInput<'_>,
+    control: &BlockControl<'_>,
+) -> Result<SlotBeamforming, SrocrError> {
+    let started = Instant::now();
+    let users = input.order.len();
+    for (field, got) in
+        [("powers_w", input.powers_w.len()), ("channel", input.channel.direct.len())]
+    {
+        if got != users {
+            return Err(SrocrError::Length { field, got, expected: users });
         }
-        let (before, start_decision) = exact(input, input.start)?;
-        let run = match (input.kind, self.settings.method) {
-            (SurfaceKind::NoSurface, _) => None,
-            (_, BeamformingMethod::Srocr) => Some(self.srocr(input, before, stop)?),
-            (_, BeamformingMethod::Aligned) => Some(crate::aligned::run(input, before)?),
-            (_, BeamformingMethod::Gradient) => {
-                let limits = AscentLimits {
-                    relative_tolerance: self.settings.gradient_tolerance,
-                    max_iterations: self.settings.gradient_max_iterations,
-                };
-                Some(crate::gradient::run(input, before, limits)?)
-            }
-        };
-        let Some(run) = run else {
-            return Ok(SlotBeamforming {
-                coefficients: input.start.clone(),
-                decision: start_decision,
-                exact_before_bps_hz: before,
-                exact_after_bps_hz: before,
-                sdp_objective_bps_hz: f64::NAN,
-                alpha: PerSide::both(f64::NAN),
-                rank_ratio: PerSide::both(f64::NAN),
-                iterations: 0,
-                status: SrocrStatus::NothingToOptimise,
-                fell_back: false,
-                time: started.elapsed(),
-                trace: Vec::new(),
-                ascent: Vec::new(),
-            });
-        };
-        // `improved` means an extracted point beat a floor of at least the start's rate.
-        let (coefficients, after, decision) = if run.improved {
-            let (rate, decision) = exact(input, &run.best)?;
-            (run.best, rate, decision)
-        } else {
-            (input.start.clone(), before, start_decision)
-        };
-        Ok(SlotBeamforming {
-            fell_back: !run.improved,
-            coefficients,
-            decision,
+    }
+    let (before, start_decision) = exact(input, input.start)?;
+    let run = match (input.kind, s.method) {
+        (SurfaceKind::NoSurface, _) => None,
+        (_, BeamformingMethod::Srocr) => Some(srocr(s, input, before, control)?),
+        (_, BeamformingMethod::Aligned) => Some(crate::aligned::run(input, before)?),
+        (_, BeamformingMethod::Gradient) => {
+            let limits = AscentLimits {
+                relative_tolerance: s.gradient_tolerance,
+                max_iterations: s.gradient_max_iterations,
+            };
+            Some(crate::gradient::run(input, before, limits)?)
+        }
+    };
+    let Some(run) = run else {
+        return Ok(SlotBeamforming {
+            coefficients: input.start.clone(),
+            decision: start_decision,
             exact_before_bps_hz: before,
-            exact_after_bps_hz: after,
-            sdp_objective_bps_hz: run.sdp_objective,
-            alpha: run.alpha,
-            rank_ratio: run.rank_ratio,
-            iterations: run.trace.len() + run.ascent.len(),
-            status: run.status,
+            exact_after_bps_hz: before,
+            sdp_objective_bps_hz: f64::NAN,
+            alpha: PerSide::both(f64::NAN),
+            rank_ratio: PerSide::both(f64::NAN),
+            iterations: 0,
+            status: BeamformingStatus {
+                beamformer: s.method,
+                termination: Termination::NothingToOptimise,
+                solver: None,
+            },
+            fell_back: false,
             time: started.elapsed(),
-            trace: run.trace,
-            ascent: run.ascent,
-        })
-    }
+            trace: Vec::new(),
+            ascent: Vec::new(),
+        });
+    };
+    // `improved` means an extracted point beat a floor of at least the start's rate.
+    let (coefficients, after, decision) = if run.improved {
+        let (rate, decision) = exact(input, &run.best)?;
+        (run.best, rate, decision)
+    } else {
+        (input.start.clone(), before, start_decision)
+    };
+    Ok(SlotBeamforming {
+        fell_back: !run.improved,
+        coefficients,
+        decision,
+        exact_before_bps_hz: before,
+        exact_after_bps_hz: after,
+        sdp_objective_bps_hz: run.sdp_objective,
+        alpha: run.alpha,
+        rank_ratio: run.rank_ratio,
+        iterations: run.trace.len() + run.ascent.len(),
+        status: BeamformingStatus {
+            beamformer: s.method,
+            termination: run.termination,
+            solver: run.solver,
+        },
+        time: started.elapsed(),
+        trace: run.trace,
+        ascent: run.ascent,
+    })
+}
 
-    /// Algorithm 1 for the slot's surface kind (not `NoSurface`).
-    fn srocr(
-        &self,
-        input: &SlotInput<'_>,
-        before: f64,
-        stop: &AtomicBool,
-    ) -> Result<Run, SrocrError> {
-        let elements = input.start.reflection.len();
-        let all: Vec<usize> = (0..elements).collect();
-        let every_element =
-            |diagonal| Layout { active: PerSide::both(all.clone()), diagonal, elements };
-        match input.kind {
-            SurfaceKind::NoSurface | SurfaceKind::EnergySplitting => {
-                self.run(input, &every_element(Diagonal::Coupled), input.start, before, stop)
-            }
-            SurfaceKind::ConventionalPair => {
-                self.run(input, &every_element(Diagonal::Unit), input.start, before, stop)
-            }
-            SurfaceKind::ModeSelection => {
-                let split = every_element(Diagonal::Coupled);
-                let relaxed = self.run(input, &split, input.start, f64::NEG_INFINITY, stop)?;
-                let Rounded { coefficients: rounded, rate: rounded_rate, to_reflection } =
-                    best_rounding(input, &relaxed.best)?;
-                let active = PerSide {
-                    reflection: (0..elements).filter(|&m| to_reflection[m]).collect(),
-                    transmission: (0..elements).filter(|&m| !to_reflection[m]).collect(),
-                };
-                let layout = Layout { active, diagonal: Diagonal::Unit, elements };
-                let mut phases =
-                    self.run(input, &layout, &rounded, rounded_rate.max(before), stop)?;
-                phases.trace.splice(0..0, relaxed.trace);
-                phases.ascent.splice(0..0, relaxed.ascent);
-                if !phases.improved && rounded_rate > before {
-                    (phases.best, phases.improved) = (rounded, true);
-                }
-                Ok(phases)
-            }
+/// Algorithm 1 for the slot's surface kind (not `NoSurface`).
+fn srocr(
+    s: &BeamformingSettings,
+    input: &SlotBeamformingInput<'_>,
+    before: f64,
+    control: &BlockControl<'_>,
+) -> Result<Run, SrocrError> {
+    let elements = input.start.reflection.len();
+    let all: Vec<usize> = (0..elements).collect();
+    let every_element =
+        |diagonal| Layout { active: PerSide::both(all.clone()), diagonal, elements };
+    match input.kind {
+        SurfaceKind::NoSurface | SurfaceKind::EnergySplitting => {
+            run(s, input, &every_element(Diagonal::Coupled), input.start, before, control)
         }
-    }
-
-    /// One SROCR run from `start` over `layout`, keeping the best extracted point whose exact
-    /// rate beats `floor`.
-    fn run(
-        &self,
-        input: &SlotInput<'_>,
-        layout: &Layout,
-        start: &SlotCoefficients,
-        floor: f64,
-        stop: &AtomicBool,
-    ) -> Result<Run, SrocrError> {
-        // The order and powers in force at the start (the caller's unless the start breaks it).
-        let (_, in_force) = exact(input, start)?;
-        let order = &in_force.order;
-        let s = &self.settings;
-        let Lifting { auxiliary, sizes, users: p3_users } = lifting(input, layout, &in_force);
-        // Users on a side without a matrix see only their direct link (constant in P3).
-        let mut taylor: Vec<f64> = input.channel.gains(start)?;
-        let mut best = start.clone();
-        let mut best_rate = floor;
-        let mut improved = false;
-        let mut rule = SrocrRule::new(sizes, s);
-        let mut sdp_objective = f64::NAN;
-        let mut settling = Settling { previous_bps_hz: f64::NAN, floor_bps_hz: None };
-        let mut trace = Vec::new();
-        let mut ascent = Vec::new();
-        let polisher = Polisher::new(&in_force, layout, s);
-        let mut status = SrocrStatus::IterationLimit;
-        for iteration in 0..s.max_iterations {
-            if stop.load(Ordering::Relaxed) {
-                return Err(SrocrError::Stopped);
-            }
-            let outcome = solve(&P3Input {
-                sizes,
-                auxiliary,
-                diagonal: layout.diagonal,
-                users: &p3_users,
-                order: order.as_slice(),
-                taylor_gains: &taylor,
-                srocr: rule.constraints(),
-                tolerance: s.solver_tolerance,
-            })?;
-            let used_alpha = rule.alpha_used();
-            let solution = match outcome {
-                P3::Solved(solution) => solution,
-                P3::Unsolved(conic_status) => {
-                    trace.push(SrocrStep::unsolved(used_alpha, conic_status));
-                    match rule.after_unsolved(iteration == 0, s.delta_floor, conic_status) {
-                        Some(end) => status = end,
-                        None => continue,
-                    }
-                    break;
-                }
+        SurfaceKind::ConventionalPair => {
+            run(s, input, &every_element(Diagonal::Unit), input.start, before, control)
+        }
+        SurfaceKind::ModeSelection => {
+            let split = every_element(Diagonal::Coupled);
+            let relaxed = run(s, input, &split, input.start, f64::NEG_INFINITY, control)?;
+            let Rounded { coefficients: rounded, rate: rounded_rate, to_reflection } =
+                best_rounding(input, &relaxed.best)?;
+            let active = PerSide {
+                reflection: (0..elements).filter(|&m| to_reflection[m]).collect(),
+                transmission: (0..elements).filter(|&m| !to_reflection[m]).collect(),
             };
-            let Some(candidate) = extract(&solution, (sizes, auxiliary), layout, &mut rule) else {
-                status = SrocrStatus::SolverTrouble(starris_conic::Status::NumericalError);
-                break;
-            };
-            let (rate, _) = exact(input, &candidate)?;
-            if rate > best_rate {
-                (best, best_rate, improved) = (candidate.clone(), rate, true);
+            let layout = Layout { active, diagonal: Diagonal::Unit, elements };
+            let mut phases = run(s, input, &layout, &rounded, rounded_rate.max(before), control)?;
+            phases.trace.splice(0..0, relaxed.trace);
+            phases.ascent.splice(0..0, relaxed.ascent);
+            if !phases.improved && rounded_rate > before {
+                (phases.best, phases.improved) = (rounded, true);
             }
-            trace.push(SrocrStep {
-                alpha: used_alpha,
-                status: solution.status,
-                sdp_objective_bps_hz: solution.objective_bps_hz,
-                rank_ratio: rule.ratio_used(),
-                exact_bps_hz: rate,
-            });
-            sdp_objective = solution.objective_bps_hz;
-            set_taylor(&mut taylor, &solution.gains, sizes, &p3_users);
-            let rank_one = rule.tighten(s);
-            let slack = s.objective_tolerance * sdp_objective.abs().max(1.0);
-            if settling.settled(sdp_objective, slack) && rank_one {
-                status = SrocrStatus::Converged;
-                break;
-            }
-            // The Taylor-point SCA converges linearly on a rank-one point; the ascent takes it to
-            // a stationary point of the exact rate in a fraction of one SDP's time.
-            if rank_one && s.rank_one_polish {
-                let polished = polisher.run(input, &candidate, &mut ascent)?;
-                // A gain within the settling slack is no new Taylor point (the SCA is at a fixed
-                // point already); otherwise the next SDP has settled when it finds no more than
-                // P3's objective at the polished point (the SCA step from there gains nothing).
-                if polished.rate > rate + slack {
-                    set_taylor(&mut taylor, &polished.gains, sizes, &p3_users);
-                    settling.floor_bps_hz = Some(polished.at_taylor_bps_hz);
-                    // Centred on a point that breaks P3's order, the constraint would leave P3
-                    // without a feasible point.
-                    if polished.keeps_order {
-                        rule.recentre(layout, auxiliary, &polished.coefficients);
-                    }
-                }
-                if polished.rate > best_rate {
-                    (best, best_rate, improved) = (polished.coefficients, polished.rate, true);
-                }
-            }
+            Ok(phases)
         }
-        let SrocrRule { alpha, ratio, .. } = rule;
-        let plain = Run::without_sdp(best, improved, status, ascent);
-        Ok(Run { sdp_objective, alpha, rank_ratio: ratio, trace, ..plain })
     }
+}
 
-    /// The beamforming block of Algorithm 4: [`Beamformer::optimise_slot`] on every slot of a
-    /// trajectory, on a pool of `threads` threads (slots are independent), each started from the
-    /// best of its own coefficients and its neighbours' (MODEL.md §8).
-    pub fn optimise_block(
-        &self,
-        model: &ChannelModel,
-        trajectory_m: &[[f64; 2]],
-        decisions: &[SlotDecision],
-        threads: usize,
-    ) -> Result<BeamformingBlock, SrocrError> {
-        self.optimise_block_until(model, trajectory_m, decisions, threads, &AtomicBool::new(false))
-    }
-
-    /// [`Beamformer::optimise_block`] that gives up with [`SrocrError::Stopped`] once `stop` is
-    /// set (checked before each slot and each SDP), so that another thread can cancel a block.
-    pub fn optimise_block_until(
-        &self,
-        model: &ChannelModel,
-        trajectory_m: &[[f64; 2]],
-        decisions: &[SlotDecision],
-        threads: usize,
-        stop: &AtomicBool,
-    ) -> Result<BeamformingBlock, SrocrError> {
-        use rayon::prelude::*;
-        let slots = model.scenario().slots();
-        if decisions.len() != slots {
-            return Err(SrocrError::Length {
-                field: "decisions",
-                got: decisions.len(),
-                expected: slots,
-            });
-        }
-        if trajectory_m.len() != slots + 1 {
-            return Err(SrocrError::Length {
-                field: "trajectory_m",
-                got: trajectory_m.len(),
-                expected: slots + 1,
-            });
-        }
-        if threads == 0 {
-            return Err(SrocrError::Threads { threads, reason: "at least one thread is needed" });
-        }
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|_| {
-            SrocrError::Threads { threads, reason: "the thread pool could not be built" }
+/// One SROCR run from `start` over `layout`, keeping the best extracted point whose exact
+/// rate beats `floor`.
+fn run(
+    s: &BeamformingSettings,
+    input: &SlotBeamformingInput<'_>,
+    layout: &Layout,
+    start: &SlotCoefficients,
+    floor: f64,
+    control: &BlockControl<'_>,
+) -> Result<Run, SrocrError> {
+    // The order and powers in force at the start (the caller's unless the start breaks it).
+    let (_, in_force) = exact(input, start)?;
+    let order = &in_force.order;
+    let Lifting { auxiliary, sizes, users: p3_users } = lifting(input, layout, &in_force);
+    // Users on a side without a matrix see only their direct link (constant in P3).
+    let mut taylor: Vec<f64> = input.channel.gains(start)?;
+    let mut best = start.clone();
+    let mut best_rate = floor;
+    let mut improved = false;
+    let mut rule = SrocrRule::new(sizes, s);
+    let mut sdp_objective = f64::NAN;
+    let mut settling = Settling { previous_bps_hz: f64::NAN, floor_bps_hz: None };
+    let mut trace = Vec::new();
+    let mut ascent = Vec::new();
+    let polisher = Polisher::new(&in_force, layout, s);
+    let mut status = (Termination::IterationLimit, None);
+    for iteration in 0..s.max_iterations {
+        control.check()?;
+        let outcome = solve(&P3Input {
+            sizes,
+            auxiliary,
+            diagonal: layout.diagonal,
+            users: &p3_users,
+            order: order.as_slice(),
+            taylor_gains: &taylor,
+            srocr: rule.constraints(),
+            tolerance: s.solver_tolerance,
         })?;
-        let slots = pool.install(|| {
-            (0..slots)
-                .into_par_iter()
-                .map(|n| {
-                    if stop.load(Ordering::Relaxed) {
-                        return Err(SrocrError::Stopped);
-                    }
-                    let channel = model.slot(n, trajectory_m[n])?;
-                    let own = SlotInput::from_decision(
-                        &channel,
-                        model.kind(),
-                        &decisions[n],
-                        model.noise_power(),
-                    );
-                    let start = best_start(&own, decisions, n)?;
-                    let input = SlotInput::from_decision(
-                        &channel,
-                        model.kind(),
-                        &start,
-                        model.noise_power(),
-                    );
-                    self.optimise_slot_until(&input, stop)
-                })
-                .collect::<Result<Vec<_>, _>>()
-        })?;
-        Ok(BeamformingBlock { slots })
+        let used_alpha = rule.alpha_used();
+        let solution = match outcome {
+            P3::Solved(solution) => solution,
+            P3::Unsolved(conic_status) => {
+                trace.push(SrocrStep::unsolved(used_alpha, conic_status));
+                match rule.after_unsolved(iteration == 0, s.delta_floor, conic_status) {
+                    Some(end) => status = end,
+                    None => continue,
+                }
+                break;
+            }
+        };
+        let Some(candidate) = extract(&solution, (sizes, auxiliary), layout, &mut rule) else {
+            status = (Termination::SolverTrouble, Some(starris_conic::Status::NumericalError));
+            break;
+        };
+        let (rate, _) = exact(input, &candidate)?;
+        if rate > best_rate {
+            (best, best_rate, improved) = (candidate.clone(), rate, true);
+        }
+        trace.push(SrocrStep {
+            alpha: used_alpha,
+            status: solution.status,
+            sdp_objective_bps_hz: solution.objective_bps_hz,
+            rank_ratio: rule.ratio_used(),
+            exact_bps_hz: rate,
+        });
+        sdp_objective = solution.objective_bps_hz;
+        set_taylor(&mut taylor, &solution.gains, sizes, &p3_users);
+        let rank_one = rule.tighten(s);
+        let slack = s.objective_tolerance * sdp_objective.abs().max(1.0);
+        if settling.settled(sdp_objective, slack) && rank_one {
+            status = (Termination::Converged, None);
+            break;
+        }
+        // The Taylor-point SCA converges linearly on a rank-one point; the ascent takes it to
+        // a stationary point of the exact rate in a fraction of one SDP's time.
+        if rank_one && s.rank_one_polish {
+            let polished = polisher.run(input, &candidate, &mut ascent)?;
+            // A gain within the settling slack is no new Taylor point (the SCA is at a fixed
+            // point already); otherwise the next SDP has settled when it finds no more than
+            // P3's objective at the polished point (the SCA step from there gains nothing).
+            if polished.rate > rate + slack {
+                set_taylor(&mut taylor, &polished.gains, sizes, &p3_users);
+                settling.floor_bps_hz = Some(polished.at_taylor_bps_hz);
+                // Centred on a point that breaks P3's order, the constraint would leave P3
+                // without a feasible point.
+                if polished.keeps_order {
+                    rule.recentre(layout, auxiliary, &polished.coefficients);
+                }
+            }
+            if polished.rate > best_rate {
+                (best, best_rate, improved) = (polished.coefficients, polished.rate, true);
+            }
+        }
     }
+    let SrocrRule { alpha, ratio, .. } = rule;
+    let (termination, solver) = status;
+    let plain = Run::without_sdp(best, improved, termination, ascent);
+    Ok(Run { sdp_objective, alpha, rank_ratio: ratio, solver, trace, ..plain })
 }
 
 /// P3's lifting of one slot: which sides have the auxiliary coordinate t, each side's matrix
@@ -608,7 +375,7 @@ struct Lifting {
     users: Vec<P3User>,
 }
 
-fn lifting(input: &SlotInput<'_>, layout: &Layout, in_force: &SlotDecision) -> Lifting {
+fn lifting(input: &SlotBeamformingInput<'_>, layout: &Layout, in_force: &SlotDecision) -> Lifting {
     let (order, powers_w) = (&in_force.order, &in_force.powers_w[..]);
     let users = order.len();
     let sides = &input.channel.sides;
@@ -710,12 +477,12 @@ impl SrocrRule {
         first: bool,
         floor: f64,
         conic_status: starris_conic::Status,
-    ) -> Option<SrocrStatus> {
+    ) -> Option<(Termination, Option<starris_conic::Status>)> {
         // Without an SROCR constraint to loosen, a failed step is the solver's.
         if first || self.alpha.iter().all(|&a| a == 0.0) {
-            return Some(SrocrStatus::SolverTrouble(conic_status));
+            return Some((Termination::SolverTrouble, Some(conic_status)));
         }
-        self.loosen(floor).then_some(SrocrStatus::DeltaFloor)
+        self.loosen(floor).then_some((Termination::DeltaFloor, None))
     }
 
     /// After an infeasible step: keep the previous E, halve Δ; true when Δ fell below `floor`.
@@ -757,24 +524,6 @@ impl SrocrRule {
             .into_iter()
             .all(|p| self.sizes[p] == 0 || 1.0 - self.ratio[p] <= s.rank_tolerance)
     }
-}
-
-/// The start of slot `n`: the best by exact sum rate of its own coefficients and those of slots
-/// n − 1 and n + 1, its own kept on ties (a hovering UAV's slots share their best local optimum).
-fn best_start(
-    own: &SlotInput<'_>,
-    decisions: &[SlotDecision],
-    n: usize,
-) -> Result<SlotDecision, SrocrError> {
-    let (mut best_rate, mut best) = exact(own, own.start)?;
-    for neighbour in [n.checked_sub(1), Some(n + 1)].into_iter().flatten() {
-        let Some(decision) = decisions.get(neighbour) else { continue };
-        let (rate, candidate) = exact(own, &decision.coefficients)?;
-        if rate > best_rate {
-            (best_rate, best) = (rate, candidate);
-        }
-    }
-    Ok(best)
 }
 
 /// The point SROCR extracts from a solved P3: each side's principal eigenvector, scaled back by

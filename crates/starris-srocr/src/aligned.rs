@@ -2,10 +2,11 @@
 //! that side's users' direct link; the energy split (one β for every element) or the element
 //! assignment is then searched on the exact sum rate. No solver; O(K_r·K_t·K·M) per slot.
 
-use starris_channel::{Complex64, PerSide, Side, SlotCoefficients, SurfaceKind};
+use starris_channel::{Complex64, PerSide, Side, SlotCoefficients, SurfaceKind, Termination};
 
 use crate::error::SrocrError;
-use crate::slot::{Run, SlotInput, SrocrStatus, exact, exact_rate};
+use crate::outcome::SlotBeamformingInput;
+use crate::slot::{Run, exact, exact_rate};
 
 /// Points of the grid on the common β^r before its golden-section refinement.
 const SPLIT_GRID: usize = 20;
@@ -21,19 +22,22 @@ pub(crate) struct Candidate {
 }
 
 /// `aligned` on one slot for its surface kind (not `NoSurface`).
-pub(crate) fn run(input: &SlotInput<'_>, before: f64) -> Result<Run, SrocrError> {
+pub(crate) fn run(input: &SlotBeamformingInput<'_>, before: f64) -> Result<Run, SrocrError> {
     let found = best(input, input.kind)?;
     Ok(Run::without_sdp(
         found.coefficients,
         found.rate > before,
-        SrocrStatus::ClosedForm,
+        Termination::ClosedForm,
         Vec::new(),
     ))
 }
 
 /// The best aligned candidate of `kind` (energy splitting, mode selection or the pair) on the
 /// slot's channel, by exact sum rate. The first best is kept on ties.
-pub(crate) fn best(input: &SlotInput<'_>, kind: SurfaceKind) -> Result<Candidate, SrocrError> {
+pub(crate) fn best(
+    input: &SlotBeamformingInput<'_>,
+    kind: SurfaceKind,
+) -> Result<Candidate, SrocrError> {
     let candidates = PerSide::from_fn(|side| phase_candidates(input, side));
     let mut found: Option<Candidate> = None;
     for theta_r in &candidates.reflection {
@@ -72,7 +76,7 @@ pub(crate) fn best(input: &SlotInput<'_>, kind: SurfaceKind) -> Result<Candidate
 /// The phase vectors of one side: per user on the side θ_m = arg h_k − arg c_km (the cascade
 /// co-phased with the direct link, or with itself when h_k = 0); zero phases when no user is
 /// there.
-fn phase_candidates(input: &SlotInput<'_>, side: Side) -> Vec<Vec<f64>> {
+fn phase_candidates(input: &SlotBeamformingInput<'_>, side: Side) -> Vec<Vec<f64>> {
     let length = input.start.side(side).len();
     let channel = input.channel;
     let users: Vec<Vec<f64>> = (0..channel.sides.len())
@@ -85,7 +89,10 @@ fn phase_candidates(input: &SlotInput<'_>, side: Side) -> Vec<Vec<f64>> {
 /// Energy splitting with one β^r for every element: the best of a grid on [0, 1], refined by a
 /// golden-section search in the grid cells beside it (kept only if strictly better). With the
 /// phases fixed, g_k = h_k + √β^p · Σ_m c_km e^{jθ^p_m}, so each β costs O(K).
-fn split_search(input: &SlotInput<'_>, theta: &PerSide<Vec<f64>>) -> Result<Candidate, SrocrError> {
+fn split_search(
+    input: &SlotBeamformingInput<'_>,
+    theta: &PerSide<Vec<f64>>,
+) -> Result<Candidate, SrocrError> {
     let channel = input.channel;
     let sums: Vec<Complex64> = (0..channel.direct.len())
         .map(|k| {
@@ -171,7 +178,7 @@ pub(crate) fn assignment(theta: &PerSide<Vec<f64>>, to_reflection: &[bool]) -> S
 /// that raises the exact sum rate, pass after pass until a pass moves nothing (at most
 /// `max_passes`). The gains are updated in O(K) per move. Returns the rate reached.
 pub(crate) fn flip_search(
-    input: &SlotInput<'_>,
+    input: &SlotBeamformingInput<'_>,
     theta: &PerSide<Vec<f64>>,
     to_reflection: &mut [bool],
     max_passes: usize,

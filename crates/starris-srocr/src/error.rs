@@ -29,17 +29,9 @@ pub enum SrocrError {
         /// The expected length.
         expected: usize,
     },
-    /// A thread count of zero, or a pool that could not be built.
-    #[error("cannot run on {threads} threads: {reason}")]
-    Threads {
-        /// The count asked for.
-        threads: usize,
-        /// Why not.
-        reason: &'static str,
-    },
-    /// The caller's stop flag was set before the block finished (no result).
-    #[error("stopped before the block finished")]
-    Stopped,
+    /// The block's control: the stop flag was set (no result), or its threads could not run.
+    #[error(transparent)]
+    Control(#[from] starris_channel::ControlError),
     /// The channel model refused a query (bad coefficients, powers or order).
     #[error(transparent)]
     Channel(#[from] starris_channel::ChannelError),

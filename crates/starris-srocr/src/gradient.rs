@@ -5,11 +5,12 @@
 
 use std::collections::VecDeque;
 
-use starris_channel::{Complex64, PerSide, Side, SlotCoefficients, SurfaceKind};
+use starris_channel::{Complex64, PerSide, Side, SlotCoefficients, SurfaceKind, Termination};
 
 use crate::aligned::{self, FLIP_PASSES, flip_search};
 use crate::error::SrocrError;
-use crate::slot::{AscentStart, AscentStep, Run, SlotInput, SrocrStatus, best_rounding, exact};
+use crate::outcome::{AscentStart, AscentStep, SlotBeamformingInput};
+use crate::slot::{Run, best_rounding, exact};
 
 /// Curvature pairs L-BFGS keeps.
 const MEMORY: usize = 7;
@@ -31,7 +32,7 @@ pub(crate) struct AscentLimits {
 
 /// `gradient` on one slot for its surface kind (not `NoSurface`).
 pub(crate) fn run(
-    input: &SlotInput<'_>,
+    input: &SlotBeamformingInput<'_>,
     before: f64,
     settings: AscentLimits,
 ) -> Result<Run, SrocrError> {
@@ -106,14 +107,14 @@ pub(crate) fn run(
             consider(found.candidate);
         }
     }
-    let status = if converged { SrocrStatus::Converged } else { SrocrStatus::IterationLimit };
+    let status = if converged { Termination::Converged } else { Termination::IterationLimit };
     Ok(Run::without_sdp(best.coefficients, best.rate > before, status, ascent))
 }
 
 /// The ascent of `srocr`'s `rank_one_polish` from a rank-one point of Algorithm 1 over the
 /// same feasible set; never below `from` by the exact sum rate.
 pub(crate) fn polish(
-    input: &SlotInput<'_>,
+    input: &SlotBeamformingInput<'_>,
     parametrisation: &Parametrisation,
     from: &SlotCoefficients,
     settings: AscentLimits,
@@ -203,7 +204,7 @@ impl Parametrisation {
 /// Σ_k log2(P_k S_k + σ²) − log2(I_k S_k + σ²), with S_k = |g_k|², I_k the power decoded after k
 /// and P_k = p_k + I_k (MODEL.md §2).
 pub(crate) struct SlotRate<'a> {
-    input: &'a SlotInput<'a>,
+    input: &'a SlotBeamformingInput<'a>,
     parametrisation: &'a Parametrisation,
     lengths: PerSide<usize>,
     after_w: Vec<f64>,
@@ -211,7 +212,7 @@ pub(crate) struct SlotRate<'a> {
 
 impl<'a> SlotRate<'a> {
     pub(crate) fn new(
-        input: &'a SlotInput<'a>,
+        input: &'a SlotBeamformingInput<'a>,
         parametrisation: &'a Parametrisation,
     ) -> SlotRate<'a> {
         let mut after_w = vec![0.0; input.powers_w.len()];
@@ -298,7 +299,7 @@ struct Ascended {
 /// less than the relative tolerance, when no step increases the objective, or at the
 /// cap. Each iteration is recorded in `trace`.
 fn ascend(
-    input: &SlotInput<'_>,
+    input: &SlotBeamformingInput<'_>,
     parametrisation: &Parametrisation,
     from: &SlotCoefficients,
     start: AscentStart,
@@ -447,7 +448,7 @@ mod tests {
     #[test]
     fn the_gradient_matches_central_differences() {
         let (channel, powers, order, start) = slot(5, 6);
-        let input = SlotInput {
+        let input = SlotBeamformingInput {
             channel: &channel,
             kind: SurfaceKind::EnergySplitting,
             start: &start,
@@ -484,7 +485,7 @@ mod tests {
     #[test]
     fn the_objective_is_the_exact_rate_in_a_feasible_order() {
         let (channel, powers, order, start) = slot(4, 5);
-        let input = SlotInput {
+        let input = SlotBeamformingInput {
             channel: &channel,
             kind: SurfaceKind::EnergySplitting,
             start: &start,

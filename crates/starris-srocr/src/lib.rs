@@ -9,7 +9,7 @@
 //! Every extracted rank-one point ([`principal`]) is evaluated with the exact rates of
 //! `starris-channel`, and a slot's result is never worse than its start. The three surface kinds
 //! of MODEL.md §6 (energy splitting, mode selection, the conventional pair) share the loop; slots
-//! run in parallel ([`Beamformer::optimise_block`]). Two fast beamformers without an SDP,
+//! run in parallel (the block contract, [`starris_channel::BlockOptimiser`]). Two fast beamformers without an SDP,
 //! `aligned` (closed form) and `gradient` (L-BFGS on the exact rate), are selected by
 //! [`BeamformingSettings::method`] ([`BeamformingMethod`]).
 
@@ -20,17 +20,22 @@ pub struct ReadmeExamples;
 
 mod algorithm;
 mod aligned;
+mod block;
 mod error;
 mod extract;
 mod gradient;
+mod outcome;
 mod p3;
+mod settings;
 mod slot;
 mod taylor;
 
-pub use algorithm::{Beamformer, BeamformingMethod, BeamformingSettings};
+pub use block::Beamformer;
 pub use error::SrocrError;
 pub use extract::{Principal, coefficients_from, principal};
-pub use slot::{
-    AscentStart, AscentStep, BeamformingBlock, SlotBeamforming, SlotInput, SrocrStatus, SrocrStep,
+pub use outcome::{
+    AscentStart, AscentStep, BeamformingReport, BeamformingStatus, SlotBeamforming,
+    SlotBeamformingInput, SrocrStep,
 };
+pub use settings::{BeamformingMethod, BeamformingSettings};
 pub use taylor::{RateSlopes, rate_bound, rate_slopes, rate_tangent};

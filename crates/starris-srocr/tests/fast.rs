@@ -2,10 +2,11 @@
 //! output never below the start on random slots, and their settings.
 
 use proptest::prelude::*;
+use starris_channel::Termination;
 use starris_channel::{
     Complex64, DecodingOrder, Side, SlotChannel, SlotCoefficients, SurfaceKind, sic_rates_bps_hz,
 };
-use starris_srocr::{BeamformingMethod, BeamformingSettings, SlotInput, SrocrError, SrocrStatus};
+use starris_srocr::{BeamformingMethod, BeamformingSettings, SlotBeamformingInput, SrocrError};
 
 const FAST: [BeamformingMethod; 2] = [BeamformingMethod::Aligned, BeamformingMethod::Gradient];
 const KINDS: [SurfaceKind; 3] =
@@ -65,7 +66,7 @@ fn single_user_slots_reach_the_closed_form() {
                 let optimum = (1.0 + power * modulus * modulus / noise).log2();
                 let order = DecodingOrder::by_gain(&[1.0]);
                 for method in FAST {
-                    let input = SlotInput {
+                    let input = SlotBeamformingInput {
                         channel: &channel,
                         kind,
                         start: &start,
@@ -160,7 +161,7 @@ fn check_random_slot(
     (channel, start, powers, noise): (SlotChannel, SlotCoefficients, Vec<f64>, f64),
 ) -> Result<(), TestCaseError> {
     let order = DecodingOrder::by_gain(&channel.gains(&start).unwrap());
-    let input = SlotInput {
+    let input = SlotBeamformingInput {
         channel: &channel,
         kind,
         start: &start,
@@ -182,10 +183,11 @@ fn check_random_slot(
                 .sum();
         prop_assert!((rate - out.exact_after_bps_hz).abs() <= 1e-12 * rate.max(1.0));
         let expected_status = match method {
-            BeamformingMethod::Aligned => SrocrStatus::ClosedForm,
-            _ => SrocrStatus::Converged,
+            BeamformingMethod::Aligned => Termination::ClosedForm,
+            _ => Termination::Converged,
         };
-        prop_assert_eq!(out.status, expected_status);
+        prop_assert_eq!(out.status.termination, expected_status);
+        prop_assert_eq!(out.status.beamformer, method);
         prop_assert_eq!(out.iterations, out.ascent.len());
         prop_assert!(out.trace.is_empty());
     }

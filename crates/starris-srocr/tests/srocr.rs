@@ -5,12 +5,13 @@ mod common;
 
 use proptest::prelude::*;
 use starris_channel::{
-    Complex64, DecodingOrder, Scenario, Side, SlotCoefficients, SurfaceKind, User, sic_rates_bps_hz,
+    BlockControl, BlockInput, BlockOptimiser, ChannelError, Complex64, ControlError, DecodingOrder,
+    Scenario, Side, SlotCoefficients, SurfaceKind, User, sic_rates_bps_hz,
 };
 use starris_conic::{Mat, c64};
 use starris_srocr::{
-    BeamformingSettings, SlotInput, SrocrError, coefficients_from, principal, rate_bound,
-    rate_tangent,
+    BeamformingSettings, SlotBeamformingInput, SrocrError, coefficients_from, principal,
+    rate_bound, rate_tangent,
 };
 
 proptest! {
@@ -176,7 +177,7 @@ fn small_cases_match_a_multistart_search() {
         let start = SlotCoefficients::initial(SurfaceKind::EnergySplitting, per_side);
         let order = DecodingOrder::by_gain(&channel.gains(&start).unwrap());
         let result = beamformer
-            .optimise_slot(&SlotInput {
+            .optimise_slot(&SlotBeamformingInput {
                 channel: &channel,
                 kind: SurfaceKind::EnergySplitting,
                 start: &start,
@@ -212,7 +213,7 @@ fn without_direct_links_srocr_reaches_rank_one() {
             assert!(channel.direct.iter().all(|h| h.norm() == 0.0));
             let start = SlotCoefficients::initial(kind, per_side);
             let order = DecodingOrder::by_gain(&channel.gains(&start).unwrap());
-            let input = SlotInput {
+            let input = SlotBeamformingInput {
                 channel: &channel,
                 kind,
                 start: &start,
@@ -254,7 +255,14 @@ fn default_scenario_along_the_straight_line() {
         [SurfaceKind::EnergySplitting, SurfaceKind::ModeSelection, SurfaceKind::ConventionalPair]
     {
         let (model, line, decisions) = common::straight_line(Scenario::paper(), kind);
-        let slots = beamformer.optimise_block(&model, &line, &decisions, 2).unwrap().slots;
+        let slots = beamformer
+            .propose(
+                &BlockInput::new(&model, &line, &decisions).unwrap(),
+                &BlockControl::new(2).unwrap(),
+            )
+            .unwrap()
+            .report
+            .slots;
         for (n, slot) in slots.iter().enumerate() {
             assert!(slot.exact_after_bps_hz >= slot.exact_before_bps_hz, "{kind:?}: {slot:?}");
             // The stored rate is the exact rate of the stored coefficients, order and powers.
@@ -306,24 +314,22 @@ fn malformed_inputs_are_refused() {
     let beamformer = BeamformingSettings::default().validate().unwrap();
     let (model, line, decisions) =
         common::straight_line(Scenario::paper(), SurfaceKind::EnergySplitting);
-    assert!(matches!(
-        beamformer.optimise_block(&model, &line, &decisions[1..], 1),
-        Err(SrocrError::Length { field: "decisions", .. })
-    ));
-    assert!(matches!(
-        beamformer.optimise_block(&model, &line[1..], &decisions, 1),
-        Err(SrocrError::Length { field: "trajectory_m", .. })
-    ));
-    assert!(matches!(
-        beamformer.optimise_block(&model, &line, &decisions, 0),
-        Err(SrocrError::Threads { threads: 0, .. })
-    ));
+    let field = |e: ChannelError| e.field().map(str::to_owned);
+    assert_eq!(
+        BlockInput::new(&model, &line, &decisions[1..]).map_err(field).err(),
+        Some(Some("decisions".to_owned()))
+    );
+    assert_eq!(
+        BlockInput::new(&model, &line[1..], &decisions).map_err(field).err(),
+        Some(Some("trajectory_m".to_owned()))
+    );
+    assert!(matches!(BlockControl::new(0), Err(ControlError::Threads { threads: 0, .. })));
     let channel = model.slot(0, line[0]).unwrap();
     let d = &decisions[0];
     let short =
         SlotCoefficients { reflection: vec![Complex64::new(1.0, 0.0); 3], transmission: vec![] };
     let error = beamformer
-        .optimise_slot(&SlotInput {
+        .optimise_slot(&SlotBeamformingInput {
             channel: &channel,
             kind: SurfaceKind::EnergySplitting,
             start: &short,
@@ -334,7 +340,7 @@ fn malformed_inputs_are_refused() {
         .unwrap_err();
     assert!(matches!(error, SrocrError::Channel(_)), "{error}");
     let error = beamformer
-        .optimise_slot(&SlotInput {
+        .optimise_slot(&SlotBeamformingInput {
             channel: &channel,
             kind: SurfaceKind::EnergySplitting,
             start: &d.coefficients,
@@ -368,7 +374,7 @@ fn srocr_constraint_holds_when_it_is_imposed() {
     for n in [0, 15, 29] {
         let channel = model.slot(n, line[n]).unwrap();
         let result = beamformer
-            .optimise_slot(&SlotInput::from_decision(
+            .optimise_slot(&SlotBeamformingInput::from_decision(
                 &channel,
                 SurfaceKind::EnergySplitting,
                 &decisions[n],
@@ -426,14 +432,21 @@ fn hovering_slots_start_from_their_best_neighbour() {
         sic_rates_bps_hz(&gains, &powers, &planted[0].order, 1.0).unwrap().iter().sum();
     let beamformer = BeamformingSettings::default().validate().unwrap();
     let alone = beamformer
-        .optimise_slot(&SlotInput::from_decision(&channel, kind, &plain[1], 1.0))
+        .optimise_slot(&SlotBeamformingInput::from_decision(&channel, kind, &plain[1], 1.0))
         .unwrap();
     assert!(
         alone.exact_after_bps_hz < neighbour,
         "from its own start: {} vs {neighbour}",
         alone.exact_after_bps_hz
     );
-    let slots = beamformer.optimise_block(&model, &hover, &planted, 2).unwrap().slots;
+    let slots = beamformer
+        .propose(
+            &BlockInput::new(&model, &hover, &planted).unwrap(),
+            &BlockControl::new(2).unwrap(),
+        )
+        .unwrap()
+        .report
+        .slots;
     assert!(slots[1].exact_after_bps_hz >= neighbour, "{:?} below {neighbour}", slots[1]);
 }
 
@@ -479,11 +492,11 @@ fn the_rank_one_polish_ends_where_the_creep_would_not() {
     let (model, line, decisions) = common::straight_line(scenario, kind);
     let n = 12;
     let channel = model.slot(n, line[n]).unwrap();
-    let input = SlotInput::from_decision(&channel, kind, &decisions[n], 1.0);
+    let input = SlotBeamformingInput::from_decision(&channel, kind, &decisions[n], 1.0);
     let run = |settings: BeamformingSettings| settings.validate().unwrap().optimise_slot(&input);
     let polished = run(BeamformingSettings::default()).unwrap();
     let letter = run(BeamformingSettings { rank_one_polish: false, ..Default::default() }).unwrap();
-    assert_eq!(polished.status, starris_srocr::SrocrStatus::Converged);
+    assert_eq!(polished.status.termination, starris_channel::Termination::Converged);
     assert!(!polished.ascent.is_empty() && letter.ascent.is_empty());
     assert!(
         polished.trace.len() * 4 <= letter.trace.len(),
@@ -513,7 +526,7 @@ fn the_polish_holds_the_constraint_that_brought_a_side_to_rank_one() {
     let (mut held, mut capped) = (0, 0);
     for n in [0, 7, 13] {
         let channel = model.slot(n, line[n]).unwrap();
-        let input = SlotInput::from_decision(&channel, kind, &decisions[n], 1.0);
+        let input = SlotBeamformingInput::from_decision(&channel, kind, &decisions[n], 1.0);
         let result = settings.optimise_slot(&input).unwrap();
         assert!(result.exact_after_bps_hz >= result.exact_before_bps_hz, "slot {n}");
         for (i, step) in result.trace.iter().enumerate() {

@@ -13,11 +13,20 @@ fn trajectory(c: &mut Criterion) {
     group.sample_size(20);
     let one_step = TrajectorySettings { max_iterations: 1, ..TrajectorySettings::default() };
     group.bench_function("step/N30_K5", |b| {
-        b.iter(|| one_step.validate().unwrap().optimise_block(&model, &line, &decisions).unwrap())
+        b.iter(|| {
+            one_step
+                .validate()
+                .map(|o| common::propose(&o, &model, &line, &decisions).unwrap())
+                .unwrap()
+        })
     });
     let full = TrajectorySettings::default();
     group.bench_function("algorithm2/N30_K5", |b| {
-        b.iter(|| full.validate().unwrap().optimise_block(&model, &line, &decisions).unwrap())
+        b.iter(|| {
+            full.validate()
+                .map(|o| common::propose(&o, &model, &line, &decisions).unwrap())
+                .unwrap()
+        })
     });
     group.finish();
 }

@@ -10,10 +10,10 @@ fn main() {
     let started = std::time::Instant::now();
     let result = starris_trajectory::TrajectorySettings::default()
         .validate()
-        .and_then(|trajectory| trajectory.optimise_block(&model, &line, &decisions))
+        .and_then(|o| common::propose(&o, &model, &line, &decisions))
         .expect("the default scenario is valid");
     let elapsed = started.elapsed();
-    for step in &result.trace {
+    for step in &result.report.trace {
         println!(
             "r = {:8.4} m  surrogate {:10.4}  exact {:10.4}  resorted {:2}  {:?}",
             step.trust_radius_m,
@@ -26,17 +26,17 @@ fn main() {
     let n = s.slots() as f64;
     println!(
         "straight line {:.4} bit/s/Hz ({:.4} per slot), optimised {:.4} ({:.4} per slot): +{:.2}%",
-        result.initial_objective_bps_hz,
-        result.initial_objective_bps_hz / n,
-        result.objective_bps_hz,
-        result.objective_bps_hz / n,
-        100.0 * (result.objective_bps_hz / result.initial_objective_bps_hz - 1.0)
+        result.report.initial_objective_bps_hz,
+        result.report.initial_objective_bps_hz / n,
+        result.report.objective_bps_hz,
+        result.report.objective_bps_hz / n,
+        100.0 * (result.report.objective_bps_hz / result.report.initial_objective_bps_hz - 1.0)
     );
     let violation = starris_trajectory::trajectory_violation(&s, &result.trajectory_m);
     println!(
         "status {:?}, {} P6 solves, {:.1} ms, largest violation {:.2e} m",
-        result.status,
-        result.trace.len(),
+        result.report.termination,
+        result.report.trace.len(),
         elapsed.as_secs_f64() * 1e3,
         violation.largest_m()
     );

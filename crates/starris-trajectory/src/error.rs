@@ -3,16 +3,6 @@
 /// Why a trajectory problem was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TrajectoryError {
-    /// A list of the wrong length (slot decisions, trajectory points, powers).
-    #[error("{field} has length {got}, expected {expected}")]
-    Length {
-        /// The field.
-        field: &'static str,
-        /// Its length.
-        got: usize,
-        /// The expected length.
-        expected: usize,
-    },
     /// NaN or infinite where a finite number is needed.
     #[error("{field}[{index}] = {value} is not finite")]
     NotFinite {
@@ -39,6 +29,9 @@ pub enum TrajectoryError {
         /// The largest violation, in normalised gain units.
         violation: f64,
     },
+    /// The block's control: the stop flag was set (no result).
+    #[error(transparent)]
+    Control(#[from] starris_channel::ControlError),
     /// Invalid settings.
     #[error("setting {field} = {value} is out of range: {reason}")]
     InvalidSetting {

@@ -8,7 +8,7 @@
 //! theirs (eq. 17, for the order constraints), and the rate by its tangent with the factor W
 //! (eq. 16). MODEL.md §4 corrects the letter: P6 keeps W in its objective, and since F can be
 //! negative the surrogate is not a lower bound, so every step is judged by the exact objective
-//! under a trust region ([`TrajectoryOptimiser::optimise_block`]). Returned trajectories satisfy P4's
+//! under a trust region (the block contract, [`starris_channel::BlockOptimiser`]). Returned trajectories satisfy P4's
 //! constraints ([`trajectory_violation`]).
 
 /// The examples of this crate's README.md, compiled and run as doc tests.
@@ -16,14 +16,16 @@
 #[doc = include_str!("../README.md")]
 pub struct ReadmeExamples;
 
+mod algorithm;
+mod block;
 mod bounds;
 mod error;
-mod sca;
+mod outcome;
+mod settings;
 
+pub use block::TrajectoryOptimiser;
 pub use bounds::{Exponents, GainModel, GainSlopes, square_tangent};
 pub use error::TrajectoryError;
-pub use sca::{
-    StepOutcome, TrajectoryBlock, TrajectoryOptimiser, TrajectorySettings, TrajectoryStatus,
-    TrajectoryStep,
-};
+pub use outcome::{StepOutcome, TrajectoryReport, TrajectoryStep};
+pub use settings::TrajectorySettings;
 pub use starris_channel::{TrajectoryViolation, trajectory_violation};

@@ -3,10 +3,10 @@
 mod common;
 
 use proptest::prelude::*;
-use starris_channel::{ChannelError, Scenario};
+use starris_channel::{ChannelError, Scenario, Termination};
 use starris_trajectory::{
     Exponents, GainModel, GainSlopes, StepOutcome, TrajectoryError, TrajectorySettings,
-    TrajectoryStatus, square_tangent, trajectory_violation,
+    square_tangent, trajectory_violation,
 };
 
 const EXPONENTS: Exponents = Exponents { uav_user: 3.0, uav_surface: 2.0 };
@@ -70,18 +70,26 @@ fn default_scenario_beats_the_straight_line() {
     let (s, model, line, decisions) = common::held_decisions(Scenario::paper());
     let result = TrajectorySettings::default()
         .validate()
-        .and_then(|o| o.optimise_block(&model, &line, &decisions))
+        .and_then(|o| common::propose(&o, &model, &line, &decisions))
         .unwrap();
-    assert_ne!(result.status, TrajectoryStatus::IterationLimit, "{:?}", result.trace);
+    assert_ne!(result.report.termination, Termination::IterationLimit, "{:?}", result.report.trace);
     assert!(trajectory_violation(&s, &result.trajectory_m).largest_m() <= 1e-6);
-    let mut accepted = vec![result.initial_objective_bps_hz];
+    let mut accepted = vec![result.report.initial_objective_bps_hz];
     accepted.extend(
-        result.trace.iter().filter(|t| t.outcome == StepOutcome::Accepted).map(|t| t.exact_bps_hz),
+        result
+            .report
+            .trace
+            .iter()
+            .filter(|t| t.outcome == StepOutcome::Accepted)
+            .map(|t| t.exact_bps_hz),
     );
     assert!(accepted.windows(2).all(|w| w[1] >= w[0]), "{accepted:?}");
-    assert_eq!(*accepted.last().unwrap(), result.objective_bps_hz);
+    assert_eq!(*accepted.last().unwrap(), result.report.objective_bps_hz);
     // A real gain, not rounding (measured +22.6%: `cargo run --release --example straight_line`).
-    assert!(result.objective_bps_hz > result.initial_objective_bps_hz * 1.05, "{result:?}");
+    assert!(
+        result.report.objective_bps_hz > result.report.initial_objective_bps_hz * 1.05,
+        "{result:?}"
+    );
 }
 
 #[test]
@@ -89,14 +97,11 @@ fn mismatched_slot_counts() {
     let (_, model, line, decisions) = common::held_decisions(Scenario::paper());
     let s = TrajectorySettings::default();
     let error =
-        s.validate().and_then(|o| o.optimise_block(&model, &line, &decisions[1..])).unwrap_err();
-    assert!(matches!(error, TrajectoryError::Length { field: "decisions", got: 29, expected: 30 }));
+        s.validate().and_then(|o| common::propose(&o, &model, &line, &decisions[1..])).unwrap_err();
+    assert_eq!(error.to_string(), "invalid decisions: has length 29, expected 30");
     let error =
-        s.validate().and_then(|o| o.optimise_block(&model, &line[1..], &decisions)).unwrap_err();
-    assert!(matches!(
-        error,
-        TrajectoryError::Length { field: "trajectory_m", got: 30, expected: 31 }
-    ));
+        s.validate().and_then(|o| common::propose(&o, &model, &line[1..], &decisions)).unwrap_err();
+    assert_eq!(error.to_string(), "invalid trajectory_m: has length 30, expected 31");
 }
 
 #[test]
@@ -105,15 +110,18 @@ fn nan_and_infeasible_starts() {
     let s = TrajectorySettings::default();
     let mut bad = line.clone();
     bad[3][1] = f64::NAN;
-    let error = s.validate().and_then(|o| o.optimise_block(&model, &bad, &decisions)).unwrap_err();
+    let error =
+        s.validate().and_then(|o| common::propose(&o, &model, &bad, &decisions)).unwrap_err();
     assert!(matches!(error, TrajectoryError::NotFinite { field: "trajectory_m", index: 7, .. }));
     let mut bad = line.clone();
     bad[3][1] += 30.0; // a 47 m step next to a 25 m limit
-    let error = s.validate().and_then(|o| o.optimise_block(&model, &bad, &decisions)).unwrap_err();
+    let error =
+        s.validate().and_then(|o| common::propose(&o, &model, &bad, &decisions)).unwrap_err();
     assert!(matches!(error, TrajectoryError::InfeasibleStart { what: "step length (7c)", .. }));
     let mut bad = line.clone();
     bad[0][0] += 1.0;
-    let error = s.validate().and_then(|o| o.optimise_block(&model, &bad, &decisions)).unwrap_err();
+    let error =
+        s.validate().and_then(|o| common::propose(&o, &model, &bad, &decisions)).unwrap_err();
     assert!(matches!(error, TrajectoryError::InfeasibleStart { what: "endpoints (7b)", .. }));
 }
 
@@ -123,10 +131,12 @@ fn powers_or_orders_that_do_not_fit() {
     let s = TrajectorySettings::default();
     let reversed: Vec<usize> = decisions[4].order.as_slice().iter().rev().copied().collect();
     decisions[4].order = starris_channel::DecodingOrder::from_indices(reversed, 5).unwrap();
-    let error = s.validate().and_then(|o| o.optimise_block(&model, &line, &decisions)).unwrap_err();
+    let error =
+        s.validate().and_then(|o| common::propose(&o, &model, &line, &decisions)).unwrap_err();
     assert!(matches!(error, TrajectoryError::GainOrder { slot: 4, .. }), "{error}");
     decisions[4].powers_w[0] = f64::NAN;
-    let error = s.validate().and_then(|o| o.optimise_block(&model, &line, &decisions)).unwrap_err();
+    let error =
+        s.validate().and_then(|o| common::propose(&o, &model, &line, &decisions)).unwrap_err();
     assert!(matches!(error, TrajectoryError::Channel(_)), "{error}");
 }
 
@@ -166,7 +176,7 @@ fn invalid_settings() {
     ] {
         let error = settings
             .validate()
-            .and_then(|o| o.optimise_block(&model, &line, &decisions))
+            .and_then(|o| common::propose(&o, &model, &line, &decisions))
             .unwrap_err();
         assert!(
             matches!(error, TrajectoryError::InvalidSetting { field: f, .. } if f == field),

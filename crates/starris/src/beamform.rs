@@ -1,8 +1,8 @@
 //! One beamforming block on its own: the scheme's initial point or a result's trajectory and
 //! decisions as the start, for comparing beamformers slot by slot (`starris beamform`).
 
-use starris_channel::{ChannelModel, ValidScenario};
-use starris_srocr::{BeamformingBlock, BeamformingSettings, SlotInput};
+use starris_channel::{BlockControl, BlockInput, BlockOptimiser, ChannelModel, ValidScenario};
+use starris_srocr::{BeamformingReport, BeamformingSettings, SlotBeamformingInput};
 
 use crate::error::StarrisError;
 use crate::initial::initial_point;
@@ -20,7 +20,7 @@ pub fn beamform_block(
     settings: BeamformingSettings,
     result: Option<&RunResult>,
     (threads, slots): (usize, Option<&[usize]>),
-) -> Result<(BeamformingBlock, Vec<[f64; 2]>), StarrisError> {
+) -> Result<(BeamformingReport, Vec<[f64; 2]>), StarrisError> {
     let beamformer = settings.validate()?;
     let model = ChannelModel::for_scenario(scenario, scheme.surface())?;
     let (trajectory_m, decisions) = match result {
@@ -36,8 +36,9 @@ pub fn beamform_block(
         None => initial_point(&model, scheme)?,
     };
     let Some(slots) = slots else {
-        let block = beamformer.optimise_block(&model, &trajectory_m, &decisions, threads)?;
-        return Ok((block, trajectory_m));
+        let input = BlockInput::new(&model, &trajectory_m, &decisions)?;
+        let block = beamformer.propose(&input, &BlockControl::new(threads)?)?;
+        return Ok((block.report, trajectory_m));
     };
     let slots = slots
         .iter()
@@ -49,10 +50,14 @@ pub fn beamform_block(
                 )
             })?;
             let channel = model.slot(n, trajectory_m[n])?;
-            let input =
-                SlotInput::from_decision(&channel, model.kind(), decision, model.noise_power());
+            let input = SlotBeamformingInput::from_decision(
+                &channel,
+                model.kind(),
+                decision,
+                model.noise_power(),
+            );
             Ok(beamformer.optimise_slot(&input)?)
         })
         .collect::<Result<Vec<_>, StarrisError>>()?;
-    Ok((BeamformingBlock { slots }, trajectory_m))
+    Ok((BeamformingReport { slots }, trajectory_m))
 }

@@ -1,12 +1,12 @@
 //! The one error type of the `starris` crate: bad input, and the blocks' own refusals.
 
-use starris_channel::ChannelError;
+use starris_channel::{ChannelError, ControlError};
 use starris_power::PowerError;
 use starris_srocr::SrocrError;
 use starris_trajectory::TrajectoryError;
 
 /// Everything `starris` refuses. A run that does not converge is not an error: it is a
-/// [`crate::RunStatus`] in the result.
+/// [`starris_channel::Termination`] in the result.
 #[derive(Debug, thiserror::Error)]
 pub enum StarrisError {
     /// A scheme name that is not one of [`crate::Scheme::ALL`].
@@ -69,10 +69,21 @@ pub enum StarrisError {
     Power(PowerError),
 }
 
+impl From<ControlError> for StarrisError {
+    fn from(error: ControlError) -> StarrisError {
+        match error {
+            ControlError::Stopped => StarrisError::Stopped,
+            ControlError::Threads { threads, reason } => {
+                StarrisError::InvalidSetting { field: "threads", value: threads as f64, reason }
+            }
+        }
+    }
+}
+
 impl From<SrocrError> for StarrisError {
     fn from(error: SrocrError) -> StarrisError {
         match error {
-            SrocrError::Stopped => StarrisError::Stopped,
+            SrocrError::Control(control) => control.into(),
             error => StarrisError::Beamforming(error),
         }
     }
@@ -80,13 +91,19 @@ impl From<SrocrError> for StarrisError {
 
 impl From<PowerError> for StarrisError {
     fn from(error: PowerError) -> StarrisError {
-        StarrisError::Power(error)
+        match error {
+            PowerError::Control(control) => control.into(),
+            error => StarrisError::Power(error),
+        }
     }
 }
 
 impl From<TrajectoryError> for StarrisError {
     fn from(error: TrajectoryError) -> StarrisError {
-        StarrisError::Trajectory(error)
+        match error {
+            TrajectoryError::Control(control) => control.into(),
+            error => StarrisError::Trajectory(error),
+        }
     }
 }
 

@@ -9,7 +9,9 @@ use starris_channel::{
 
 use crate::error::StarrisError;
 use crate::initial::initial_point;
-use crate::record::{Block, BlockRecord, RunStatus};
+use starris_channel::{Block, Termination};
+
+use crate::record::BlockRecord;
 use crate::result::{RunResult, SideCoefficients};
 
 /// Tolerance on trajectory constraints, metres.
@@ -255,10 +257,12 @@ fn claims(
         let last = iteration == iterations;
         counts_hold &= match (last, result.status) {
             (false, _) => !converged,
-            (true, RunStatus::Converged) => converged,
-            (true, RunStatus::IterationLimit) => {
+            (true, Termination::Converged) => converged,
+            (true, Termination::IterationLimit) => {
                 !converged && iterations == settings.max_outer_iterations
             }
+            // A joint run ends converged or at its cap, never otherwise.
+            (true, _) => false,
         };
         start = end;
     }

@@ -2,17 +2,20 @@
 //! block's output only if the exact objective does not decrease.
 
 use std::collections::BTreeMap;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
-use starris_channel::{ChannelModel, SlotDecision, ValidScenario, evaluate_rates};
+use starris_channel::{
+    Block, BlockControl, BlockEvent, BlockInput, BlockOptimiser, BlockReport, ChannelModel,
+    Observer, SlotDecision, StatusCounts, Termination, ValidScenario, evaluate_rates,
+};
 use starris_power::PowerOptimiser;
 use starris_srocr::Beamformer;
 use starris_trajectory::TrajectoryOptimiser;
 
 use crate::error::StarrisError;
 use crate::initial::initial_point;
-use crate::record::{Block, BlockRecord, Progress, RunStatus};
+use crate::record::{BlockRecord, Progress, Stage};
 use crate::result::{Assembly, RunResult, Timings};
 use crate::scheme::Scheme;
 use crate::settings::{JointSettings, MAX_THREADS};
@@ -66,15 +69,6 @@ fn objective(
     Ok(evaluate_rates(model, trajectory_m, decisions)?.objective_bps_hz)
 }
 
-/// Status names counted, for a block's record.
-fn counted<'a>(names: impl IntoIterator<Item = &'a str>) -> BTreeMap<String, usize> {
-    let mut counts = BTreeMap::new();
-    for name in names {
-        *counts.entry(name.to_owned()).or_default() += 1;
-    }
-    counts
-}
-
 /// The current point of the outer loop.
 struct Point {
     trajectory_m: Vec<[f64; 2]>,
@@ -86,7 +80,24 @@ struct Point {
 struct Proposal {
     trajectory_m: Vec<[f64; 2]>,
     decisions: Vec<SlotDecision>,
-    status: BTreeMap<String, usize>,
+    status: StatusCounts,
+}
+
+/// One block's proposal through the contract.
+fn propose<B: BlockOptimiser>(
+    block: &B,
+    input: &BlockInput<'_>,
+    control: &BlockControl<'_>,
+) -> Result<Proposal, StarrisError>
+where
+    StarrisError: From<B::Error>,
+{
+    let outcome = block.propose(input, control)?;
+    Ok(Proposal {
+        status: outcome.report.counts(),
+        trajectory_m: outcome.trajectory_m,
+        decisions: outcome.decisions,
+    })
 }
 
 impl JointOptimiser {
@@ -97,7 +108,7 @@ impl JointOptimiser {
 
     /// Runs `scheme` on `scenario` without progress reports.
     pub fn run(&self, scenario: &ValidScenario, scheme: Scheme) -> Result<RunResult, StarrisError> {
-        self.run_with_progress(scenario, scheme, &mut |_| {})
+        self.run_with_progress(scenario, scheme, &|_: &Progress| {})
     }
 
     /// Algorithm 4 (MODEL.md §6). From the initial point (straight line at uniform speed, equal
@@ -107,25 +118,27 @@ impl JointOptimiser {
     /// blocks in the letter's order: beamforming, trajectory, power. A block's output is kept
     /// only if the exact objective, recomputed from the channel model, does not decrease, so the
     /// trace is monotone. The loop stops when an iteration gains less than
-    /// `relative_tolerance` of the objective, or at `max_outer_iterations`. `progress` is called
-    /// after every block.
+    /// `relative_tolerance` of the objective, or at `max_outer_iterations`. `progress` observes
+    /// every step of every block (a slot, a P6 solve; from the block's threads) and the end of
+    /// every block ([`Stage`]).
     pub fn run_with_progress(
         &self,
         scenario: &ValidScenario,
         scheme: Scheme,
-        progress: &mut dyn FnMut(&Progress),
+        progress: &dyn Observer<Progress>,
     ) -> Result<RunResult, StarrisError> {
         self.run_until(scenario, scheme, progress, &AtomicBool::new(false))
     }
 
     /// [`JointOptimiser::run_with_progress`] that another thread can cancel: once `stop` is set
-    /// the run ends with [`StarrisError::Stopped`] at the next check (before every block and,
-    /// in the beamforming block, before every slot and every SDP), without a result.
+    /// the run ends with [`StarrisError::Stopped`] at the next check, without a result. Every
+    /// block checks before each of its steps: a slot and an SDP of the beamforming block, a P6
+    /// solve of the trajectory block, a slot and a P8 solve of the power block.
     pub fn run_until(
         &self,
         scenario: &ValidScenario,
         scheme: Scheme,
-        progress: &mut dyn FnMut(&Progress),
+        progress: &dyn Observer<Progress>,
         stop: &AtomicBool,
     ) -> Result<RunResult, StarrisError> {
         let started = Instant::now();
@@ -138,55 +151,38 @@ impl JointOptimiser {
         let blocks = scheme.blocks();
         let mut trace = Vec::new();
         let mut block_time = BTreeMap::<Block, Duration>::new();
-        let mut status = RunStatus::IterationLimit;
+        let mut status = Termination::IterationLimit;
         let mut iterations = 0;
         let mut resorted_slots = Vec::new();
+        // The trajectory block of a scheme that does not optimise the surface (random phases)
+        // keeps its coefficients as drawn: turning them with the UAV would be an optimisation
+        // of its own.
+        let trajectory = if scheme.optimises_coefficients() {
+            self.trajectory
+        } else {
+            self.trajectory.holding_coefficients()
+        };
         for iteration in 1..=s.max_outer_iterations {
             iterations = iteration;
             let start_objective = point.objective_bps_hz;
             resorted_slots.push(self.refresh_orders(&model, &mut point)?);
             for &block in &blocks {
-                if stop.load(Ordering::Relaxed) {
-                    return Err(StarrisError::Stopped);
-                }
-                let block_started = Instant::now();
-                let proposal = match block {
-                    Block::Beamforming => self.beamforming(&model, &point, stop)?,
-                    Block::Trajectory => self.trajectory(&model, &point, scheme)?,
-                    Block::Power => self.power(&model, &point)?,
-                };
-                let after = objective(&model, &proposal.trajectory_m, &proposal.decisions)?;
-                let before = point.objective_bps_hz;
-                let accepted = after >= before;
-                if accepted {
-                    point = Point {
-                        trajectory_m: proposal.trajectory_m,
-                        decisions: proposal.decisions,
-                        objective_bps_hz: after,
-                    };
-                }
-                let elapsed = block_started.elapsed();
-                *block_time.entry(block).or_default() += elapsed;
-                trace.push(BlockRecord {
-                    iteration,
-                    block,
-                    objective_before_bps_hz: before,
-                    objective_after_bps_hz: after,
-                    accepted,
-                    time_s: elapsed.as_secs_f64(),
-                    status: proposal.status,
-                });
-                progress(&Progress {
+                let at = Progress {
                     iteration,
                     max_iterations: s.max_outer_iterations,
                     block,
                     blocks_per_iteration: blocks.len(),
                     objective_bps_hz: point.objective_bps_hz,
-                });
+                    stage: Stage::Finished { accepted: false },
+                };
+                let record =
+                    self.run_block(&model, &trajectory, &mut point, (at, progress), stop)?;
+                *block_time.entry(block).or_default() += Duration::from_secs_f64(record.time_s);
+                trace.push(record);
             }
             let gained = point.objective_bps_hz - start_objective;
             if gained <= s.relative_tolerance * start_objective.abs() {
-                status = RunStatus::Converged;
+                status = Termination::Converged;
                 break;
             }
         }
@@ -212,6 +208,56 @@ impl JointOptimiser {
         })
     }
 
+    /// One block through the contract from `point`, which it replaces if the exact objective
+    /// does not decrease; `at` is the progress report the block's steps and end are reported as.
+    fn run_block(
+        &self,
+        model: &ChannelModel,
+        trajectory: &TrajectoryOptimiser,
+        point: &mut Point,
+        (at, progress): (Progress, &dyn Observer<Progress>),
+        stop: &AtomicBool,
+    ) -> Result<BlockRecord, StarrisError> {
+        let forward = |event: &BlockEvent| {
+            progress.observe(&Progress { stage: Stage::Step(event.step), ..at })
+        };
+        let control =
+            BlockControl::new(self.settings.threads)?.with_stop(stop).with_observer(&forward);
+        control.check()?;
+        let started = Instant::now();
+        let input = BlockInput::new(model, &point.trajectory_m, &point.decisions)?;
+        let proposal = match at.block {
+            Block::Beamforming => propose(&self.beamformer, &input, &control)?,
+            Block::Trajectory => propose(trajectory, &input, &control)?,
+            Block::Power => propose(&self.power, &input, &control)?,
+        };
+        let after = objective(model, &proposal.trajectory_m, &proposal.decisions)?;
+        let before = point.objective_bps_hz;
+        let accepted = after >= before;
+        let time_s = started.elapsed().as_secs_f64();
+        if accepted {
+            *point = Point {
+                trajectory_m: proposal.trajectory_m,
+                decisions: proposal.decisions,
+                objective_bps_hz: after,
+            };
+        }
+        progress.observe(&Progress {
+            objective_bps_hz: point.objective_bps_hz,
+            stage: Stage::Finished { accepted },
+            ..at
+        });
+        Ok(BlockRecord {
+            iteration: at.iteration,
+            block: at.block,
+            objective_before_bps_hz: before,
+            objective_after_bps_hz: after,
+            accepted,
+            time_s,
+            status: proposal.status,
+        })
+    }
+
     /// Re-sorts every slot's decoding order to its current gains (MODEL.md §2); returns how many
     /// slots changed. The blocks keep their outputs in gain order, so this is a guard.
     fn refresh_orders(
@@ -228,61 +274,5 @@ impl JointOptimiser {
             point.objective_bps_hz = objective(model, &point.trajectory_m, &point.decisions)?;
         }
         Ok(changed)
-    }
-
-    fn beamforming(
-        &self,
-        model: &ChannelModel,
-        point: &Point,
-        stop: &AtomicBool,
-    ) -> Result<Proposal, StarrisError> {
-        let block = self.beamformer.optimise_block_until(
-            model,
-            &point.trajectory_m,
-            &point.decisions,
-            self.settings.threads,
-            stop,
-        )?;
-        let fell_back = block.slots.iter().filter(|slot| slot.fell_back).map(|_| "fell-back");
-        let status = counted(block.slots.iter().map(|slot| slot.status.name()).chain(fell_back));
-        Ok(Proposal {
-            trajectory_m: point.trajectory_m.clone(),
-            decisions: block.slots.into_iter().map(|slot| slot.decision).collect(),
-            status,
-        })
-    }
-
-    fn trajectory(
-        &self,
-        model: &ChannelModel,
-        point: &Point,
-        scheme: Scheme,
-    ) -> Result<Proposal, StarrisError> {
-        // A scheme that does not optimise the surface (random phases) keeps its coefficients
-        // as drawn: turning them with the UAV would be an optimisation of its own.
-        let optimiser = if scheme.optimises_coefficients() {
-            self.trajectory
-        } else {
-            self.trajectory.holding_coefficients()
-        };
-        let block = optimiser.optimise_block(model, &point.trajectory_m, &point.decisions)?;
-        let mut status = counted([block.status.name()]);
-        status.insert("steps".to_owned(), block.trace.len());
-        Ok(Proposal { trajectory_m: block.trajectory_m, decisions: block.decisions, status })
-    }
-
-    fn power(&self, model: &ChannelModel, point: &Point) -> Result<Proposal, StarrisError> {
-        let block = self.power.optimise_block(
-            model,
-            &point.trajectory_m,
-            &point.decisions,
-            self.settings.threads,
-        )?;
-        let status = counted(block.slots.iter().map(|slot| slot.status.name()));
-        let mut decisions = point.decisions.clone();
-        for (decision, slot) in decisions.iter_mut().zip(block.slots) {
-            decision.powers_w = slot.powers_w;
-        }
-        Ok(Proposal { trajectory_m: point.trajectory_m.clone(), decisions, status })
     }
 }

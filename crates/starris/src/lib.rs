@@ -52,14 +52,18 @@ pub use files::{check_writable, resolve_target, write_atomically};
 pub use hand_made::{HandMade, fly_hover_leave, hand_made};
 pub use initial::RANDOM_PHASE_STREAM;
 pub use joint::JointOptimiser;
-pub use record::{Block, BlockRecord, Progress, RunStatus};
+pub use record::{BlockRecord, Progress, Stage};
 pub use result::{RESULT_FORMAT, RunResult, SideCoefficients, SlotRecord, Timings};
 pub use scheme::Scheme;
 pub use settings::{JointSettings, MAX_THREADS};
-pub use starris_channel::{Scenario, ValidScenario};
+pub use starris_channel::{
+    Block, BlockControl, BlockEvent, BlockInput, BlockOptimiser, BlockOutcome, BlockReport,
+    BlockStep, ControlError, Observer, Scenario, StatusCounts, Termination, ValidScenario,
+};
 pub use starris_power::PowerSettings;
 pub use starris_srocr::{
-    BeamformingBlock, BeamformingMethod, BeamformingSettings, SlotBeamforming, SrocrStep,
+    BeamformingMethod, BeamformingReport, BeamformingSettings, BeamformingStatus, SlotBeamforming,
+    SrocrStep,
 };
 pub use starris_trajectory::TrajectorySettings;
 pub use sweep::{

@@ -1,21 +1,7 @@
-//! What a joint run records: its blocks, one record per block, how it ended, and the progress
-//! events it reports.
-
-use std::collections::BTreeMap;
+//! What a joint run records: one record per block, and the progress events it reports.
 
 use serde::{Deserialize, Serialize};
-
-/// The three blocks of Algorithm 4, in the order they run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Block {
-    /// Surface coefficients (Algorithm 1).
-    Beamforming,
-    /// UAV trajectory (Algorithm 2).
-    Trajectory,
-    /// NOMA power split (Algorithm 3).
-    Power,
-}
+use starris_channel::{Block, BlockStep, StatusCounts};
 
 /// One block of one outer iteration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -33,32 +19,37 @@ pub struct BlockRecord {
     /// Wall time of the block in seconds.
     pub time_s: f64,
     /// The block's own statuses, counted: per slot for beamforming and power (`converged`,
-    /// `delta-floor`, `optimal`, …, plus `fell-back` for slots that kept their start), one for
+    /// `delta-floor`, `optimal`, …, and `fell-back` for slots that kept their start), one for
     /// the trajectory, with `steps` its number of P6 solves.
-    pub status: BTreeMap<String, usize>,
+    pub status: StatusCounts,
 }
 
-/// How the outer loop ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum RunStatus {
-    /// An outer iteration gained less than the relative tolerance.
-    Converged,
-    /// The iteration cap was reached first.
-    IterationLimit,
-}
-
-/// What the optimiser reports after each block, for progress displays.
+/// What the optimiser reports during a run, for progress displays: after each step of a block
+/// (a slot, a P6 solve) and after each block.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Progress {
     /// The outer iteration, from 1.
     pub iteration: usize,
     /// The cap on outer iterations.
     pub max_iterations: usize,
-    /// The block just finished.
+    /// The block running or just finished.
     pub block: Block,
     /// Blocks per outer iteration for this scheme.
     pub blocks_per_iteration: usize,
-    /// The exact objective now, bit/s/Hz.
+    /// The exact objective of the point kept so far, bit/s/Hz.
     pub objective_bps_hz: f64,
+    /// Where the block is.
+    pub stage: Stage,
+}
+
+/// Where a block of a run is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    /// It finished this step and goes on.
+    Step(BlockStep),
+    /// It finished; `accepted` says whether its proposal was kept.
+    Finished {
+        /// Whether the proposal raised (or kept) the exact objective and was kept.
+        accepted: bool,
+    },
 }

@@ -4,11 +4,11 @@
 use serde::{Deserialize, Serialize};
 use starris_channel::{
     ChannelModel, DecodingOrder, Fading, Scenario, Side, SlotCoefficients, SlotDecision,
-    SurfaceKind, ValidScenario, evaluate_rates,
+    SurfaceKind, Termination, ValidScenario, evaluate_rates,
 };
 
 use crate::error::StarrisError;
-use crate::record::{BlockRecord, RunStatus};
+use crate::record::BlockRecord;
 use crate::scheme::Scheme;
 use crate::settings::JointSettings;
 
@@ -83,8 +83,8 @@ pub struct RunResult {
     pub average_sum_rate_bps_hz: f64,
     /// The objective at the initial point.
     pub initial_objective_bps_hz: f64,
-    /// How the outer loop ended.
-    pub status: RunStatus,
+    /// How the outer loop ended: `converged` or `iteration-limit`.
+    pub status: Termination,
     /// Outer iterations run.
     pub outer_iterations: usize,
     /// Slots whose decoding order was re-sorted at the start of each outer iteration.
@@ -103,7 +103,7 @@ pub(crate) struct Assembly<'a> {
     pub(crate) trajectory_m: &'a [[f64; 2]],
     pub(crate) decisions: &'a [SlotDecision],
     pub(crate) initial_objective_bps_hz: f64,
-    pub(crate) status: RunStatus,
+    pub(crate) status: Termination,
     pub(crate) outer_iterations: usize,
     pub(crate) resorted_slots: Vec<usize>,
     pub(crate) trace: Vec<BlockRecord>,

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use starris_channel::SurfaceKind;
 
 use crate::error::StarrisError;
-use crate::record::Block;
+use starris_channel::Block;
 
 /// What is optimised, and with which surface.
 ///

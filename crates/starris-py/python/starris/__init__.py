@@ -303,9 +303,13 @@ def run(
 
     ``settings``: changes to :func:`default_settings` (nested dicts, e.g.
     ``{"beamforming": {"method": "gradient"}}``); ``threads``: threads over the slots (default:
-    the settings', one per core). ``progress`` is called after every block with a dict
-    (``iteration``, ``max_iterations``, ``block``, ``objective_bps_hz``). The GIL is released
-    while it runs; Ctrl-C stops it at the next SDP, slot or block and raises ``KeyboardInterrupt``.
+    the settings', one per core). ``progress`` is called after every step of a block and after
+    every block with a dict: ``iteration``, ``max_iterations``, ``block``, ``objective_bps_hz``
+    and ``stage``, which is ``"step"`` (with ``slot``, ``done`` and ``slots`` for the beamforming
+    and power blocks, ``step`` and ``max_steps`` for the trajectory block) or ``"finished"``
+    (with ``accepted``). The GIL is released while it runs; Ctrl-C stops it at the next step of
+    whichever block runs (a slot or SDP, a P6 solve, a slot or P8 solve) and raises
+    ``KeyboardInterrupt``.
     """
     if not isinstance(scenario, Scenario):
         raise TypeError(f"scenario must be a starris.Scenario, not {type(scenario).__name__}")

@@ -1,0 +1,44 @@
+//! The settings of Algorithm 3.
+
+use crate::error::PowerError;
+
+/// Settings of the SCA loop.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PowerSettings {
+    /// Stop when the exact sum rate improves by less than this, relative (the letter's δ').
+    pub relative_tolerance: f64,
+    /// Iteration cap (P8 solves per slot).
+    pub max_iterations: usize,
+    /// Relative gap and feasibility tolerance handed to the conic solver for each P8.
+    pub solver_tolerance: f64,
+}
+
+impl Default for PowerSettings {
+    fn default() -> Self {
+        PowerSettings { relative_tolerance: 1e-10, max_iterations: 50, solver_tolerance: 1e-10 }
+    }
+}
+
+impl PowerSettings {
+    /// Checks every field; the error names the first one out of range.
+    pub(crate) fn check(&self) -> Result<(), PowerError> {
+        let positive = |field, value: f64| {
+            if value.is_finite() && value > 0.0 && value < 1.0 {
+                Ok(())
+            } else {
+                Err(PowerError::InvalidSetting { field, value, reason: "must lie in (0, 1)" })
+            }
+        };
+        positive("relative_tolerance", self.relative_tolerance)?;
+        positive("solver_tolerance", self.solver_tolerance)?;
+        if self.max_iterations == 0 {
+            return Err(PowerError::InvalidSetting {
+                field: "max_iterations",
+                value: 0.0,
+                reason: "must be at least 1",
+            });
+        }
+        Ok(())
+    }
+}
