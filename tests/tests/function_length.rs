@@ -1,5 +1,6 @@
-//! No function of the library crates is longer than 100 lines, apart from named numerical
-//! kernels whose length is one algorithm (read from the parsed code, `syn` with line spans).
+//! No function of the workspace's crates (the library crates, the CLI and xtask) is longer than
+//! 100 lines, apart from named numerical kernels whose length is one algorithm (read from the
+//! parsed code, `syn` with line spans).
 
 use std::path::{Path, PathBuf};
 
@@ -56,12 +57,16 @@ impl<'ast> Visit<'ast> for Lengths {
     }
 }
 
-/// The library crates' source files (`crates/*/src`, the CLI's binary included).
+/// The crates' source files (`crates/*/src`, the CLI's binary included, and `xtask/src`).
 fn library_sources() -> Vec<PathBuf> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().join("crates");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+    let mut sources: Vec<PathBuf> = std::fs::read_dir(root.join("crates"))
+        .unwrap()
+        .map(|krate| krate.unwrap().path().join("src"))
+        .collect();
+    sources.push(root.join("xtask/src"));
     let mut files = Vec::new();
-    for krate in std::fs::read_dir(root).unwrap() {
-        let src = krate.unwrap().path().join("src");
+    for src in sources {
         let mut todo = vec![src];
         while let Some(folder) = todo.pop() {
             for entry in std::fs::read_dir(folder).unwrap() {

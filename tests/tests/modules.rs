@@ -145,10 +145,40 @@ fn read_crate(sources: &BTreeMap<String, String>) -> Crate {
             }
         }
     }
+    // Items the root defines itself (a function, a type, a constant): a module naming one
+    // depends on the root.
+    let mut defined = BTreeSet::new();
+    if let Some(root) = root_name {
+        for item in parse(root, &sources[root]).items {
+            let ident = match &item {
+                syn::Item::Fn(i) => Some(&i.sig.ident),
+                syn::Item::Struct(i) => Some(&i.ident),
+                syn::Item::Enum(i) => Some(&i.ident),
+                syn::Item::Const(i) => Some(&i.ident),
+                syn::Item::Static(i) => Some(&i.ident),
+                syn::Item::Type(i) => Some(&i.ident),
+                syn::Item::Trait(i) => Some(&i.ident),
+                _ => None,
+            };
+            defined.extend(ident.map(ToString::to_string));
+        }
+    }
     let mut found = Crate::default();
-    for module in &modules {
+    for module in modules.iter().chain(root_name.map(str::to_owned).as_ref()) {
+        let is_root = Some(module.as_str()) == root_name;
         let mut names = Names::default();
-        names.visit_file(&parse(module, &sources[module]));
+        if is_root {
+            // The root's own code, not its `mod` declarations and re-exports (those are how
+            // it names its modules, not a use of them).
+            for item in parse(module, &sources[module]).items {
+                let reexport = matches!(&item, syn::Item::Use(u) if !matches!(u.vis, syn::Visibility::Inherited));
+                if !matches!(item, syn::Item::Mod(_)) && !reexport {
+                    names.visit_item(&item);
+                }
+            }
+        } else {
+            names.visit_file(&parse(module, &sources[module]));
+        }
         let (mut uses, mut external) = (BTreeSet::new(), BTreeSet::new());
         for path in &names.paths {
             let Some(first) = path.first() else { continue };
@@ -156,6 +186,8 @@ fn read_crate(sources: &BTreeMap<String, String>) -> Crate {
                 let Some(second) = path.get(1) else { continue };
                 let target = if modules.contains(second) {
                     Some(second.clone())
+                } else if defined.contains(second) {
+                    root_name.map(str::to_owned)
                 } else {
                     reexports.get(second).cloned()
                 };
@@ -165,6 +197,9 @@ fn read_crate(sources: &BTreeMap<String, String>) -> Crate {
                 if let Some(item) = reexported.get(second) {
                     external.insert(item.clone());
                 }
+            } else if is_root && modules.contains(first) && path.len() > 1 {
+                // The root names its modules without `crate::` (`paper::run()`).
+                uses.insert(first.clone());
             } else if first.starts_with("starris") && path.len() > 1 {
                 external.insert(format!("{first}::{}", path[1]));
             }
@@ -314,6 +349,20 @@ fn the_module_checks_catch_planted_mistakes() {
         let found = read_crate(&sources(&[("lib", lib), ("a", a), ("b", b), ("c", "")]));
         assert!(find_cycle(&found.uses).is_some(), "missed the cycle in a: {a} / b: {b}");
     }
+    // A cycle through the root: it calls a module that uses a function the root defines.
+    let found = read_crate(&sources(&[
+        ("main", "mod a; fn helper() {} fn main() { a::run(); }"),
+        ("a", "pub fn run() { crate::helper(); }"),
+    ]));
+    assert_eq!(find_cycle(&found.uses).as_deref(), Some("a → main → a"));
+    // A root that only declares and re-exports its modules uses none of them.
+    let found = read_crate(&sources(&[
+        ("lib", "mod a; mod b; pub use a::Alpha; pub use b::Beta;"),
+        ("a", "pub struct Alpha; use crate::Beta;"),
+        ("b", "pub struct Beta;"),
+    ]));
+    assert_eq!(find_cycle(&found.uses), None);
+    assert!(found.uses["lib"].is_empty(), "{:?}", found.uses["lib"]);
     // Test modules and one-way uses are not cycles.
     let found = read_crate(&sources(&[
         ("lib", lib),

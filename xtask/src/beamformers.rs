@@ -13,8 +13,8 @@ use serde::Deserialize;
 use starris::{RunResult, Scenario, Scheme};
 
 use crate::figures::{self, LinePanels, Series};
+use crate::files::write_atomically;
 use crate::sweeps::release_binary;
-use crate::write_atomically;
 
 const METHODS: [&str; 3] = ["srocr", "aligned", "gradient"];
 const FAST: [&str; 2] = ["aligned", "gradient"];
@@ -159,34 +159,66 @@ pub(crate) fn beamformers(quick: bool, workers: usize, out: &Path) -> anyhow::Re
     let plan = Plan::new(quick);
     let root = crate::sweeps::workspace_root();
     let (binary, _) = release_binary(&root)?;
-    let work = out.join("work");
-    for folder in ["scenarios", "runs"] {
-        std::fs::create_dir_all(work.join(folder))
-            .with_context(|| format!("creating {}", work.join(folder).display()))?;
-    }
-    let scenario_path = |m: usize, seed: u64| work.join(format!("scenarios/m{m}-s{seed}.toml"));
-    let mut all_elements: Vec<usize> = plan
-        .per_slot_elements
-        .iter()
-        .chain(&plan.whole_elements)
-        .chain(&plan.scaling_elements)
-        .copied()
-        .collect();
-    all_elements.sort_unstable();
-    all_elements.dedup();
-    for &m in &all_elements {
-        for &seed in &plan.seeds {
-            let mut scenario = Scenario::paper();
-            scenario.surface.elements = m;
-            scenario.seed = seed;
-            write_atomically(&scenario_path(m, seed), scenario.to_toml().as_bytes())?;
+    let work = Work::create(out.join("work"))?;
+    work.write_scenarios(&plan)?;
+    let scenario_path = |m: usize, seed: u64| work.scenario(m, seed);
+    let run_path =
+        |method: &str, scheme: Scheme, m: usize, seed: u64| work.run(method, scheme, m, seed);
+    let runs = whole_runs(&binary, &plan, &work, workers)?;
+    let per_slot = per_slot_blocks(&binary, &plan, &work, workers)?;
+    let scaling = scaling(&binary, &plan, &scenario_path, &run_path)?;
+    write_outputs(out, &plan, &per_slot, &runs, &scaling, quick)
+}
+
+/// The comparison's working folder: a scenario per M and seed, a result per whole run.
+struct Work {
+    dir: PathBuf,
+}
+
+impl Work {
+    fn create(dir: PathBuf) -> anyhow::Result<Work> {
+        for folder in ["scenarios", "runs"] {
+            std::fs::create_dir_all(dir.join(folder))
+                .with_context(|| format!("creating {}", dir.join(folder).display()))?;
         }
+        Ok(Work { dir })
     }
-    let run_path = |method: &str, scheme: Scheme, m: usize, seed: u64| {
-        work.join(format!("runs/{method}-{scheme}-m{m}-s{seed}.json"))
-    };
-    // Whole runs: SROCR's on every per-slot and whole-run grid point (its converged trajectory
-    // is a start of the per-slot study), the fast methods' on the whole-run grid.
+
+    fn scenario(&self, m: usize, seed: u64) -> PathBuf {
+        self.dir.join(format!("scenarios/m{m}-s{seed}.toml"))
+    }
+
+    fn run(&self, method: &str, scheme: Scheme, m: usize, seed: u64) -> PathBuf {
+        self.dir.join(format!("runs/{method}-{scheme}-m{m}-s{seed}.json"))
+    }
+
+    /// The default scenario at every M of the plan and every seed.
+    fn write_scenarios(&self, plan: &Plan) -> anyhow::Result<()> {
+        let mut all_elements: Vec<usize> = plan
+            .per_slot_elements
+            .iter()
+            .chain(&plan.whole_elements)
+            .chain(&plan.scaling_elements)
+            .copied()
+            .collect();
+        all_elements.sort_unstable();
+        all_elements.dedup();
+        for &m in &all_elements {
+            for &seed in &plan.seeds {
+                let mut scenario = Scenario::paper();
+                scenario.surface.elements = m;
+                scenario.seed = seed;
+                write_atomically(&self.scenario(m, seed), scenario.to_toml().as_bytes())?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The whole runs, each evaluated: SROCR's on every per-slot and whole-run grid point (its
+/// converged trajectory is a start of the per-slot study), the fast methods' on the whole-run
+/// grid.
+fn whole_runs(binary: &Path, plan: &Plan, work: &Work, workers: usize) -> anyhow::Result<Runs> {
     let mut whole: Vec<(&str, Scheme, usize, u64)> = Vec::new();
     let mut run_elements = plan.per_slot_elements.clone();
     run_elements.extend(&plan.whole_elements);
@@ -206,25 +238,25 @@ pub(crate) fn beamformers(quick: bool, workers: usize, out: &Path) -> anyhow::Re
     let jobs: Vec<Vec<String>> = whole
         .iter()
         .map(|&(method, scheme, m, seed)| {
-            run_job(&scenario_path(m, seed), scheme, method, &run_path(method, scheme, m, seed))
+            run_job(&work.scenario(m, seed), scheme, method, &work.run(method, scheme, m, seed))
         })
         .collect();
     say(&format!("beamformers: {} whole runs", jobs.len()));
-    run_all(&binary, &jobs, workers)?;
+    run_all(binary, &jobs, workers)?;
     let evaluations: Vec<Vec<String>> = whole
         .iter()
         .map(|&(method, scheme, m, seed)| {
             args(&[
                 "evaluate",
-                &text(&scenario_path(m, seed)),
-                &text(&run_path(method, scheme, m, seed)),
+                &text(&work.scenario(m, seed)),
+                &text(&work.run(method, scheme, m, seed)),
             ])
         })
         .collect();
-    run_all(&binary, &evaluations, workers).context("a whole run failed starris evaluate")?;
+    run_all(binary, &evaluations, workers).context("a whole run failed starris evaluate")?;
     let mut runs: Runs = BTreeMap::new();
     for &(method, scheme, m, seed) in &whole {
-        let path = run_path(method, scheme, m, seed);
+        let path = work.run(method, scheme, m, seed);
         let result = RunResult::from_json(
             &std::fs::read_to_string(&path)
                 .with_context(|| format!("reading {}", path.display()))?,
@@ -233,8 +265,21 @@ pub(crate) fn beamformers(quick: bool, workers: usize, out: &Path) -> anyhow::Re
             WholeRun { objective_bps_hz: result.objective_bps_hz, time_s: result.timings.total_s };
         runs.insert((method.to_owned(), scheme, m, seed), run);
     }
-    // Per slot: every method from the straight line and from SROCR's converged trajectory.
-    let mut cases: Vec<(&str, Scheme, usize, u64, &str)> = Vec::new();
+    Ok(runs)
+}
+
+/// A per-slot case: start, scheme, M, seed, method.
+type SlotCase = (&'static str, Scheme, usize, u64, &'static str);
+
+/// Per slot: every method's beamforming block from the straight line and from SROCR's
+/// converged trajectory.
+fn per_slot_blocks(
+    binary: &Path,
+    plan: &Plan,
+    work: &Work,
+    workers: usize,
+) -> anyhow::Result<BTreeMap<SlotCase, Beamformed>> {
+    let mut cases: Vec<SlotCase> = Vec::new();
     for start in ["straight-line", "converged"] {
         for &m in &plan.per_slot_elements {
             for &seed in &plan.seeds {
@@ -251,7 +296,7 @@ pub(crate) fn beamformers(quick: bool, workers: usize, out: &Path) -> anyhow::Re
         .map(|&(start, scheme, m, seed, method)| {
             let mut job = args(&[
                 "beamform",
-                &text(&scenario_path(m, seed)),
+                &text(&work.scenario(m, seed)),
                 "--scheme",
                 scheme.name(),
                 "--beamformer",
@@ -259,20 +304,17 @@ pub(crate) fn beamformers(quick: bool, workers: usize, out: &Path) -> anyhow::Re
                 "--json",
             ]);
             if start == "converged" {
-                job.extend(args(&["--result", &text(&run_path("srocr", scheme, m, seed))]));
+                job.extend(args(&["--result", &text(&work.run("srocr", scheme, m, seed))]));
             }
             job
         })
         .collect();
     say(&format!("beamformers: {} beamforming blocks", jobs.len()));
-    let blocks = run_all(&binary, &jobs, workers)?
+    let blocks = run_all(binary, &jobs, workers)?
         .iter()
         .map(|o| serde_json::from_str::<Beamformed>(o).context("reading starris beamform --json"))
         .collect::<anyhow::Result<Vec<_>>>()?;
-    let per_slot: BTreeMap<(&str, Scheme, usize, u64, &str), Beamformed> =
-        cases.iter().copied().zip(blocks).collect();
-    let scaling = scaling(&binary, &plan, &scenario_path, &run_path)?;
-    write_outputs(out, &plan, &per_slot, &runs, &scaling, quick)
+    Ok(cases.into_iter().zip(blocks).collect())
 }
 
 /// Rewrites REPORT.md and the figures, and the CSVs unchanged, from the CSVs a run of the same
@@ -498,7 +540,7 @@ fn write_outputs(
         .map(|f| out.join(f))
         .collect();
     files.extend(written);
-    crate::list("beamformers", files)
+    crate::files::list("beamformers", files)
 }
 
 fn ratio_figure(
@@ -584,6 +626,18 @@ fn report(
         plan.per_slot_elements,
         plan.seeds
     )?;
+    per_slot_section(&mut r, summaries)?;
+    whole_runs_section(&mut r, plan, runs)?;
+    scaling_section(&mut r, scaling)?;
+    matches_section(&mut r, summaries)?;
+    Ok(r)
+}
+
+/// The report's table of per-slot ratios to SROCR.
+fn per_slot_section(
+    r: &mut String,
+    summaries: &BTreeMap<(&str, Scheme, usize, &str), SlotSummary>,
+) -> std::fmt::Result {
     writeln!(r, "## Per slot: exact sum rate relative to SROCR's\n")?;
     writeln!(
         r,
@@ -607,6 +661,11 @@ fn report(
         )?;
     }
     writeln!(r, "\n![per-slot ratio](per_slot_ratio.svg)\n")?;
+    Ok(())
+}
+
+/// The report's table of whole runs against SROCR's.
+fn whole_runs_section(r: &mut String, plan: &Plan, runs: &Runs) -> std::fmt::Result {
     writeln!(r, "## Whole runs of Algorithm 4\n")?;
     writeln!(
         r,
@@ -643,6 +702,11 @@ fn report(
         }
     }
     writeln!(r, "\nEvery whole run above passed `starris evaluate`.\n")?;
+    Ok(())
+}
+
+/// The report's scaling table and fitted exponents.
+fn scaling_section(r: &mut String, scaling: &[ScalingRow]) -> std::fmt::Result {
     writeln!(r, "## Scaling with M (energy splitting, seed 1)\n")?;
     writeln!(r, "| method | M | one slot | one run |")?;
     writeln!(r, "|---|---:|---:|---:|")?;
@@ -673,6 +737,14 @@ fn report(
         }
     }
     writeln!(r, "\n![scaling](scaling.svg)\n")?;
+    Ok(())
+}
+
+/// Where each fast method matches SROCR and where it loses, in words.
+fn matches_section(
+    r: &mut String,
+    summaries: &BTreeMap<(&str, Scheme, usize, &str), SlotSummary>,
+) -> std::fmt::Result {
     writeln!(r, "## Where the fast methods match SROCR and where they lose\n")?;
     for method in FAST {
         let (mut matched, mut lost) = (Vec::new(), Vec::new());
@@ -700,7 +772,7 @@ fn report(
             if lost.is_empty() { "none".to_owned() } else { lost.join("; ") }
         )?;
     }
-    Ok(r)
+    Ok(())
 }
 
 /// The task's output folder.

@@ -7,8 +7,8 @@ use std::process::Command;
 use anyhow::{Context, bail};
 use serde::Deserialize;
 
+use crate::files::write_atomically;
 use crate::sweeps::workspace_root;
-use crate::write_atomically;
 
 /// The benchmarks of the summary: package, bench target, criterion filter, what it measures.
 const BENCHES: [(&str, &str, &str); 5] = [

@@ -120,8 +120,25 @@ pub(crate) fn decide(
     surface_m: [f64; 2],
     side_constrained: bool,
 ) -> Claims {
+    let (stays_on_reflection_side, closer_than_pair) =
+        trajectory_claims(runs, seeds, surface_m, side_constrained);
+    Claims {
+        grows_with_m: grows_with_m(fig),
+        ordered: ordered(fig),
+        stays_on_reflection_side,
+        closer_than_pair,
+        beta_far_near: beta_claim(runs, seeds),
+    }
+}
+
+/// Fig. 2(b)'s claims, the side and the closest approach, per seed.
+fn trajectory_claims(
+    runs: &RunMap,
+    seeds: &[u64],
+    surface_m: [f64; 2],
+    side_constrained: bool,
+) -> (Verdict, Verdict) {
     let schemes = [Scheme::EnergySplitting, Scheme::ModeSelection, Scheme::ConventionalRis];
-    // Fig. 2(b): the side and the closest approach, per seed.
     let mut on_side = true;
     let (mut closer, mut compared) = (0, 0);
     let mut deepest = f64::NEG_INFINITY;
@@ -166,9 +183,13 @@ pub(crate) fn decide(
         ),
         short: format!("{closer}/{compared} seeds"),
     };
-    // Fig. 2(c): decided on the figure's seed, counted over all.
+    (stays_on_reflection_side, closer_than_pair)
+}
+
+/// Fig. 2(c)'s claim: decided on the figure's seed, counted over all.
+fn beta_claim(runs: &RunMap, seeds: &[u64]) -> Verdict {
     let figure_seed = seeds.first().copied().unwrap_or(0);
-    let beta_far_near = match runs.find(Scheme::EnergySplitting, FIGURE_ELEMENTS, figure_seed) {
+    match runs.find(Scheme::EnergySplitting, FIGURE_ELEMENTS, figure_seed) {
         None => Verdict { holds: false, evidence: "no run".into(), short: "no run".into() },
         Some(es) => {
             let (r, t) = (mean_beta(es, Side::Reflection), mean_beta(es, Side::Transmission));
@@ -208,13 +229,6 @@ pub(crate) fn decide(
                 ),
             }
         }
-    };
-    Claims {
-        grows_with_m: grows_with_m(fig),
-        ordered: ordered(fig),
-        stays_on_reflection_side,
-        closer_than_pair,
-        beta_far_near,
     }
 }
 

@@ -55,7 +55,7 @@ pub(crate) fn write_both<F: Figure>(dir: &Path, figure: &F) -> anyhow::Result<()
         root.present().map_err(plot_error)?;
     }
     let stem = figure.stem();
-    crate::write_atomically(&dir.join(format!("{stem}.svg")), svg.as_bytes())?;
+    crate::files::write_atomically(&dir.join(format!("{stem}.svg")), svg.as_bytes())?;
     let temp = dir.join(format!(".{stem}.tmp.png"));
     {
         let root = BitMapBackend::new(&temp, figure.size()).into_drawing_area();

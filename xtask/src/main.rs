@@ -7,13 +7,14 @@ mod claims;
 mod data;
 mod downstream;
 mod figures;
+mod files;
 mod paper;
 mod regimes;
 mod report;
 mod sdpa;
 mod sweeps;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use clap::{Parser, Subcommand};
@@ -106,24 +107,9 @@ enum Task {
     Downstream,
 }
 
-/// Writes `bytes` atomically (see `starris::write_atomically`).
-pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    starris::write_atomically(path, bytes).with_context(|| format!("writing {}", path.display()))
-}
-
 /// The machine's cores.
 fn default_threads() -> usize {
     std::thread::available_parallelism().map_or(1, usize::from)
-}
-
-/// Prints the files a task wrote.
-pub(crate) fn list(task: &str, written: Vec<PathBuf>) -> anyhow::Result<()> {
-    let mut listing = format!("{task} wrote:\n");
-    for path in written {
-        listing += &format!("  {}\n", path.display());
-    }
-    use std::io::Write;
-    std::io::stdout().write_all(listing.as_bytes()).context("writing to standard output")
 }
 
 fn main() -> anyhow::Result<()> {
@@ -150,7 +136,7 @@ fn main() -> anyhow::Result<()> {
                     None => None,
                 },
             };
-            list("reproduce-paper", paper::reproduce(&plan)?)
+            files::list("reproduce-paper", paper::reproduce(&plan)?)
         }
         Task::Regimes { quick, threads, out } => {
             let plan = regimes::RegimePlan {
@@ -160,7 +146,7 @@ fn main() -> anyhow::Result<()> {
                     PathBuf::from(if quick { "results/regimes-quick" } else { "results/regimes" })
                 }),
             };
-            list("regimes", regimes::regimes(&plan)?)
+            files::list("regimes", regimes::regimes(&plan)?)
         }
         Task::Beamformers { quick, threads, out, report_only } => {
             let out = beamformers::out_dir(quick, out);

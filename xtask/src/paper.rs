@@ -15,8 +15,8 @@ use crate::data::{
     fig2a_data, fig2b_data, mean_beta,
 };
 use crate::figures::draw;
+use crate::files::write_atomically;
 use crate::sweeps::{Sweep, Sweeper, workspace_root};
-use crate::write_atomically;
 
 /// Reads a base scenario (TOML, or JSON when the name ends in `.json`) and checks it.
 pub(crate) fn read_scenario(path: &Path) -> anyhow::Result<Scenario> {

@@ -19,8 +19,8 @@ use crate::data::{
     threads_text,
 };
 use crate::figures::{HeatPanels, LinePanels, Series, TrajectoryPanels, draw};
+use crate::files::write_atomically;
 use crate::sweeps::{Sweep, Sweeper, workspace_root};
-use crate::write_atomically;
 
 /// The direct-link losses of the grid, dB (fixed by the issue before any result was seen).
 const LOSSES_DB: [f64; 4] = [0.0, 10.0, 20.0, 30.0];
@@ -333,19 +333,7 @@ impl Figures {
             }
         }
         let in_panel = |c: Coherence| measured.iter().filter(move |m| m.regime.coherence == c);
-        let ticks: Vec<(f64, String)> = {
-            let mut t: Vec<(f64, String)> = Vec::new();
-            for m in measured {
-                let label = match m.regime.loss_db {
-                    Some(l) => format!("{l}"),
-                    None => "none".to_owned(),
-                };
-                if !t.iter().any(|(x, _)| *x == m.regime.x()) {
-                    t.push((m.regime.x(), label));
-                }
-            }
-            t
-        };
+        let ticks = loss_ticks(measured);
         let title = |c: Coherence| match c {
             Coherence::Slot => "fading drawn per slot".to_owned(),
             Coherence::Flight => "fading held for the flight".to_owned(),
@@ -355,40 +343,13 @@ impl Figures {
         let mut heat_panels = Vec::new();
         let mut trajectory_panels = Vec::new();
         for &c in &coherences {
-            let rate_series = FIG2A_SCHEMES
-                .iter()
-                .map(|&scheme| Series {
-                    label: label(scheme).to_owned(),
-                    points: in_panel(c)
-                        .filter_map(|m| {
-                            let line = m.fig2a.lines.iter().find(|l| l.scheme == scheme)?;
-                            let p = line.points.iter().find(|p| p.elements == FIGURE_ELEMENTS)?;
-                            Some((m.regime.x(), p.mean, p.half_width))
-                        })
-                        .collect(),
-                })
-                .collect();
-            rate_panels.push((format!("Average sum rate, M = 40, {}", title(c)), rate_series));
-            let approach_series =
-                [Scheme::EnergySplitting, Scheme::ModeSelection, Scheme::ConventionalRis]
-                    .iter()
-                    .map(|&scheme| Series {
-                        label: label(scheme).to_owned(),
-                        points: in_panel(c)
-                            .map(|m| {
-                                let values = seeds
-                                    .iter()
-                                    .filter_map(|&s| m.runs.find(scheme, FIGURE_ELEMENTS, s))
-                                    .map(|r| closest_approach_m(r, r.scenario.surface.position_m))
-                                    .collect();
-                                let (mean, hw) = mean_interval(values);
-                                (m.regime.x(), mean, hw)
-                            })
-                            .collect(),
-                    })
-                    .collect();
-            approach_panels
-                .push((format!("Closest approach, M = 40, {}", title(c)), approach_series));
+            let panel: Vec<&RegimeRuns> = in_panel(c).collect();
+            rate_panels
+                .push((format!("Average sum rate, M = 40, {}", title(c)), rate_series(&panel)));
+            approach_panels.push((
+                format!("Closest approach, M = 40, {}", title(c)),
+                approach_series(&panel, seeds),
+            ));
             let rows = in_panel(c)
                 .map(|m| {
                     let r = m.runs.get(Scheme::EnergySplitting, FIGURE_ELEMENTS, seeds[0])?;
@@ -428,6 +389,62 @@ impl Figures {
             },
         })
     }
+}
+
+/// The x ticks of the regime figures: each direct-link loss once, `none` without the link.
+fn loss_ticks(measured: &[RegimeRuns]) -> Vec<(f64, String)> {
+    let mut ticks: Vec<(f64, String)> = Vec::new();
+    for m in measured {
+        let label = match m.regime.loss_db {
+            Some(l) => format!("{l}"),
+            None => "none".to_owned(),
+        };
+        if !ticks.iter().any(|(x, _)| *x == m.regime.x()) {
+            ticks.push((m.regime.x(), label));
+        }
+    }
+    ticks
+}
+
+/// The average sum rate at M = 40 of each Fig. 2(a) scheme over a panel's regimes.
+fn rate_series(panel: &[&RegimeRuns]) -> Vec<Series> {
+    FIG2A_SCHEMES
+        .iter()
+        .map(|&scheme| Series {
+            label: label(scheme).to_owned(),
+            points: panel
+                .iter()
+                .filter_map(|m| {
+                    let line = m.fig2a.lines.iter().find(|l| l.scheme == scheme)?;
+                    let p = line.points.iter().find(|p| p.elements == FIGURE_ELEMENTS)?;
+                    Some((m.regime.x(), p.mean, p.half_width))
+                })
+                .collect(),
+        })
+        .collect()
+}
+
+/// The closest approach at M = 40 of each surface scheme over a panel's regimes, mean and
+/// interval over the seeds.
+fn approach_series(panel: &[&RegimeRuns], seeds: &[u64]) -> Vec<Series> {
+    [Scheme::EnergySplitting, Scheme::ModeSelection, Scheme::ConventionalRis]
+        .iter()
+        .map(|&scheme| Series {
+            label: label(scheme).to_owned(),
+            points: panel
+                .iter()
+                .map(|m| {
+                    let values = seeds
+                        .iter()
+                        .filter_map(|&s| m.runs.find(scheme, FIGURE_ELEMENTS, s))
+                        .map(|r| closest_approach_m(r, r.scenario.surface.position_m))
+                        .collect();
+                    let (mean, hw) = mean_interval(values);
+                    (m.regime.x(), mean, hw)
+                })
+                .collect(),
+        })
+        .collect()
 }
 
 /// Fig. 2(b)'s data for one regime's runs, with the hand-made flight dashed.
@@ -471,6 +488,20 @@ fn cell(verdict: Option<&Verdict>) -> String {
 
 fn report(input: &ReportInput<'_>) -> String {
     let mut out = String::new();
+    header_section(&mut out, input);
+    claims_section(&mut out, input);
+    no_link_section(&mut out, input);
+    hand_made_section(&mut out, input);
+    rate_section(&mut out, input);
+    approach_section(&mut out, input);
+    figures_section(&mut out);
+    full_section(&mut out, input);
+    convergence_section(&mut out, input);
+    out
+}
+
+/// The report's title and how it was made.
+fn header_section(out: &mut String, input: &ReportInput<'_>) {
     let command =
         if input.plan.quick { "cargo xtask regimes --quick" } else { "cargo xtask regimes" };
     let _ = writeln!(
@@ -488,6 +519,10 @@ fn report(input: &ReportInput<'_>) -> String {
         input.seeds,
         input.seeds[0]
     );
+}
+
+/// The verdict table by regime, and where each claim holds.
+fn claims_section(out: &mut String, input: &ReportInput<'_>) {
     out.push_str("## Claims by regime\n\n| regime | surface's share at M = 40 |");
     for t in CLAIM_TITLES {
         let _ = write!(out, " {t} |");
@@ -530,8 +565,11 @@ fn report(input: &ReportInput<'_>) -> String {
             names(&failing)
         );
     }
-    // Without direct links the fading does not enter the model (MODEL.md §7): the seeds and
-    // the coherences must give identical runs.
+}
+
+/// Without direct links the fading does not enter the model (MODEL.md §7): the seeds and
+/// the coherences must give identical runs.
+fn no_link_section(out: &mut String, input: &ReportInput<'_>) {
     let no_link: Vec<&RegimeRuns> =
         input.measured.iter().filter(|m| m.regime.loss_db.is_none()).collect();
     if !no_link.is_empty() {
@@ -558,6 +596,10 @@ fn report(input: &ReportInput<'_>) -> String {
             holds(identical)
         );
     }
+}
+
+/// The optimiser against the hand-made solution, regime by regime.
+fn hand_made_section(out: &mut String, input: &ReportInput<'_>) {
     out.push_str("\n## The optimiser against the hand-made solution\n\n");
     let _ = writeln!(
         out,
@@ -594,6 +636,10 @@ fn report(input: &ReportInput<'_>) -> String {
             );
         }
     }
+}
+
+/// The average sum rate at M = 40 by regime and scheme.
+fn rate_section(out: &mut String, input: &ReportInput<'_>) {
     out.push_str("\n## Average sum rate at M = 40\n\n![rate against L](rate_vs_loss.png)\n\n");
     out.push_str("| regime |");
     for scheme in FIG2A_SCHEMES {
@@ -623,6 +669,10 @@ fn report(input: &ReportInput<'_>) -> String {
     out.push_str(
         "\nMean over the seeds ± the half-width of the 95% interval of the mean (Student t).\n",
     );
+}
+
+/// The closest approach to the surface by regime and scheme.
+fn approach_section(out: &mut String, input: &ReportInput<'_>) {
     out.push_str(
         "\n## Closest approach to the surface\n\n![approach against L](approach_vs_loss.png)\n\n\
          Closest horizontal approach to ω_R at M = 40, metres, mean over the seeds (smallest, \
@@ -646,6 +696,10 @@ fn report(input: &ReportInput<'_>) -> String {
         }
         out.push('\n');
     }
+}
+
+/// The heat map and the trajectories, by reference.
+fn figures_section(out: &mut String) {
     out.push_str("\n## The energy split per slot\n\n![β heat map](beta_heatmap.png)\n\n");
     out.push_str(
         "Mean β^r over the elements per slot (blue: the reflection side gets the energy, red: \
@@ -654,6 +708,10 @@ fn report(input: &ReportInput<'_>) -> String {
     out.push_str(
         "\n## Trajectories without direct links\n\n![trajectories](trajectories_no_direct_link.png)\n",
     );
+}
+
+/// Every claim's evidence and verdict, regime by regime.
+fn full_section(out: &mut String, input: &ReportInput<'_>) {
     out.push_str("\n## Claims in full\n");
     for m in input.measured {
         let _ = writeln!(out, "\n### {}\n", m.summary.label);
@@ -669,6 +727,10 @@ fn report(input: &ReportInput<'_>) -> String {
             }
         }
     }
+}
+
+/// Convergence and run time of the runs.
+fn convergence_section(out: &mut String, input: &ReportInput<'_>) {
     let runs: Vec<&RunResult> = input.measured.iter().flat_map(|m| m.runs.runs()).collect();
     let converged = runs.iter().filter(|r| r.status == Termination::Converged).count();
     let case_s: f64 = runs.iter().map(|r| r.timings.total_s).sum();
@@ -687,7 +749,6 @@ fn report(input: &ReportInput<'_>) -> String {
         input.compute_s,
         input.total_s
     );
-    out
 }
 
 #[cfg(test)]

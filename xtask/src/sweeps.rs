@@ -9,7 +9,7 @@ use anyhow::{Context, bail};
 use serde::Serialize;
 use starris::{RunResult, Scenario, Scheme, SweepManifest, SweepSummary};
 
-use crate::write_atomically;
+use crate::files::write_atomically;
 
 /// The workspace root (xtask sits in it).
 pub(crate) fn workspace_root() -> PathBuf {
