@@ -3,10 +3,11 @@
 use faer::{Mat, MatRef, Par, c64};
 
 use crate::block_diagonal::{BlockDiagonal, Dense};
+use crate::cholesky_batch::inverse_cholesky_factors;
 use crate::dense::{
     Pool, SMALL, cholesky, inverse_from_cholesky_inverse, lower_triangular_inverse,
 };
-use crate::factor::{FactorBatch, inverse_cholesky_factors};
+use crate::workspace::Workspace;
 
 /// What the Newton system and the step lengths need of an iterate (X, Z).
 pub(crate) struct Factors {
@@ -36,9 +37,10 @@ pub(crate) const BATCH_FROM: usize = 3;
 pub(crate) fn factorise(
     x: &BlockDiagonal,
     z: &BlockDiagonal,
-    (pool, batch): (&mut Pool, &mut FactorBatch),
+    work: &mut Workspace,
     par: Par,
 ) -> Option<Factors> {
+    let Workspace { pool, factor_batch: batch, .. } = work;
     let blocks = x.len();
     // Per side and block (X's first), L⁻¹ of the dense blocks.
     let mut inverse_factors: Vec<Option<Dense>> = (0..2 * blocks).map(|_| None).collect();

@@ -63,11 +63,12 @@
 pub struct ReadmeExamples;
 
 mod block_diagonal;
+mod cholesky_batch;
 mod dense;
 mod error;
 mod facial;
-mod factor;
 mod factors;
+mod householder;
 pub mod json;
 mod newton;
 mod operators;
@@ -80,6 +81,8 @@ mod solver;
 mod spectral;
 mod step;
 mod termination;
+mod tridiagonal;
+mod workspace;
 
 pub use dense::{Eigen, hermitian_eigen};
 pub use error::{JsonReason, Location, SdpError, SdpaReason};

@@ -12,7 +12,6 @@ use faer::{Mat, Par, c64};
 use crate::block_diagonal::{BlockDiagonal, Dense, Iterate, dot};
 use crate::dense::Pool;
 use crate::facial;
-use crate::factor::FactorBatch;
 use crate::factors::{Factors, factorise};
 use crate::newton::{Direction, Newton};
 use crate::operators::Compiled;
@@ -20,8 +19,9 @@ use crate::problem::{BlockKind, Problem};
 use crate::residuals::{Residuals, Scales};
 use crate::settings::{Settings, Solver};
 use crate::solution::{Accuracy, BlockValue, Iteration, Solution, Status, Trouble};
-use crate::step::{StepWorkspace, Stepped, backtrack};
-use crate::termination::{STALL_WINDOW, Termination, merit};
+use crate::step::{Stepped, backtrack};
+use crate::termination::{Observed, STALL_WINDOW, Termination, merit};
+use crate::workspace::Workspace;
 
 impl Solver {
     /// Solves `problem`. Never panics on a validated problem; trouble is a [`Status`].
@@ -51,13 +51,7 @@ impl Solver {
         // The accuracy the original problem sees.
         let data = Compiled::new(problem);
         let measured = Residuals::of(&data, &Scales::new(&data), &point, &mut Pool::default());
-        let termination = Termination::new(&self.settings);
-        let status = match status {
-            Status::Optimal if !termination.is_optimal(&measured.accuracy) => {
-                termination.stopped(measured.accuracy, Trouble::Lifting)
-            }
-            status => status,
-        };
+        let status = Termination::new(&self.settings).lifted(status, measured.accuracy);
         Solution {
             status,
             x: values(point.x),
@@ -87,14 +81,6 @@ struct Run {
     point: Iterate,
     trace: Vec<Iteration>,
     returned: usize,
-}
-
-/// Matrices kept across iterations: the free-list, the batched factorisation's and the step
-/// lengths' scratch space.
-struct Workspace {
-    pool: Pool,
-    factor_batch: FactorBatch,
-    steps: StepWorkspace,
 }
 
 /// The method running on one problem: its data, the iterate, the trace and the workspaces.
@@ -135,11 +121,7 @@ impl<'s> Method<'s> {
             best_point: None,
             carried: None,
             y_history: VecDeque::with_capacity(STALL_WINDOW + 1),
-            work: Workspace {
-                pool: Pool::default(),
-                factor_batch: FactorBatch::default(),
-                steps: StepWorkspace::new(),
-            },
+            work: Workspace::new(),
         }
     }
 
@@ -151,36 +133,23 @@ impl<'s> Method<'s> {
             let mu = self.point.x.dot(&self.point.z) / self.nu;
             self.record(&residuals, mu);
             let best = self.best_accuracy();
-            let (trace, z, pool) = (&self.trace, &self.point.z, &mut self.work.pool);
-            if let Some(status) = self.termination.check(&residuals, mu, z, trace, best, pool) {
-                break self.diagnosed(status, best);
+            let observed = Observed {
+                residuals: &residuals,
+                mu,
+                z: &self.point.z,
+                trace: &self.trace,
+                best,
+                y_history: &self.y_history,
+                data: &self.data,
+            };
+            if let Some(status) = self.termination.check(&observed, &mut self.work.pool) {
+                break status;
             }
             if let Err(trouble) = self.step(residuals, mu) {
                 break self.termination.stopped(best, trouble);
             }
         };
         self.finish(status)
-    }
-
-    /// A stall whose change of y over its iterates certifies that no X is strictly feasible
-    /// becomes [`Trouble::NoInterior`]; any other status is returned as it is.
-    fn diagnosed(&mut self, status: Status, best: Accuracy) -> Status {
-        let stalled = matches!(
-            status,
-            Status::NearOptimal { stopped: Trouble::Stalled, .. }
-                | Status::NumericalFailure { trouble: Trouble::Stalled, .. }
-        );
-        let (true, Some(start), Some(end)) =
-            (stalled, self.y_history.front(), self.y_history.back())
-        else {
-            return status;
-        };
-        let d: Vec<f64> = end.iter().zip(start).map(|(e, s)| e - s).collect();
-        if self.termination.reveals_no_interior(&self.data, &d, &mut self.work.pool) {
-            self.termination.stopped(best, Trouble::NoInterior)
-        } else {
-            status
-        }
     }
 
     /// Appends the iterate to the trace, and keeps it as the best if its merit is.
@@ -227,7 +196,7 @@ impl<'s> Method<'s> {
         work.pool.recycle(aty);
         let factors = match carried.take() {
             Some(factors) => factors,
-            None => factorise(&point.x, &point.z, (&mut work.pool, &mut work.factor_batch), par)
+            None => factorise(&point.x, &point.z, work, par)
                 .ok_or(Trouble::IterateNotPositiveDefinite)?,
         };
         let newton = Newton::new(data, &point.x, &factors, (&r_p, &r_d), par)
@@ -248,8 +217,7 @@ impl<'s> Method<'s> {
         }
         // Take the step; if rounding put an iterate outside the cone (its Cholesky fails),
         // halve it, a few times at most. The factors found carry to the next iteration.
-        let batch = (&mut work.pool, &mut work.factor_batch);
-        let stepped = backtrack(&point.x, &point.z, &corrector, step, batch, par)
+        let stepped = backtrack(&point.x, &point.z, &corrector, step, work, par)
             .ok_or(Trouble::IterateNotPositiveDefinite)?;
         self.advance(stepped, corrector, sigma, factors, r_d);
         Ok(())

@@ -4,13 +4,13 @@
 use faer::{Mat, MatRef, Par, c64};
 
 use crate::block_diagonal::{BlockDiagonal, Dense};
-use crate::dense::{Pool, Scalar, congruence_into};
-use crate::factor::FactorBatch;
+use crate::dense::{Scalar, congruence_into};
 use crate::factors::{BATCH_FROM, Factors, factorise};
 use crate::newton::Direction;
 use crate::spectral::{
     SpectralWorkspace, hermitian_min_eigenvalue_bound, hermitian_min_eigenvalue_bounds,
 };
+use crate::workspace::{StepWorkspace, Workspace};
 
 /// The iterate after a step, with its factors.
 pub(crate) struct Stepped {
@@ -28,20 +28,21 @@ pub(crate) fn backtrack(
     z: &BlockDiagonal,
     direction: &Direction,
     step: f64,
-    (pool, batch): (&mut Pool, &mut FactorBatch),
+    work: &mut Workspace,
     par: Par,
 ) -> Option<Stepped> {
     let mut alpha = step;
     for _ in 0..5 {
+        let pool = &mut work.pool;
         let mut new_x = BlockDiagonal::combination(pool, &[(1.0, x), (alpha, &direction.dx)]);
         let mut new_z = BlockDiagonal::combination(pool, &[(1.0, z), (alpha, &direction.dz)]);
         new_x.make_hermitian();
         new_z.make_hermitian();
-        if let Some(factors) = factorise(&new_x, &new_z, (&mut *pool, &mut *batch), par) {
+        if let Some(factors) = factorise(&new_x, &new_z, work, par) {
             return Some(Stepped { x: new_x, z: new_z, factors, alpha });
         }
-        pool.recycle(new_x);
-        pool.recycle(new_z);
+        work.pool.recycle(new_x);
+        work.pool.recycle(new_z);
         alpha *= 0.5;
     }
     None
@@ -52,16 +53,6 @@ pub(crate) fn backtrack(
 pub(crate) struct StepLengths {
     pub(crate) primal: f64,
     pub(crate) dual: f64,
-}
-
-/// Scratch space of the step lengths ([`StepWorkspace::max_steps`]), kept across iterations.
-pub(crate) struct StepWorkspace {
-    spectral: SpectralWorkspace,
-    /// Per side and block, L⁻¹ ΔV L⁻ᴴ and L⁻¹ ΔV (one pair each, so that blocks of different
-    /// sizes do not resize and refill a shared pair at every call), for complex blocks …
-    products: Vec<(Mat<c64>, Mat<c64>)>,
-    /// … and for real ones.
-    products_real: Vec<(Mat<f64>, Mat<f64>)>,
 }
 
 /// Lower bounds on λ_min of `matrices` (one size), batched from [`BATCH_FROM`] on.
@@ -77,14 +68,6 @@ fn min_eigenvalue_bounds<T: Scalar>(
 }
 
 impl StepWorkspace {
-    pub(crate) fn new() -> Self {
-        StepWorkspace {
-            spectral: SpectralWorkspace::default(),
-            products: Vec::new(),
-            products_real: Vec::new(),
-        }
-    }
-
     /// The largest α_p with X + α_p ΔX ⪰ 0 and α_d with Z + α_d ΔZ ⪰ 0 over all blocks (∞ when
     /// a side allows any α), from λ_min(L⁻¹ ΔV L⁻ᴴ) of every dense block (with the `factors` of
     /// (X, Z)) and the entries of the diagonal ones; `None` if a value is not finite.

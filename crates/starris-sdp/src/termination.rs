@@ -1,5 +1,7 @@
 //! When the method stops, and with which status: every termination test in one place.
 
+use std::collections::VecDeque;
+
 use crate::block_diagonal::{BlockDiagonal, Dense, vector_norm};
 use crate::dense::Pool;
 use crate::operators::Compiled;
@@ -17,6 +19,19 @@ const STALL_MERIT: f64 = 1e-3;
 /// The merit of an iterate: its worst of gap and residuals, max(gap, primal, dual).
 pub(crate) fn merit(accuracy: &Accuracy) -> f64 {
     accuracy.relative_gap.max(accuracy.primal_infeasibility).max(accuracy.dual_infeasibility)
+}
+
+/// What the termination tests see of an iterate: its residuals and μ, its dual slack, the trace
+/// so far (the iterate last), the accuracy of the best iterate so far, y over the last
+/// [`STALL_WINDOW`] + 1 iterates (oldest first) and the problem's data.
+pub(crate) struct Observed<'a> {
+    pub(crate) residuals: &'a Residuals,
+    pub(crate) mu: f64,
+    pub(crate) z: &'a BlockDiagonal,
+    pub(crate) trace: &'a [Iteration],
+    pub(crate) best: Accuracy,
+    pub(crate) y_history: &'a VecDeque<Vec<f64>>,
+    pub(crate) data: &'a Compiled,
 }
 
 /// The termination tests with their tolerances.
@@ -60,19 +75,12 @@ impl Termination {
         }
     }
 
-    /// The status the method ends with at the last iterate of `trace` (its `residuals`, μ and
-    /// dual slack `z`), if it ends there; `best` is the accuracy of the best iterate so far.
+    /// The status the method ends with at the last iterate of `at.trace`, if it ends there.
     /// Tested in order: values not finite, optimality, the infeasibility certificates (see
-    /// [`Status`]), the iteration cap, a stall.
-    pub(crate) fn check(
-        &self,
-        residuals: &Residuals,
-        mu: f64,
-        z: &BlockDiagonal,
-        trace: &[Iteration],
-        best: Accuracy,
-        pool: &mut Pool,
-    ) -> Option<Status> {
+    /// [`Status`]), the iteration cap, a stall (diagnosed as [`Trouble::NoInterior`] when the
+    /// change of y over it certifies that no X is strictly feasible).
+    pub(crate) fn check(&self, at: &Observed<'_>, pool: &mut Pool) -> Option<Status> {
+        let Observed { residuals, mu, z, trace, best, .. } = *at;
         let Residuals { primal_objective, dual_objective, accuracy, .. } = *residuals;
         if ![primal_objective, dual_objective, mu].iter().all(|v| v.is_finite()) {
             return Some(self.stopped(best, Trouble::NotFinite));
@@ -99,15 +107,35 @@ impl Termination {
             return Some(self.stopped(best, Trouble::IterationLimit));
         }
         if stalled(trace) {
-            return Some(self.stopped(best, Trouble::Stalled));
+            let no_interior = match (at.y_history.front(), at.y_history.back()) {
+                (Some(start), Some(end)) => {
+                    let d: Vec<f64> = end.iter().zip(start).map(|(e, s)| e - s).collect();
+                    self.reveals_no_interior(at.data, &d, pool)
+                }
+                _ => false,
+            };
+            let trouble = if no_interior { Trouble::NoInterior } else { Trouble::Stalled };
+            return Some(self.stopped(best, trouble));
         }
         None
+    }
+
+    /// The status of a solve of a facially reduced problem once its solution is lifted back:
+    /// an optimal one stays optimal only if the original problem's `measured` accuracy is within
+    /// the tolerances ([`Trouble::Lifting`] otherwise).
+    pub(crate) fn lifted(&self, status: Status, measured: Accuracy) -> Status {
+        match status {
+            Status::Optimal if !self.is_optimal(&measured) => {
+                self.stopped(measured, Trouble::Lifting)
+            }
+            status => status,
+        }
     }
 
     /// Whether `d`, the change of the multipliers over a stall, certifies that no X is strictly
     /// feasible ([`Trouble::NoInterior`]): W = −𝒜*(d) has λ_min(W) ≥ −tol ‖W‖_F and
     /// |bᵀd| ≤ tol ‖b‖ ‖d‖ with tol = `tolerance_near`.
-    pub(crate) fn reveals_no_interior(&self, data: &Compiled, d: &[f64], pool: &mut Pool) -> bool {
+    fn reveals_no_interior(&self, data: &Compiled, d: &[f64], pool: &mut Pool) -> bool {
         let minus_d: Vec<f64> = d.iter().map(|v| -v).collect();
         let w = data.adjoint(&minus_d, pool);
         let norm = w.norm();
