@@ -12,7 +12,7 @@ fn small() -> ValidScenario {
 }
 
 fn run(scenario: &ValidScenario, scheme: Scheme) -> RunResult {
-    let optimiser = JointSettings { threads: 2, ..JointSettings::default() }.validate().unwrap();
+    let optimiser = JointSettings::default().with(|d| d.threads = 2).validate().unwrap();
     optimiser.run(scenario, scheme).unwrap()
 }
 
@@ -120,7 +120,7 @@ fn same_seed_same_numbers_other_seed_other_fading() {
     let s = small();
     let first: Value =
         serde_json::from_str(&run(&s, Scheme::EnergySplitting).to_json().unwrap()).unwrap();
-    let single = JointSettings { threads: 1, ..JointSettings::default() }.validate().unwrap();
+    let single = JointSettings::default().with(|d| d.threads = 1).validate().unwrap();
     let second = single.run(&s, Scheme::EnergySplitting).unwrap();
     let mut second: Value = serde_json::from_str(&second.to_json().unwrap()).unwrap();
     // The thread count is recorded; the numbers must not depend on it.

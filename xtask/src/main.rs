@@ -9,6 +9,9 @@ mod downstream;
 mod figures;
 mod files;
 mod paper;
+mod regime_data;
+mod regime_figures;
+mod regime_report;
 mod regimes;
 mod report;
 mod sdpa;
@@ -139,7 +142,7 @@ fn main() -> anyhow::Result<()> {
             files::list("reproduce-paper", paper::reproduce(&plan)?)
         }
         Task::Regimes { quick, threads, out } => {
-            let plan = regimes::RegimePlan {
+            let plan = regime_data::RegimePlan {
                 quick,
                 threads: threads.unwrap_or_else(default_threads),
                 out: out.unwrap_or_else(|| {

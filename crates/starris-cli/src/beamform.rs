@@ -118,8 +118,7 @@ pub(crate) fn beamform(args: &BeamformArgs, scenario: &ValidScenario) -> anyhow:
         }
         None => None,
     };
-    let settings =
-        BeamformingSettings { method: args.beamformer, ..BeamformingSettings::default() };
+    let settings = BeamformingSettings::default().with(|d| d.method = args.beamformer);
     let chosen = (!args.slots.is_empty()).then_some(args.slots.as_slice());
     let started = std::time::Instant::now();
     let (block, _) = starris::beamform_block(

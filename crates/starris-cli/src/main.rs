@@ -238,13 +238,12 @@ fn run(cli: Cli) -> anyhow::Result<Outcome> {
             no_facial_reduction,
             memory_limit_gib,
         } => {
-            let settings = starris_sdp::Settings {
-                tolerance_gap: tolerance,
-                tolerance_feasibility: tolerance,
-                max_iterations,
-                facial_reduction: !no_facial_reduction,
-                ..Default::default()
-            };
+            let settings = starris_sdp::Settings::default().with(|d| {
+                d.tolerance_gap = tolerance;
+                d.tolerance_feasibility = tolerance;
+                d.max_iterations = max_iterations;
+                d.facial_reduction = !no_facial_reduction;
+            });
             let report = sdp::solve(&file, settings, trace, memory_limit_gib)?;
             if json {
                 output::stdout(&(serde_json::to_string_pretty(&report)? + "\n"))?;

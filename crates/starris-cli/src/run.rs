@@ -116,10 +116,8 @@ pub(crate) fn run(
             toml::from_str::<JointSettings>(&text)
                 .with_context(|| format!("settings {} are not valid", path.display()))?
         }
-        None => JointSettings {
-            threads: std::thread::available_parallelism().map_or(1, usize::from),
-            ..JointSettings::default()
-        },
+        None => JointSettings::default()
+            .with(|d| d.threads = std::thread::available_parallelism().map_or(1, usize::from)),
     };
     settings.threads = request.threads.unwrap_or(settings.threads);
     settings.max_outer_iterations = request.max_iterations.unwrap_or(settings.max_outer_iterations);

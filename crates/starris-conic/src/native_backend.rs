@@ -101,12 +101,11 @@ pub(crate) fn solve(model: &Model, settings: &Settings) -> Result<Solution, Coni
         }
     }
     let compiled = compile(model)?;
-    let sdp_settings = starris_sdp::Settings {
-        tolerance_gap: settings.tolerance_gap,
-        tolerance_feasibility: settings.tolerance_feasibility,
-        max_iterations: settings.max_iterations as usize,
-        ..starris_sdp::Settings::default()
-    };
+    let sdp_settings = starris_sdp::Settings::default().with(|d| {
+        d.tolerance_gap = settings.tolerance_gap;
+        d.tolerance_feasibility = settings.tolerance_feasibility;
+        d.max_iterations = settings.max_iterations as usize;
+    });
     let solver = sdp_settings.validate().map_err(backend_error)?;
     let result = solver.solve(&compiled.problem);
     read_solution(model, &compiled, &result)

@@ -16,6 +16,7 @@ pub enum Backend {
 
 /// Settings for [`crate::Model::solve`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct Settings {
     /// The backend.
     pub backend: Backend,
@@ -25,6 +26,16 @@ pub struct Settings {
     pub tolerance_feasibility: f64,
     /// Iteration cap.
     pub max_iterations: u32,
+}
+
+impl Settings {
+    /// These settings changed by `change`: `Settings::default().with(|s| s.field = value)`.
+    /// Settings are `#[non_exhaustive]` so that a new field is not a breaking change; this is
+    /// how code outside the crate builds them.
+    pub fn with(mut self, change: impl FnOnce(&mut Settings)) -> Settings {
+        change(&mut self);
+        self
+    }
 }
 
 impl Default for Settings {

@@ -7,7 +7,7 @@ use starris_conic::{Backend, Domain, Model, Settings, Status};
 
 fn both(model: &Model) -> [starris_conic::Solution; 2] {
     [Backend::Clarabel, Backend::NativeSdp]
-        .map(|backend| model.solve(&Settings { backend, ..Settings::default() }).unwrap())
+        .map(|backend| model.solve(&Settings::default().with(|d| d.backend = backend)).unwrap())
 }
 
 fn assert_agree(model: &Model, expected: f64) {

@@ -59,9 +59,9 @@ fn invalid_settings() {
     let x = m.variable("x", Domain::NonNegative);
     m.minimise(x).unwrap();
     for settings in [
-        Settings { tolerance_gap: 0.0, ..Settings::default() },
-        Settings { tolerance_feasibility: f64::NAN, ..Settings::default() },
-        Settings { max_iterations: 0, ..Settings::default() },
+        Settings::default().with(|d| d.tolerance_gap = 0.0),
+        Settings::default().with(|d| d.tolerance_feasibility = f64::NAN),
+        Settings::default().with(|d| d.max_iterations = 0),
     ] {
         assert!(
             matches!(m.solve(&settings), Err(ConicError::InvalidSetting { .. })),
@@ -91,7 +91,7 @@ fn exponential_cone_sent_to_the_sdp_backend() {
     let (t, u) = (m.variable("t", Domain::Free), m.variable("u", Domain::Free));
     m.add("log", Constraint::below_log(t, u)).unwrap();
     m.maximise(t).unwrap();
-    let settings = Settings { backend: starris_conic::Backend::NativeSdp, ..Settings::default() };
+    let settings = Settings::default().with(|d| d.backend = starris_conic::Backend::NativeSdp);
     assert!(matches!(
         m.solve(&settings),
         Err(ConicError::Unsupported { backend: "starris-sdp", cone: "exponential", .. })
@@ -103,7 +103,7 @@ fn matrix_variables_sent_to_clarabel_and_bad_matrix_terms() {
     let mut m = Model::new();
     let x = m.matrix("X", 2, starris_conic::MatrixKind::Symmetric).unwrap();
     m.minimise(x.trace()).unwrap();
-    let settings = Settings { backend: starris_conic::Backend::Clarabel, ..Settings::default() };
+    let settings = Settings::default().with(|d| d.backend = starris_conic::Backend::Clarabel);
     assert!(matches!(m.solve(&settings), Err(ConicError::Unsupported { backend: "clarabel", .. })));
     assert!(matches!(
         m.matrix("empty", 0, starris_conic::MatrixKind::Hermitian),

@@ -5,6 +5,7 @@ use crate::error::PowerError;
 /// Settings of the SCA loop.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
+#[non_exhaustive]
 pub struct PowerSettings {
     /// Stop when the exact sum rate improves by less than this, relative (the letter's δ').
     pub relative_tolerance: f64,
@@ -12,6 +13,16 @@ pub struct PowerSettings {
     pub max_iterations: usize,
     /// Relative gap and feasibility tolerance handed to the conic solver for each P8.
     pub solver_tolerance: f64,
+}
+
+impl PowerSettings {
+    /// These settings changed by `change`: `PowerSettings::default().with(|s| s.field = value)`.
+    /// Settings are `#[non_exhaustive]` so that a new field is not a breaking change; this is
+    /// how code outside the crate builds them.
+    pub fn with(mut self, change: impl FnOnce(&mut PowerSettings)) -> PowerSettings {
+        change(&mut self);
+        self
+    }
 }
 
 impl Default for PowerSettings {

@@ -160,7 +160,7 @@ fn malformed_inputs() {
         Err(PowerError::InfeasibleStart { .. })
     ));
     assert!(matches!(
-        optimise_slot(&gains, &order, 1.0, &start, &PowerSettings { max_iterations: 0, ..s }),
+        optimise_slot(&gains, &order, 1.0, &start, &s.with(|d| d.max_iterations = 0)),
         Err(PowerError::InvalidSetting { .. })
     ));
 }

@@ -115,7 +115,7 @@ fn validate_scenario(scenario_json: &str) -> PyResult<()> {
 #[pyfunction]
 fn default_settings_json() -> PyResult<String> {
     let threads = std::thread::available_parallelism().map_or(1, usize::from);
-    let settings = JointSettings { threads, ..JointSettings::default() };
+    let settings = JointSettings::default().with(|d| d.threads = threads);
     serde_json::to_string(&settings).map_err(|e| json_error("settings", e))
 }
 

@@ -9,7 +9,7 @@ fn main() {
     // FRACTION=γ for a fixed step fraction (the default is the adaptive one).
     let fraction: Option<f64> = std::env::var("FRACTION").ok().map(|v| v.parse().unwrap());
     let solver =
-        starris_sdp::Settings { step_fraction: fraction, ..Default::default() }.validate().unwrap();
+        starris_sdp::Settings::default().with(|d| d.step_fraction = fraction).validate().unwrap();
     let started = std::time::Instant::now();
     let mut last = None;
     for _ in 0..repeats {

@@ -7,6 +7,7 @@ use crate::error::SdpError;
 /// Solver settings. Check them with [`Settings::validate`]; the solver takes only the result.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields, default)]
+#[non_exhaustive]
 pub struct Settings {
     /// Relative duality gap |⟨C,X⟩ − bᵀy| / (1 + |⟨C,X⟩| + |bᵀy|) for optimality.
     pub tolerance_gap: f64,
@@ -30,6 +31,16 @@ pub struct Settings {
     /// (SDPLIB's gpp100), and the solution lifted back; see
     /// [`Solution::removed_constraints`](crate::Solution::removed_constraints).
     pub facial_reduction: bool,
+}
+
+impl Settings {
+    /// These settings changed by `change`: `Settings::default().with(|s| s.field = value)`.
+    /// Settings are `#[non_exhaustive]` so that a new field is not a breaking change; this is
+    /// how code outside the crate builds them.
+    pub fn with(mut self, change: impl FnOnce(&mut Settings)) -> Settings {
+        change(&mut self);
+        self
+    }
 }
 
 impl Default for Settings {

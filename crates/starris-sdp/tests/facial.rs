@@ -15,7 +15,11 @@ use starris_sdp::{
 };
 
 fn solve_with(problem: &Problem, facial_reduction: bool) -> Solution {
-    Settings { facial_reduction, ..Default::default() }.validate().unwrap().solve(problem)
+    Settings::default()
+        .with(|d| d.facial_reduction = facial_reduction)
+        .validate()
+        .unwrap()
+        .solve(problem)
 }
 
 /// The original problem's KKT measures: gap and primal residual within `tolerance`, X ⪰ 0 and

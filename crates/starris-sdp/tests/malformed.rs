@@ -134,11 +134,11 @@ fn constraint_handle_of_another_builder() {
 #[test]
 fn invalid_settings() {
     let bad = [
-        Settings { tolerance_gap: 0.0, ..Settings::default() },
-        Settings { tolerance_feasibility: f64::NAN, ..Settings::default() },
-        Settings { step_fraction: Some(1.0), ..Settings::default() },
-        Settings { max_iterations: 0, ..Settings::default() },
-        Settings { threads: 0, ..Settings::default() },
+        Settings::default().with(|d| d.tolerance_gap = 0.0),
+        Settings::default().with(|d| d.tolerance_feasibility = f64::NAN),
+        Settings::default().with(|d| d.step_fraction = Some(1.0)),
+        Settings::default().with(|d| d.max_iterations = 0),
+        Settings::default().with(|d| d.threads = 0),
     ];
     for settings in bad {
         assert!(
@@ -225,7 +225,7 @@ proptest! {
         }
         let text: String = text.into_iter().collect();
         if let Ok(problem) = sdpa::read(&text) {
-            let settings = Settings { max_iterations: 30, ..Settings::default() };
+            let settings = Settings::default().with(|d| d.max_iterations = 30);
             let _ = settings.validate().unwrap().solve(&problem);
         }
     }
@@ -369,7 +369,7 @@ proptest! {
             prop_assert!(problem.estimated_solver_bytes() <= starris_sdp::DEFAULT_MEMORY_LIMIT_BYTES);
             prop_assert_eq!(problem.constraints() as i64, m);
             prop_assert_eq!(problem.blocks().len() as i64, nblocks);
-            let settings = Settings { max_iterations: 20, ..Settings::default() };
+            let settings = Settings::default().with(|d| d.max_iterations = 20);
             let _ = settings.validate().unwrap().solve(&problem);
         }
     }

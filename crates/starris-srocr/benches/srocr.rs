@@ -52,7 +52,7 @@ fn fast(c: &mut Criterion) {
     group.sample_size(20);
     for method in [BeamformingMethod::Aligned, BeamformingMethod::Gradient] {
         let beamformer =
-            BeamformingSettings { method, ..BeamformingSettings::default() }.validate().unwrap();
+            BeamformingSettings::default().with(|d| d.method = method).validate().unwrap();
         for elements in [10, 20, 30, 40, 50, 256, 1024] {
             let mut scenario = Scenario::paper();
             scenario.surface.elements = elements;

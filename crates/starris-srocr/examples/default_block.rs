@@ -23,8 +23,7 @@ fn main() {
     let (model, line, decisions) = common::straight_line(scenario, kind);
     let method =
         std::env::args().nth(2).map_or(Ok(BeamformingMethod::Srocr), |m| m.parse()).unwrap();
-    let beamformer =
-        BeamformingSettings { method, ..BeamformingSettings::default() }.validate().unwrap();
+    let beamformer = BeamformingSettings::default().with(|d| d.method = method).validate().unwrap();
     let started = std::time::Instant::now();
     let slots = beamformer
         .propose(

@@ -144,10 +144,9 @@ pub(crate) fn solve(input: &P3Input<'_>) -> Result<P3, SrocrError> {
         m.add(&format!("order {}", pair[0]), (gain(pair[1]) - gain(pair[0])).at_least(0.0))?;
     }
     m.minimise(objective)?;
-    let solution = m.solve(&Settings {
-        backend: Backend::NativeSdp,
-        ..Settings::with_tolerance(input.tolerance)
-    })?;
+    let settings =
+        Settings::with_tolerance(input.tolerance).with(|s| s.backend = Backend::NativeSdp);
+    let solution = m.solve(&settings)?;
     if !solution.status.is_solved() {
         return Ok(P3::Unsolved(solution.status));
     }

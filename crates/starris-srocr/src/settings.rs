@@ -20,6 +20,7 @@ use crate::error::SrocrError;
 /// | `rank_one_polish` | `true` | `srocr`: ascend from rank-one points (MODEL.md §8) |
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
+#[non_exhaustive]
 pub struct BeamformingSettings {
     /// υ: the rank criterion |1 − λ_max/Tr| ≤ υ.
     pub rank_tolerance: f64,
@@ -43,6 +44,16 @@ pub struct BeamformingSettings {
     /// `gradient` ascent (same feasible set and limits) before it becomes the next Taylor point
     /// (MODEL.md §8); `false` runs Algorithm 1 as the letter writes it.
     pub rank_one_polish: bool,
+}
+
+impl BeamformingSettings {
+    /// These settings changed by `change`: `BeamformingSettings::default().with(|s| s.field = value)`.
+    /// Settings are `#[non_exhaustive]` so that a new field is not a breaking change; this is
+    /// how code outside the crate builds them.
+    pub fn with(mut self, change: impl FnOnce(&mut BeamformingSettings)) -> BeamformingSettings {
+        change(&mut self);
+        self
+    }
 }
 
 /// The beamformer of a slot (MODEL.md §3); every one keeps the decoding order feasible and never

@@ -13,7 +13,7 @@ const KINDS: [SurfaceKind; 3] =
     [SurfaceKind::EnergySplitting, SurfaceKind::ModeSelection, SurfaceKind::ConventionalPair];
 
 fn beamformer(method: BeamformingMethod) -> starris_srocr::Beamformer {
-    BeamformingSettings { method, ..BeamformingSettings::default() }.validate().unwrap()
+    BeamformingSettings::default().with(|d| d.method = method).validate().unwrap()
 }
 
 /// Elements per side of `kind` on a surface of `elements`.
@@ -227,12 +227,9 @@ fn the_method_is_a_setting() {
     assert_eq!(unknown, SrocrError::UnknownMethod { name: "newton".into() });
     assert!(unknown.to_string().contains("expected srocr, aligned or gradient"));
     for (settings, field) in [
+        (BeamformingSettings::default().with(|d| d.gradient_tolerance = 0.0), "gradient_tolerance"),
         (
-            BeamformingSettings { gradient_tolerance: 0.0, ..Default::default() },
-            "gradient_tolerance",
-        ),
-        (
-            BeamformingSettings { gradient_max_iterations: 0, ..Default::default() },
+            BeamformingSettings::default().with(|d| d.gradient_max_iterations = 0),
             "gradient_max_iterations",
         ),
     ] {

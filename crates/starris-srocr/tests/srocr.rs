@@ -295,11 +295,11 @@ fn default_scenario_along_the_straight_line() {
 #[test]
 fn invalid_settings_are_refused() {
     for (settings, field) in [
-        (BeamformingSettings { rank_tolerance: 0.0, ..Default::default() }, "rank_tolerance"),
-        (BeamformingSettings { max_iterations: 0, ..Default::default() }, "max_iterations"),
-        (BeamformingSettings { initial_delta: Some(2.0), ..Default::default() }, "initial_delta"),
+        (BeamformingSettings::default().with(|d| d.rank_tolerance = 0.0), "rank_tolerance"),
+        (BeamformingSettings::default().with(|d| d.max_iterations = 0), "max_iterations"),
+        (BeamformingSettings::default().with(|d| d.initial_delta = Some(2.0)), "initial_delta"),
         (
-            BeamformingSettings { solver_tolerance: f64::NAN, ..Default::default() },
+            BeamformingSettings::default().with(|d| d.solver_tolerance = f64::NAN),
             "solver_tolerance",
         ),
     ] {
@@ -360,14 +360,14 @@ fn malformed_inputs_are_refused() {
 #[test]
 fn srocr_constraint_holds_when_it_is_imposed() {
     // As the letter writes it: the polish ends these slots before any constraint is needed.
-    let beamformer = BeamformingSettings {
-        rank_tolerance: 1e-9,
-        max_iterations: 12,
-        rank_one_polish: false,
-        ..Default::default()
-    }
-    .validate()
-    .unwrap();
+    let beamformer = BeamformingSettings::default()
+        .with(|d| {
+            d.rank_tolerance = 1e-9;
+            d.max_iterations = 12;
+            d.rank_one_polish = false;
+        })
+        .validate()
+        .unwrap();
     let (model, line, decisions) =
         common::straight_line(Scenario::paper(), SurfaceKind::EnergySplitting);
     let mut imposed = 0;
@@ -495,7 +495,7 @@ fn the_rank_one_polish_ends_where_the_creep_would_not() {
     let input = SlotBeamformingInput::from_decision(&channel, kind, &decisions[n], 1.0);
     let run = |settings: BeamformingSettings| settings.validate().unwrap().optimise_slot(&input);
     let polished = run(BeamformingSettings::default()).unwrap();
-    let letter = run(BeamformingSettings { rank_one_polish: false, ..Default::default() }).unwrap();
+    let letter = run(BeamformingSettings::default().with(|d| d.rank_one_polish = false)).unwrap();
     assert_eq!(polished.status.termination, starris_channel::Termination::Converged);
     assert!(!polished.ascent.is_empty() && letter.ascent.is_empty());
     assert!(

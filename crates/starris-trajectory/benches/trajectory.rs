@@ -11,7 +11,7 @@ fn trajectory(c: &mut Criterion) {
     let (_, model, line, decisions) = common::held_decisions(starris_channel::Scenario::paper());
     let mut group = c.benchmark_group("trajectory");
     group.sample_size(20);
-    let one_step = TrajectorySettings { max_iterations: 1, ..TrajectorySettings::default() };
+    let one_step = TrajectorySettings::default().with(|d| d.max_iterations = 1);
     group.bench_function("step/N30_K5", |b| {
         b.iter(|| {
             one_step

@@ -32,9 +32,7 @@ impl TrajectoryOptimiser {
     /// The same optimiser with the coefficients held while the UAV moves
     /// ([`TrajectorySettings::coefficients_follow_uav`] off; every other setting stays valid).
     pub fn holding_coefficients(self) -> TrajectoryOptimiser {
-        TrajectoryOptimiser {
-            settings: TrajectorySettings { coefficients_follow_uav: false, ..self.settings },
-        }
+        TrajectoryOptimiser { settings: self.settings.with(|d| d.coefficients_follow_uav = false) }
     }
 }
 

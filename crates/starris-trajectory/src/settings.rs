@@ -7,6 +7,7 @@ use crate::error::TrajectoryError;
 /// Settings of Algorithm 2, checked by [`TrajectorySettings::validate`].
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
+#[non_exhaustive]
 pub struct TrajectorySettings {
     /// Stop when an accepted step raises the exact objective by less than this, relative
     /// (the letter's δ).
@@ -31,6 +32,16 @@ pub struct TrajectorySettings {
     ///
     /// [`SlotCoefficients::following_uav`]: starris_channel::SlotCoefficients::following_uav
     pub coefficients_follow_uav: bool,
+}
+
+impl TrajectorySettings {
+    /// These settings changed by `change`: `TrajectorySettings::default().with(|s| s.field = value)`.
+    /// Settings are `#[non_exhaustive]` so that a new field is not a breaking change; this is
+    /// how code outside the crate builds them.
+    pub fn with(mut self, change: impl FnOnce(&mut TrajectorySettings)) -> TrajectorySettings {
+        change(&mut self);
+        self
+    }
 }
 
 impl Default for TrajectorySettings {

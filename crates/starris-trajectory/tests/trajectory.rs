@@ -153,26 +153,23 @@ fn step_limit_below_the_straight_line_is_a_scenario_error() {
 fn invalid_settings() {
     let (_, model, line, decisions) = common::held_decisions(Scenario::paper());
     for (settings, field) in [
-        (TrajectorySettings { max_iterations: 0, ..Default::default() }, "max_iterations"),
+        (TrajectorySettings::default().with(|d| d.max_iterations = 0), "max_iterations"),
         (
-            TrajectorySettings { relative_tolerance: f64::NAN, ..Default::default() },
+            TrajectorySettings::default().with(|d| d.relative_tolerance = f64::NAN),
             "relative_tolerance",
         ),
         (
-            TrajectorySettings { min_trust_radius_m: 20.0, ..Default::default() },
+            TrajectorySettings::default().with(|d| d.min_trust_radius_m = 20.0),
             "initial_trust_radius_m",
         ),
         // The field the user set is the one named (it was once blamed on the maximum).
         (
-            TrajectorySettings { initial_trust_radius_m: 1000.0, ..Default::default() },
+            TrajectorySettings::default().with(|d| d.initial_trust_radius_m = 1000.0),
             "initial_trust_radius_m",
         ),
         // A tolerance the conic layer would refuse mid-run is refused here, under its own name.
-        (TrajectorySettings { solver_tolerance: 2.0, ..Default::default() }, "solver_tolerance"),
-        (
-            TrajectorySettings { max_trust_radius_m: 1e-9, ..Default::default() },
-            "max_trust_radius_m",
-        ),
+        (TrajectorySettings::default().with(|d| d.solver_tolerance = 2.0), "solver_tolerance"),
+        (TrajectorySettings::default().with(|d| d.max_trust_radius_m = 1e-9), "max_trust_radius_m"),
     ] {
         let error = settings
             .validate()

@@ -9,24 +9,27 @@ fn joint(c: &mut Criterion) {
     let mut group = c.benchmark_group("joint");
     group.sample_size(10);
     let small = Scenario::small().validate().unwrap();
-    let one = JointSettings { threads: 1, ..JointSettings::default() }.validate().unwrap();
+    let one = JointSettings::default().with(|d| d.threads = 1).validate().unwrap();
     group.bench_function("small_N6_M8_threads1", |b| {
         b.iter(|| one.run(&small, Scheme::EnergySplitting).unwrap())
     });
     let paper = Scenario::paper().validate().unwrap();
-    let two = JointSettings { threads: 2, ..JointSettings::default() }.validate().unwrap();
+    let two = JointSettings::default().with(|d| d.threads = 2).validate().unwrap();
     group.bench_function("paper_N30_M40_threads2", |b| {
         b.iter(|| two.run(&paper, Scheme::EnergySplitting).unwrap())
     });
     let mut large = Scenario::paper();
     large.surface.elements = 256;
     let large = large.validate().unwrap();
-    let beamforming = BeamformingSettings {
-        method: BeamformingMethod::Gradient,
-        ..BeamformingSettings::default()
-    };
-    let gradient =
-        JointSettings { threads: 2, beamforming, ..JointSettings::default() }.validate().unwrap();
+    let beamforming =
+        BeamformingSettings::default().with(|d| d.method = BeamformingMethod::Gradient);
+    let gradient = JointSettings::default()
+        .with(|d| {
+            d.threads = 2;
+            d.beamforming = beamforming;
+        })
+        .validate()
+        .unwrap();
     group.bench_function("paper_N30_M256_gradient_threads2", |b| {
         b.iter(|| gradient.run(&large, Scheme::EnergySplitting).unwrap())
     });

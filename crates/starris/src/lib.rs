@@ -15,7 +15,7 @@
 //! use starris::{JointSettings, Scenario, Scheme};
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
 //! let scenario = Scenario::paper().validate()?;
-//! let optimiser = JointSettings { threads: 2, ..JointSettings::default() }.validate()?;
+//! let optimiser = JointSettings::default().with(|d| d.threads = 2).validate()?;
 //! let result = optimiser.run(&scenario, Scheme::EnergySplitting)?;
 //! assert!(starris::evaluate(&scenario, &result)?.passed);
 //! println!("{:.3} bit/s/Hz per slot", result.average_sum_rate_bps_hz);

@@ -15,6 +15,7 @@ use starris_trajectory::TrajectorySettings;
 /// | `beamforming`, `trajectory`, `power` | each crate's defaults | the blocks' own settings |
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
+#[non_exhaustive]
 pub struct JointSettings {
     /// Relative improvement of one outer iteration below which the run has converged.
     pub relative_tolerance: f64,
@@ -28,6 +29,16 @@ pub struct JointSettings {
     pub trajectory: TrajectorySettings,
     /// Algorithm 3's settings.
     pub power: PowerSettings,
+}
+
+impl JointSettings {
+    /// These settings changed by `change`: `JointSettings::default().with(|s| s.field = value)`.
+    /// Settings are `#[non_exhaustive]` so that a new field is not a breaking change; this is
+    /// how code outside the crate builds them.
+    pub fn with(mut self, change: impl FnOnce(&mut JointSettings)) -> JointSettings {
+        change(&mut self);
+        self
+    }
 }
 
 impl Default for JointSettings {

@@ -120,7 +120,7 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 /// The id of a run of `scheme` on `scenario` with `settings`: a hash of the scenario, the scheme,
 /// the settings other than `threads` and this crate's version.
 pub fn case_id(scenario: &Scenario, scheme: Scheme, settings: &JointSettings) -> String {
-    let settings = JointSettings { threads: 1, ..*settings };
+    let settings = settings.with(|d| d.threads = 1);
     let inputs = serde_json::json!({
         "scenario": scenario,
         "scheme": scheme,

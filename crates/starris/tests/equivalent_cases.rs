@@ -27,7 +27,7 @@ fn no_direct_links(seed: u64, coherence: Coherence) -> Scenario {
 
 #[test]
 fn without_direct_links_a_relabelled_run_is_the_fresh_run() {
-    let settings = JointSettings { threads: 2, ..JointSettings::default() };
+    let settings = JointSettings::default().with(|d| d.threads = 2);
     let optimiser = settings.validate().unwrap();
     let (a, b) = (no_direct_links(1, Coherence::Slot), no_direct_links(2, Coherence::Flight));
     for scheme in Scheme::ALL {

@@ -52,7 +52,7 @@ fn the_optimiser_beats_the_hand_made_solution_where_the_surface_matters() {
     let s = cascade_dominated();
     let reference = hand_made(&s, Scheme::EnergySplitting).unwrap().objective_bps_hz;
     assert!(reference > 0.0 && reference.is_finite());
-    let optimiser = JointSettings { threads: 2, ..JointSettings::default() }.validate().unwrap();
+    let optimiser = JointSettings::default().with(|d| d.threads = 2).validate().unwrap();
     let result = optimiser.run(&s, Scheme::EnergySplitting).unwrap();
     assert!(evaluate(&s, &result).unwrap().passed);
     assert!(

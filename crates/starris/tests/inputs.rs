@@ -1,9 +1,6 @@
 //! Refusals of the `starris` crate: settings out of range, unknown scheme names, bad result files.
 
-use starris::{
-    BeamformingSettings, JointSettings, PowerSettings, RunResult, Scheme, StarrisError,
-    TrajectorySettings,
-};
+use starris::{BeamformingSettings, JointSettings, RunResult, Scheme, StarrisError};
 
 #[test]
 fn scheme_names_round_trip_and_unknown_names_list_the_known_ones() {
@@ -23,33 +20,15 @@ fn scheme_names_round_trip_and_unknown_names_list_the_known_ones() {
 #[test]
 fn settings_out_of_range_name_their_field() {
     let bad = [
-        (JointSettings { relative_tolerance: 0.0, ..Default::default() }, "relative_tolerance"),
+        (JointSettings::default().with(|d| d.relative_tolerance = 0.0), "relative_tolerance"),
+        (JointSettings::default().with(|d| d.relative_tolerance = f64::NAN), "relative_tolerance"),
+        (JointSettings::default().with(|d| d.max_outer_iterations = 0), "max_outer_iterations"),
+        (JointSettings::default().with(|d| d.threads = 0), "threads"),
+        (JointSettings::default().with(|d| d.threads = 1_000_000), "threads"),
+        (JointSettings::default().with(|d| d.beamforming.rank_tolerance = -1.0), "rank_tolerance"),
+        (JointSettings::default().with(|d| d.trajectory.max_iterations = 0), "max_iterations"),
         (
-            JointSettings { relative_tolerance: f64::NAN, ..Default::default() },
-            "relative_tolerance",
-        ),
-        (JointSettings { max_outer_iterations: 0, ..Default::default() }, "max_outer_iterations"),
-        (JointSettings { threads: 0, ..Default::default() }, "threads"),
-        (JointSettings { threads: 1_000_000, ..Default::default() }, "threads"),
-        (
-            JointSettings {
-                beamforming: BeamformingSettings { rank_tolerance: -1.0, ..Default::default() },
-                ..Default::default()
-            },
-            "rank_tolerance",
-        ),
-        (
-            JointSettings {
-                trajectory: TrajectorySettings { max_iterations: 0, ..Default::default() },
-                ..Default::default()
-            },
-            "max_iterations",
-        ),
-        (
-            JointSettings {
-                power: PowerSettings { solver_tolerance: f64::INFINITY, ..Default::default() },
-                ..Default::default()
-            },
+            JointSettings::default().with(|d| d.power.solver_tolerance = f64::INFINITY),
             "solver_tolerance",
         ),
     ];

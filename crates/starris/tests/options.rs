@@ -6,7 +6,7 @@ use starris_channel::Coherence;
 
 #[test]
 fn runs_with_the_options_are_recomputed_by_evaluate() {
-    let optimiser = JointSettings { threads: 2, ..JointSettings::default() }.validate().unwrap();
+    let optimiser = JointSettings::default().with(|d| d.threads = 2).validate().unwrap();
     for (loss_db, direct, coherence) in [
         (10.0, true, Coherence::Flight),
         (0.0, false, Coherence::Slot),

@@ -11,7 +11,7 @@ use starris::{Block, JointSettings, Progress, Scenario, Scheme, Stage, StarrisEr
 
 #[test]
 fn a_set_flag_stops_the_run_and_an_unset_one_changes_nothing() {
-    let optimiser = JointSettings { threads: 1, ..JointSettings::default() }.validate().unwrap();
+    let optimiser = JointSettings::default().with(|d| d.threads = 1).validate().unwrap();
     let scenario = Scenario::small().validate().unwrap();
     let plain = optimiser.run(&scenario, Scheme::EnergySplitting).unwrap();
     let never = AtomicBool::new(false);
@@ -37,7 +37,7 @@ fn a_set_flag_stops_the_run_and_an_unset_one_changes_nothing() {
 /// Every progress event of a run on the small scenario whose observer sets the stop flag at the
 /// first step `block` reports.
 fn stopped_at_first_step_of(block: Block) -> Vec<Progress> {
-    let optimiser = JointSettings { threads: 1, ..JointSettings::default() }.validate().unwrap();
+    let optimiser = JointSettings::default().with(|d| d.threads = 1).validate().unwrap();
     let scenario = Scenario::small().validate().unwrap();
     let stop = AtomicBool::new(false);
     let seen = Mutex::new(Vec::new());
@@ -89,7 +89,7 @@ fn another_thread_stops_a_beamforming_block_between_slots() {
     raw.surface.elements = 40;
     raw.propagation.direct_link = false;
     let scenario = raw.validate().unwrap();
-    let optimiser = JointSettings { threads: 1, ..JointSettings::default() }.validate().unwrap();
+    let optimiser = JointSettings::default().with(|d| d.threads = 1).validate().unwrap();
     let stop = AtomicBool::new(false);
     let blocks_done = Mutex::new(0);
     let outcome = std::thread::scope(|scope| {

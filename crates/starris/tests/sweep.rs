@@ -42,11 +42,8 @@ fn cases_are_every_scheme_point_and_seed_with_distinct_ids() {
     let base = JointSettings::default();
     let id = case_id(s, Scheme::EnergySplitting, &base);
     assert_eq!(id, cases[0].id);
-    assert_eq!(id, case_id(s, Scheme::EnergySplitting, &JointSettings { threads: 7, ..base }));
-    assert_ne!(
-        id,
-        case_id(s, Scheme::EnergySplitting, &JointSettings { max_outer_iterations: 3, ..base })
-    );
+    assert_eq!(id, case_id(s, Scheme::EnergySplitting, &base.with(|d| d.threads = 7)));
+    assert_ne!(id, case_id(s, Scheme::EnergySplitting, &base.with(|d| d.max_outer_iterations = 3)));
     assert_ne!(id, case_id(s, Scheme::ModeSelection, &base));
 
     // Shards partition the cases.

@@ -13,8 +13,7 @@ fn scenario() -> ValidScenario {
 fn runs() -> &'static [(Scheme, Value)] {
     static RUNS: std::sync::OnceLock<Vec<(Scheme, Value)>> = std::sync::OnceLock::new();
     RUNS.get_or_init(|| {
-        let optimiser =
-            JointSettings { threads: 1, ..JointSettings::default() }.validate().unwrap();
+        let optimiser = JointSettings::default().with(|d| d.threads = 1).validate().unwrap();
         [Scheme::EnergySplitting, Scheme::StraightLine, Scheme::RandomPhase, Scheme::NoSurface]
             .into_iter()
             .map(|scheme| {
