@@ -1,6 +1,8 @@
 //! `cargo xtask`: project automation that needs no tool beyond cargo (reproduce-paper, regimes,
 //! bench, downstream).
 
+mod beamformer_data;
+mod beamformer_report;
 mod beamformers;
 mod bench;
 mod claims;
@@ -76,7 +78,8 @@ enum Task {
         /// M ∈ {10, 40}, seed 1, scaling M ∈ {16, 64, 256, 1024} (SROCR to M = 64): two minutes.
         #[arg(long)]
         quick: bool,
-        /// Processes run at a time [default: the machine's cores].
+        /// Threads of each whole run and beamforming block (the scaling study uses one) [default:
+        /// the machine's cores].
         #[arg(long)]
         threads: Option<usize>,
         /// Output folder, relative to the workspace root [default: results/beamformers, or

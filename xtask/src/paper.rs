@@ -53,6 +53,7 @@ pub(crate) fn reproduce(plan: &Plan) -> anyhow::Result<Vec<PathBuf>> {
             "surface.elements".to_owned(),
             plan.elements.iter().map(|&m| serde_json::json!(m)).collect(),
         )]),
+        beamformer: None,
     })? {
         runs.insert(result);
     }
@@ -67,6 +68,7 @@ pub(crate) fn reproduce(plan: &Plan) -> anyhow::Result<Vec<PathBuf>> {
                 ("surface.elements".to_owned(), vec![serde_json::json!(FIGURE_ELEMENTS)]),
                 ("uav.stay_on_reflection_side".to_owned(), vec![serde_json::json!(false)]),
             ]),
+            beamformer: None,
         })?;
     }
     let compute_s = computing.elapsed().as_secs_f64();

@@ -40,6 +40,7 @@ pub(crate) fn regimes(plan: &RegimePlan) -> anyhow::Result<Vec<PathBuf>> {
             schemes: &FIG2A_SCHEMES,
             seeds: &seeds,
             grid: regime.grid(&elements),
+            beamformer: None,
         })? {
             runs.insert(result);
         }

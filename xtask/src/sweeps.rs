@@ -47,6 +47,8 @@ pub(crate) struct Sweep<'a> {
     pub(crate) seeds: &'a [u64],
     /// Dotted scenario paths and their values.
     pub(crate) grid: BTreeMap<String, Vec<serde_json::Value>>,
+    /// The beamformer of every run (`srocr`, `aligned`, `gradient`); `None` for the default.
+    pub(crate) beamformer: Option<&'a str>,
 }
 
 /// The sweep file as `starris sweep` reads it.
@@ -57,12 +59,20 @@ struct SweepFile<'a> {
     #[serde(skip_serializing_if = "Option::is_none")]
     scenario: Option<&'a Scenario>,
     grid: &'a BTreeMap<String, Vec<serde_json::Value>>,
-    settings: ThreadsOnly,
+    settings: SettingsFile<'a>,
+}
+
+/// The settings a sweep file gives: the threads, and the beamformer when it is not the default.
+#[derive(Serialize)]
+struct SettingsFile<'a> {
+    threads: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    beamforming: Option<MethodOnly<'a>>,
 }
 
 #[derive(Serialize)]
-struct ThreadsOnly {
-    threads: usize,
+struct MethodOnly<'a> {
+    method: &'a str,
 }
 
 /// Runs sweeps with the release binary, counting the cases it computed.
@@ -85,6 +95,11 @@ impl Sweeper {
         Ok(Sweeper { binary, threads, task, summary_path, computed: 0 })
     }
 
+    /// The release binary it runs.
+    pub(crate) fn binary(&self) -> &Path {
+        &self.binary
+    }
+
     /// Runs the binary with inherited standard error (its progress display), passes its
     /// standard output on and fails on a non-zero exit.
     fn starris(&self, args: &[&str]) -> anyhow::Result<()> {
@@ -104,6 +119,14 @@ impl Sweeper {
     /// Writes the sweep file, runs and merges the sweep (every result re-evaluated), and
     /// returns the results in sweep order.
     pub(crate) fn run(&mut self, sweep: &Sweep<'_>) -> anyhow::Result<Vec<RunResult>> {
+        Ok(self.run_files(sweep)?.into_iter().map(|(_, result)| result).collect())
+    }
+
+    /// [`Sweeper::run`] with each result's file.
+    pub(crate) fn run_files(
+        &mut self,
+        sweep: &Sweep<'_>,
+    ) -> anyhow::Result<Vec<(PathBuf, RunResult)>> {
         let dir = &sweep.dir;
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         let file = SweepFile {
@@ -111,7 +134,10 @@ impl Sweeper {
             seeds: sweep.seeds,
             scenario: sweep.scenario,
             grid: &sweep.grid,
-            settings: ThreadsOnly { threads: self.threads },
+            settings: SettingsFile {
+                threads: self.threads,
+                beamforming: sweep.beamformer.map(|method| MethodOnly { method }),
+            },
         };
         let base = if sweep.scenario.is_some() {
             "the scenario below is the base"
@@ -144,7 +170,7 @@ impl Sweeper {
                 let path = runs.join("cases").join(format!("{}.json", label.id));
                 let text = std::fs::read_to_string(&path)
                     .with_context(|| format!("reading {}", path.display()))?;
-                Ok(RunResult::from_json(&text)?)
+                Ok((path, RunResult::from_json(&text)?))
             })
             .collect()
     }

@@ -16,6 +16,11 @@
 //!   [`DecodingOrder::gain_order_violation`]) and the trajectory's endpoints, step length and
 //!   side (7b, 7c, [`trajectory_violation`]).
 //!
+//! * The contract of Algorithm 4's blocks ([`BlockOptimiser`]): one input ([`BlockInput`]), one
+//!   control ([`BlockControl`]: threads, a stop flag checked before every step, an
+//!   [`Observer`] told after every step) and one outcome ([`BlockOutcome`]), with one status
+//!   vocabulary ([`Termination`]); each block crate's runner implements it.
+//!
 //! A [`Scenario`] is read from TOML or JSON (unknown fields rejected) and becomes a
 //! [`ValidScenario`] through [`Scenario::validate`], the only scenario type other crates take.
 //! Fading is drawn once from the scenario's seed ([`Fading`]). Optimisers use the

@@ -167,6 +167,7 @@ impl JointOptimiser {
             let start_objective = point.objective_bps_hz;
             resorted_slots.push(self.refresh_orders(&model, &mut point)?);
             for &block in &blocks {
+                // What the block's reports say; each sets its own `stage`.
                 let at = Progress {
                     iteration,
                     max_iterations: s.max_outer_iterations,
