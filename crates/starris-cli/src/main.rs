@@ -143,9 +143,6 @@ fn main() -> ExitCode {
     }
 }
 
-/// The exit code of a run stopped by a signal (128 + SIGINT, as a shell reports Ctrl-C).
-const STOPPED_EXIT_CODE: u8 = 130;
-
 /// How a command that ran ends (an error ends it with exit code 1).
 enum Outcome {
     /// Exit code 0.
@@ -174,7 +171,7 @@ fn run(cli: Cli) -> anyhow::Result<Outcome> {
                 }
                 run::RunEnd::Stopped(message) => {
                     output::progress_line(&message);
-                    Ok(Outcome::Code(STOPPED_EXIT_CODE))
+                    Ok(Outcome::Code(run::STOPPED_EXIT_CODE))
                 }
             }
         }

@@ -75,6 +75,9 @@ pub(crate) enum RunEnd {
     Stopped(String),
 }
 
+/// The exit code of a run stopped by a signal (128 + SIGINT, as a shell reports Ctrl-C).
+pub(crate) const STOPPED_EXIT_CODE: u8 = 130;
+
 /// Set by SIGINT, SIGTERM or SIGHUP: the run stops at its next block step.
 static STOP: AtomicBool = AtomicBool::new(false);
 
@@ -143,9 +146,13 @@ pub(crate) fn run(
             ProgressMode::None => {}
         }
     };
-    // Without the handler a signal would still end the process before anything is written;
-    // with it the run says where it stopped.
-    let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed));
+    // The first signal stops the run at its next block step, which then says where it was; a
+    // second one ends the process at once (files are written atomically, so nothing partial).
+    let _ = ctrlc::set_handler(|| {
+        if STOP.swap(true, Ordering::Relaxed) {
+            std::process::exit(i32::from(STOPPED_EXIT_CODE));
+        }
+    });
     let result = optimiser.run_until(scenario, scheme, &observe, &STOP);
     bar.finish_and_clear();
     let result = match result {

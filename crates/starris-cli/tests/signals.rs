@@ -10,7 +10,7 @@ use std::process::{Command, Stdio};
 use common::folder;
 use starris_channel::Scenario;
 
-/// Starts `starris run --progress lines` on `scenario` with `extra` arguments, sends `signal`
+/// Starts `starris run --progress lines` on `scenario` with `extra` arguments, sends `signals`
 /// once a line reports a step of `block`, and returns the exit code and every line of standard
 /// error after the one the signal followed.
 fn signalled_in(
@@ -18,7 +18,7 @@ fn signalled_in(
     scenario: &Scenario,
     extra: &[&str],
     block: &str,
-    signal: &str,
+    signals: &[&str],
 ) -> (Option<i32>, Vec<String>) {
     let path = dir.join("scenario.toml");
     std::fs::write(&path, scenario.to_toml()).unwrap();
@@ -37,8 +37,10 @@ fn signalled_in(
     for line in lines.by_ref() {
         let line = line.unwrap();
         if line.contains(&marker) && line.contains(" done") {
-            let kill = Command::new("kill").args([signal, &child.id().to_string()]).status();
-            assert!(kill.unwrap().success());
+            for signal in signals {
+                let kill = Command::new("kill").args([*signal, &child.id().to_string()]).status();
+                assert!(kill.unwrap().success());
+            }
             signalled = true;
             break;
         }
@@ -75,7 +77,7 @@ fn assert_stopped_inside(dir: &Path, block: &str, code: Option<i32>, after: &[St
 fn sigint_in_the_beamforming_block_stops_it_there() {
     // SROCR at M = 40: each slot takes a good part of a second.
     let dir = folder("signal_beamforming");
-    let (code, after) = signalled_in(&dir, &Scenario::paper(), &[], "beamforming", "-INT");
+    let (code, after) = signalled_in(&dir, &Scenario::paper(), &[], "beamforming", &["-INT"]);
     assert_stopped_inside(&dir, "beamforming", code, &after);
 }
 
@@ -86,7 +88,7 @@ fn sigint_in_the_trajectory_block_stops_it_there() {
     scenario.uav.slots = 300;
     let dir = folder("signal_trajectory");
     let extra = ["--scheme", "no-surface"];
-    let (code, after) = signalled_in(&dir, &scenario, &extra, "trajectory", "-INT");
+    let (code, after) = signalled_in(&dir, &scenario, &extra, "trajectory", &["-INT"]);
     assert_stopped_inside(&dir, "trajectory", code, &after);
     // Within one step: at most the P6 solve in flight reports after the signal.
     let steps = after
@@ -107,7 +109,21 @@ fn sigint_and_sigterm_in_the_power_block_stop_it_there() {
     let extra = ["--scheme", "straight-line", "--beamformer", "aligned"];
     for signal in ["-INT", "-TERM"] {
         let dir = folder(&format!("signal_power{signal}"));
-        let (code, after) = signalled_in(&dir, &scenario, &extra, "power", signal);
+        let (code, after) = signalled_in(&dir, &scenario, &extra, "power", &[signal]);
         assert_stopped_inside(&dir, "power", code, &after);
     }
+}
+
+#[test]
+fn a_second_sigint_ends_the_run_at_once_with_nothing_written() {
+    let dir = folder("signal_twice");
+    let (code, after) =
+        signalled_in(&dir, &Scenario::paper(), &[], "beamforming", &["-INT", "-INT"]);
+    assert_eq!(code, Some(130), "{after:?}");
+    let left: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(left, ["scenario.toml"], "files left by the stopped run");
 }
