@@ -154,7 +154,9 @@ impl Sweeper {
         let runs = dir.join("runs");
         let (sweep_arg, runs_arg) = (sweep_path.to_string_lossy(), runs.to_string_lossy());
         let summary_path = self.summary_path.to_string_lossy();
-        self.starris(&["sweep", &sweep_arg, "--out", &runs_arg, "--summary", &summary_path])?;
+        // The summary file is this task's scratch, replaced by every sweep.
+        let args = ["sweep", &sweep_arg, "--out", &runs_arg, "--summary", &summary_path, "--force"];
+        self.starris(&args)?;
         let summary: SweepSummary = serde_json::from_str(
             &std::fs::read_to_string(&self.summary_path)
                 .with_context(|| format!("reading {summary_path}"))?,

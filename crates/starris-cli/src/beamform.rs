@@ -24,7 +24,7 @@ pub(crate) struct BeamformArgs {
     /// scheme's initial point on the straight line.
     #[arg(long)]
     pub(crate) result: Option<PathBuf>,
-    /// Threads over the slots [default: 1, so that the per-slot times are one core's].
+    /// Threads over the slots (with one, the per-slot times are one core's).
     #[arg(long, default_value_t = 1)]
     pub(crate) threads: usize,
     /// Only this slot (repeatable; counted from 0), each from its own start.

@@ -32,9 +32,15 @@ enum Command {
     /// Write the default scenario (the letter's setup plus the project's documented choices) as
     /// commented TOML, to FILE or to standard output.
     Init {
-        /// Where to write; written atomically. Standard output when absent.
-        #[arg(long)]
+        /// Where to write (atomically); standard output when absent. An existing file is
+        /// refused unless --force.
+        file: Option<PathBuf>,
+        /// The same as FILE.
+        #[arg(long, value_name = "FILE", conflicts_with = "file")]
         out: Option<PathBuf>,
+        /// Replace FILE if it exists.
+        #[arg(long)]
+        force: bool,
     },
     /// Validate a scenario and print what a long run depends on: counts, the straight line's
     /// speed against max_step_m, per-user link budgets, and a warning when the beamformer chosen
@@ -63,7 +69,7 @@ enum Command {
         #[arg(long)]
         json: bool,
         /// Relative gap and feasibility tolerance.
-        #[arg(long, default_value_t = 1e-8)]
+        #[arg(long, default_value = "1e-8", allow_negative_numbers = true)]
         tolerance: f64,
         /// Iteration cap.
         #[arg(long, default_value_t = 100)]
@@ -108,6 +114,9 @@ enum Command {
         /// Also write what this invocation did as JSON (`starris-sweep-summary/1`) to FILE.
         #[arg(long, value_name = "FILE")]
         summary: Option<PathBuf>,
+        /// Replace the --summary FILE if it exists (the sweep folder itself always resumes).
+        #[arg(long)]
+        force: bool,
     },
     /// Gather a sweep's results into DIR/merged.csv and DIR/merged.json, re-evaluating each.
     /// Exits non-zero when a case is missing (unless --allow-missing) or fails evaluation.
@@ -180,7 +189,10 @@ fn run(cli: Cli) -> anyhow::Result<Outcome> {
             output::stdout(&beamform::beamform(&args, &scenario)?)?;
             Ok(Outcome::Passed)
         }
-        Command::Sweep { sweep, out, shard, threads, quiet, summary } => {
+        Command::Sweep { sweep, out, shard, threads, quiet, summary, force } => {
+            if let Some(path) = &summary {
+                output::refuse_existing(path, force)?;
+            }
             let done = sweep::sweep(sweep::SweepRequest {
                 spec_path: sweep,
                 out,
@@ -209,13 +221,14 @@ fn run(cli: Cli) -> anyhow::Result<Outcome> {
             }
             Ok(evaluation.passed.into())
         }
-        Command::Init { out: None } => {
-            output::stdout(PAPER_SCENARIO_TOML).map(|()| Outcome::Passed)
-        }
-        Command::Init { out: Some(path) } => {
-            output::write_atomically(&path, PAPER_SCENARIO_TOML.as_bytes())
-                .map(|()| Outcome::Passed)
-        }
+        Command::Init { file, out, force } => match file.or(out) {
+            None => output::stdout(PAPER_SCENARIO_TOML).map(|()| Outcome::Passed),
+            Some(path) => {
+                output::refuse_existing(&path, force)?;
+                output::write_atomically(&path, PAPER_SCENARIO_TOML.as_bytes())
+                    .map(|()| Outcome::Passed)
+            }
+        },
         Command::Check { scenario, json, beamformer } => {
             let scenario = read_scenario(&scenario)?;
             let summary = check::Summary::of(&scenario, beamformer);

@@ -39,6 +39,14 @@ pub(crate) fn read_text(path: &Path, what: &str) -> anyhow::Result<String> {
     utf8_text(bytes).with_context(|| format!("reading {what} {}", path.display()))
 }
 
+/// Refuses a target that exists unless `force`: no command replaces a file without being told.
+pub(crate) fn refuse_existing(path: &Path, force: bool) -> anyhow::Result<()> {
+    if !force && std::fs::symlink_metadata(path).is_ok() {
+        anyhow::bail!("{} exists; pass --force to replace it", path.display());
+    }
+    Ok(())
+}
+
 /// Writes `bytes` to `path` atomically ([`starris::write_atomically`]).
 pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     starris::write_atomically(path, bytes).with_context(|| format!("writing {}", path.display()))

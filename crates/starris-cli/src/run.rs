@@ -23,10 +23,13 @@ pub(crate) struct RunArgs {
     /// straight-line.
     #[arg(long, default_value = "energy-splitting")]
     pub(crate) scheme: String,
-    /// Where to write the result [default: SCENARIO-STEM.SCHEME.result.json in the current
-    /// folder].
+    /// Where to write the result [default: SCENARIO-STEM.SCHEME.BEAMFORMER.result.json in the
+    /// current folder]. An existing file is refused unless --force.
     #[arg(long)]
     pub(crate) out: Option<PathBuf>,
+    /// Replace the result file if it exists.
+    #[arg(long)]
+    pub(crate) force: bool,
     /// Settings file (TOML, the fields of starris::JointSettings with the blocks' settings as
     /// [beamforming], [trajectory], [power] tables; unknown fields refused) [default: the
     /// defaults of docs/results.md]. The flags below override it.
@@ -41,7 +44,7 @@ pub(crate) struct RunArgs {
     pub(crate) max_iterations: Option<usize>,
     /// Stop when an outer iteration gains less than this fraction of the objective [default:
     /// the settings file's, else 1e-3].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub(crate) tolerance: Option<f64>,
     /// The beamformer: srocr (Algorithm 1, the letter's), aligned (closed form) or gradient
     /// (ascent on the exact rate; for large M) [default: the settings file's, else srocr].
@@ -97,13 +100,14 @@ pub(crate) fn progress_text(p: &Progress) -> String {
     )
 }
 
-/// The default result path: `<scenario stem>.<scheme>.result.json` in the current folder.
-fn default_out(scenario_path: &Path, scheme: Scheme) -> PathBuf {
+/// The default result path: `<scenario stem>.<scheme>.<beamformer>.result.json` in the current
+/// folder, so that runs with different beamformers do not replace each other.
+fn default_out(scenario_path: &Path, scheme: Scheme, beamformer: BeamformingMethod) -> PathBuf {
     let stem = scenario_path
         .file_stem()
         .filter(|_| scenario_path != Path::new("-"))
         .map_or_else(|| "scenario".to_owned(), |s| s.to_string_lossy().into_owned());
-    PathBuf::from(format!("{stem}.{scheme}.result.json"))
+    PathBuf::from(format!("{stem}.{scheme}.{beamformer}.result.json"))
 }
 
 /// Runs the optimisation and writes the result atomically; returns the summary text, or what a
@@ -127,9 +131,13 @@ pub(crate) fn run(
     settings.relative_tolerance = request.tolerance.unwrap_or(settings.relative_tolerance);
     settings.beamforming.method = request.beamformer.unwrap_or(settings.beamforming.method);
     let optimiser = settings.validate()?;
-    let out = request.out.clone().unwrap_or_else(|| default_out(&request.scenario, scheme));
-    // Before the optimisation, not after it: a target that cannot be written fails at once.
+    let beamformer = settings.beamforming.method;
+    let out =
+        request.out.clone().unwrap_or_else(|| default_out(&request.scenario, scheme, beamformer));
+    // Before the optimisation, not after it: a target that exists or cannot be written fails
+    // at once.
     starris::check_writable(&out).with_context(|| format!("cannot write {}", out.display()))?;
+    output::refuse_existing(&out, request.force)?;
     let mode = if request.quiet { ProgressMode::None } else { request.progress };
     let bar = progress_bar(mode, scheme);
     // The last progress event, to say where a stopped run was.
@@ -219,10 +227,11 @@ fn summary(r: &RunResult, out: &Path) -> String {
         "no relative gain from 0".to_owned()
     };
     format!(
-        "scheme: {}\nstatus: {:?} after {} outer iterations\nobjective: {:.6} bit/s/Hz \
+        "scheme: {}\nbeamformer: {}\nstatus: {:?} after {} outer iterations\nobjective: {:.6} bit/s/Hz \
          (initial {:.6}, {gain})\naverage sum rate: {:.6} bit/s/Hz per slot (initial {:.6})\n\
          time: {:.2} s (beamforming {:.2} s, trajectory {:.2} s, power {:.2} s)\nwritten: {}\n",
         r.scheme,
+        r.settings.beamforming.method,
         r.status,
         r.outer_iterations,
         r.objective_bps_hz,

@@ -116,7 +116,8 @@ fn a_settings_file_sets_the_run_and_flags_override_it() {
     std::fs::write(&settings, "max_outer_iterations = 1\n[power]\nmax_iterations = 7\n").unwrap();
     let out = dir.join("one.json");
     let args = |extra: &[&str]| {
-        let mut a = vec!["run", &scenario, "--quiet", "--settings"];
+        // The same file each time: --force replaces it.
+        let mut a = vec!["run", &scenario, "--quiet", "--force", "--settings"];
         a.push(settings.to_str().unwrap());
         a.push("--out");
         a.push(out.to_str().unwrap());
@@ -202,7 +203,8 @@ fn runs_killed_at_any_moment_leave_nothing_partial_or_stray() {
             assert!(expected || temporary, "after {delay_ms} ms: {name}");
         }
     }
-    let run = starris(&["run", &scenario, "--quiet", "--threads", "1", "--out", &out_str]);
+    let run =
+        starris(&["run", &scenario, "--quiet", "--threads", "1", "--force", "--out", &out_str]);
     assert!(run.status.success(), "{}", text(&run.stderr));
     let mut names: Vec<String> = std::fs::read_dir(&dir)
         .unwrap()
