@@ -6,8 +6,8 @@ use starris_channel::{Side, ValidScenario, coherent_cascade_snr_db, mean_direct_
 
 /// SROCR's time per slot at M = 40 on one core (s) and its growth exponent in M: the least-squares
 /// fit of `cargo xtask beamformers` over M = 16…256 (results/beamformers/scaling.csv).
-const SROCR_SLOT_AT_40_S: f64 = 0.0946;
-const SROCR_EXPONENT: f64 = 2.39;
+const SROCR_SLOT_AT_40_S: f64 = 0.0741;
+const SROCR_EXPONENT: f64 = 2.51;
 /// Beamforming passes of a typical run (outer iterations; the whole runs of that report).
 const PASSES: f64 = 3.0;
 /// A run estimated longer than this gets a warning.
