@@ -57,6 +57,11 @@ impl ChannelModel {
                 Reason::Length { got: fading.slots(), expected: scenario.slots() },
             ));
         }
+        // Only the conventional pair splits the surface, M/2 elements each.
+        if kind == SurfaceKind::ConventionalPair && scenario.elements() % 2 == 1 {
+            let value = scenario.elements();
+            return Err(ChannelError::invalid("surface.elements", Reason::Odd { value }));
+        }
         let o3 = scenario.exponents().surface_user;
         let xi = scenario.reference_gain();
         let per_side = kind.elements_per_side(scenario.elements());

@@ -44,7 +44,8 @@ pub enum Reason {
     },
     /// An odd element count: the conventional-RIS pair needs M/2 elements per surface.
     #[error(
-        "is {value}, but must be even so that the conventional-RIS pair gets M/2 elements each"
+        "is {value}, but the conventional-RIS pair needs an even M (M/2 elements each); other \
+         schemes take any M"
     )]
     Odd {
         /// The value given.

@@ -314,10 +314,8 @@ fn validate(s: &Scenario) -> Result<(), ChannelError> {
             Reason::NotAbove { value: altitude_m, bound: height_m },
         ));
     }
-    let elements = count("surface.elements", s.surface.elements, MAX_ELEMENTS)?;
-    if elements % 2 == 1 {
-        return Err(ChannelError::invalid("surface.elements", Reason::Odd { value: elements }));
-    }
+    // An odd M is refused for the conventional pair only, when its model is built.
+    count("surface.elements", s.surface.elements, MAX_ELEMENTS)?;
     let spacing = positive("surface.spacing_wavelengths", s.surface.spacing_wavelengths)?;
     within("surface.spacing_wavelengths", spacing, SPACING_RANGE_WAVELENGTHS)?;
 

@@ -1,6 +1,8 @@
 //! Malformed scenarios: each gives a typed error naming the field and the reason, never a panic.
 
-use starris_channel::{ChannelError, PAPER_SCENARIO_TOML, Reason, Scenario, Side};
+use starris_channel::{
+    ChannelError, ChannelModel, PAPER_SCENARIO_TOML, Reason, Scenario, Side, SurfaceKind,
+};
 
 /// Applies `edit` to the paper scenario and validates it.
 fn edited(edit: impl FnOnce(&mut Scenario)) -> ChannelError {
@@ -68,10 +70,19 @@ fn zero_elements() {
 }
 
 #[test]
-fn odd_elements() {
-    assert_invalid(edited(|s| s.surface.elements = 41), "surface.elements", |r| {
-        matches!(r, Reason::Odd { value: 41 })
-    });
+fn odd_elements_are_refused_for_the_conventional_pair_only() {
+    let mut scenario = Scenario::paper();
+    scenario.surface.elements = 41;
+    let valid = scenario.validate().expect("an odd M is a valid scenario");
+    for kind in [SurfaceKind::EnergySplitting, SurfaceKind::ModeSelection, SurfaceKind::NoSurface] {
+        assert!(ChannelModel::for_scenario(&valid, kind).is_ok(), "{kind:?}");
+    }
+    let error = ChannelModel::for_scenario(&valid, SurfaceKind::ConventionalPair).unwrap_err();
+    assert!(
+        matches!(&error, ChannelError::Invalid { field, reason: Reason::Odd { value: 41 } } if field == "surface.elements"),
+        "{error}"
+    );
+    assert!(error.to_string().contains("conventional-RIS pair needs an even M"), "{error}");
 }
 
 #[test]

@@ -139,7 +139,7 @@ pub(crate) fn sweep(request: SweepRequest) -> anyhow::Result<SweepDone> {
             CaseFile::Damaged(why) => recomputed.push(format!("{} ({why})", path.display())),
             CaseFile::Absent => {}
         }
-        let label = format!("{} seed {} {:?}", case.scheme, case.seed, case.overrides);
+        let label = case.describe();
         bar.set_message(label.clone());
         let same_run = match finished.get(&key(case)) {
             Some(other) => {
@@ -313,7 +313,7 @@ pub(crate) fn merge(dir: &Path, allow_missing: bool) -> anyhow::Result<String> {
     for label in &manifest.cases {
         let path = case_path(dir, &label.id);
         let Some((row, failure)) = merged_row(&path, label)? else {
-            missing.push(label.id.clone());
+            missing.push(label.clone());
             continue;
         };
         failures.extend(failure);
@@ -321,6 +321,11 @@ pub(crate) fn merge(dir: &Path, allow_missing: bool) -> anyhow::Result<String> {
     }
     let csv = merged_csv(&manifest.grid, &rows);
     let failed = rows.iter().filter(|r| !r.evaluation_passed).count();
+    let missing_text: String = missing
+        .iter()
+        .map(|label| format!("missing: {} ({})\n", label.id, label.describe()))
+        .collect();
+    let missing = missing.into_iter().map(|label| label.id).collect();
     let merged = Merged { format: "starris-merged/1", grid: manifest.grid.clone(), missing, rows };
     output::write_atomically(&dir.join("merged.csv"), csv.as_bytes())?;
     output::write_atomically(
@@ -338,7 +343,9 @@ pub(crate) fn merge(dir: &Path, allow_missing: bool) -> anyhow::Result<String> {
         bail!("{summary}{}\n(rerun the sweep to recompute them)", failures.join("\n"));
     }
     if !merged.missing.is_empty() && !allow_missing {
-        bail!("{summary}(pass --allow-missing to merge a partial sweep)");
+        bail!(
+            "{summary}{missing_text}(rerun the sweep to compute them, or pass --allow-missing to merge a partial sweep)"
+        );
     }
-    Ok(summary)
+    Ok(summary + &missing_text)
 }

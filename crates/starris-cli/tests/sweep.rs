@@ -66,10 +66,34 @@ fn shards_cover_the_grid_and_merge_evaluates_every_case() {
         assert_eq!(fields[3], fields[4], "{row}");
     }
 
-    // A missing case makes merge fail unless allowed.
+    // A missing case makes merge fail unless allowed, and merge names it in words.
     std::fs::remove_file(out.join("cases").join(&files[0].0)).unwrap();
-    assert!(!starris(&["merge", &out_str]).status.success());
-    assert!(starris(&["merge", &out_str, "--allow-missing"]).status.success());
+    let id = files[0].0.trim_end_matches(".json");
+    let merge = starris(&["merge", &out_str]);
+    assert!(!merge.status.success());
+    let stderr = text(&merge.stderr);
+    let named = stderr.lines().find(|l| l.starts_with(&format!("missing: {id} (")));
+    let named = named.unwrap_or_else(|| panic!("the missing case is not named: {stderr}"));
+    assert!(named.contains(", seed ") && named.contains("surface.elements = "), "{named}");
+    assert!(!named.contains("Some(") && !named.contains("Number("), "{named}");
+    let allowed = starris(&["merge", &out_str, "--allow-missing"]);
+    assert!(allowed.status.success());
+    assert!(
+        text(&allowed.stdout).contains(&format!("missing: {id} (")),
+        "{}",
+        text(&allowed.stdout)
+    );
+
+    // A case the scenario refuses is named in words too.
+    let slow = dir.join("slow.toml");
+    std::fs::write(&slow, "schemes = [\"no-surface\"]\nseeds = [1]\n[grid]\n\"uav.slots\" = [5]\n")
+        .unwrap();
+    let bad = starris(&["sweep", &slow.to_string_lossy(), "--out", &out_str]);
+    let stderr = text(&bad.stderr);
+    assert!(
+        stderr.contains("case no-surface, seed 1, uav.slots = 5: invalid uav.max_step_m"),
+        "{stderr}"
+    );
 
     // Bad shards and grids are refused.
     let bad = starris(&["sweep", &sweep, "--out", &out_str, "--shard", "3/3"]);

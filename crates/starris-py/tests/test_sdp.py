@@ -121,3 +121,23 @@ def test_sdpa_files_report_infeasibility_in_sdpas_naming(name, status):
     data = pathlib.Path(__file__).resolve().parents[2] / "starris-sdp/tests/data/sdplib"
     solution = sdp.solve_sdpa(data / f"{name}.dat-s")
     assert solution.status == status and not solution.solved
+
+
+def test_the_cvxpy_submodule_loads_on_first_use_only():
+    """`import starris` leaves CVXPY alone; `starris.cvxpy.STARRIS_SDP` then works (PEP 562)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, starris\n"
+        "assert 'cvxpy' not in sys.modules, 'import starris imported cvxpy'\n"
+        "print(type(starris.cvxpy.STARRIS_SDP).__name__)\n"
+        "try:\n"
+        "    starris.no_such_module\n"
+        "except AttributeError as error:\n"
+        "    print(error)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    lines = done.stdout.splitlines()
+    assert lines[0] == type(STARRIS_SDP).__name__, done.stdout
+    assert "has no attribute 'no_such_module'" in lines[1], done.stdout

@@ -68,5 +68,5 @@ pub use starris_srocr::{
 pub use starris_trajectory::TrajectorySettings;
 pub use sweep::{
     Case, CaseLabel, SWEEP_FORMAT, SWEEP_SUMMARY_FORMAT, SweepManifest, SweepSpec, SweepSummary,
-    case_id, computation_key, result_is_case, shard,
+    case_id, computation_key, describe_case, result_is_case, shard,
 };

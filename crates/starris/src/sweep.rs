@@ -71,6 +71,39 @@ pub struct CaseLabel {
     pub overrides: BTreeMap<String, serde_json::Value>,
 }
 
+impl CaseLabel {
+    /// The case in words: `energy-splitting, seed 2, surface.elements = 40`.
+    pub fn describe(&self) -> String {
+        describe_case(self.scheme, Some(self.seed), &self.overrides)
+    }
+}
+
+impl Case {
+    /// The case in words, as [`CaseLabel::describe`].
+    pub fn describe(&self) -> String {
+        describe_case(self.scheme, Some(self.seed), &self.overrides)
+    }
+}
+
+/// A case in words: its scheme, its seed (`None`: the base scenario's) and each grid value as
+/// `path = value` (strings without quotes).
+pub fn describe_case(
+    scheme: Scheme,
+    seed: Option<u64>,
+    overrides: &BTreeMap<String, serde_json::Value>,
+) -> String {
+    let seed = seed.map_or_else(|| "the scenario's seed".to_owned(), |s| format!("seed {s}"));
+    let mut words = format!("{scheme}, {seed}");
+    for (path, value) in overrides {
+        let value = match value {
+            serde_json::Value::String(text) => text.clone(),
+            other => other.to_string(),
+        };
+        words += &format!(", {path} = {value}");
+    }
+    words
+}
+
 /// The manifest `starris sweep` writes beside the case files (`sweep.json`): every case of the
 /// whole sweep, whichever shard ran.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -271,7 +304,7 @@ impl SweepSpec {
                     if let Some(seed) = seed {
                         json["seed"] = serde_json::json!(seed);
                     }
-                    let where_ = || format!("case {scheme}, seed {seed:?}, {point:?}");
+                    let where_ = || format!("case {}", describe_case(scheme, seed, point));
                     let scenario: Scenario = serde_json::from_value(json.clone())
                         .map_err(|e| StarrisError::sweep(where_(), e.to_string()))?;
                     // A case is labelled with what it is computed from: setting any grid value

@@ -83,9 +83,10 @@ fn bad_sweeps_name_what_is_wrong() {
         field("schemes = [\"no-surface\"]\n[grid]\n\"fading.coherence\" = [\"daily\"]"),
         "grid.fading.coherence"
     );
-    assert!(
-        field("schemes = [\"no-surface\"]\n[grid]\n\"surface.elements\" = [7]")
-            .starts_with("case ")
+    // Five slots of 25 m cannot cover the 500 m flight: the case is named in words.
+    assert_eq!(
+        field("schemes = [\"no-surface\"]\n[grid]\n\"uav.slots\" = [5]"),
+        "case no-surface, the scenario's seed, uav.slots = 5"
     );
     assert_eq!(field("schemes = [\"es\"]"), "(file)");
     assert_eq!(

@@ -41,6 +41,19 @@ __all__ = [
 #: The schemes of ``starris run --scheme``.
 SCHEMES = tuple(_starris.schemes())
 
+#: Submodules loaded on first use (PEP 562): ``starris.cvxpy`` needs CVXPY, an optional
+#: dependency, so ``import starris`` does not import it; ``starris.cvxpy.STARRIS_SDP`` works
+#: after ``import starris`` all the same.
+_LAZY_SUBMODULES = ("cvxpy", "sdp")
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY_SUBMODULES:
+        import importlib
+
+        return importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 class StarrisInputError(ValueError):
     """Input the Rust crates refused; ``field`` names the offending field when there is one."""
