@@ -260,11 +260,12 @@ pub(crate) fn evaluation_text(e: &Evaluation) -> String {
     let mut text = String::new();
     for c in &e.checks {
         text += &format!(
-            "{:<5} {:<28} {:>12.3e}  (tolerance {:.0e})\n",
+            "{:<5} {:<28} {:>12.3e}  (tolerance {:.0e}){}\n",
             if c.passed { "ok" } else { "FAIL" },
             c.name,
             c.value,
-            c.tolerance
+            c.tolerance,
+            c.detail.as_ref().map_or_else(String::new, |d| format!("  at {d}"))
         );
     }
     text += &format!(

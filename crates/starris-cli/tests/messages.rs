@@ -70,3 +70,50 @@ fn a_bad_setting_is_named_once_under_its_own_field_before_the_run() {
     assert!(!stderr.contains("max_trust_radius_m = "), "{stderr}");
     assert!(!out.exists());
 }
+
+/// `evaluate` says which scenario a result belongs to, which field differs and which slot
+/// breaks a constraint.
+#[test]
+fn evaluate_names_the_other_scenario_the_field_and_the_slot() {
+    let dir = folder("messages_evaluate");
+    let scenario = Scenario::small();
+    let path = dir.join("s.toml");
+    std::fs::write(&path, scenario.to_toml()).unwrap();
+    let result = dir.join("r.json");
+    let (path_str, result_str) = (path.to_string_lossy(), result.to_string_lossy());
+    let run =
+        starris(&["run", &path_str, "--quiet", "--beamformer", "aligned", "--out", &result_str]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+
+    // One user fewer: another scenario, said so before any check.
+    let mut fewer = scenario.clone();
+    fewer.users.pop();
+    let other = dir.join("fewer.toml");
+    std::fs::write(&other, fewer.to_toml()).unwrap();
+    let stderr = stderr_of(&["evaluate", &other.to_string_lossy(), &result_str]);
+    assert!(stderr.contains("the result was computed on another scenario (users"), "{stderr}");
+    assert!(stderr.contains("evaluate it against the scenario it was run on"), "{stderr}");
+    assert!(!stderr.contains("invalid fading"), "{stderr}");
+
+    // A changed power budget: the check names the field and both values.
+    let mut stronger = scenario.clone();
+    stronger.uav.max_power_dbm += 3.0;
+    std::fs::write(&other, stronger.to_toml()).unwrap();
+    let out = starris(&["evaluate", &other.to_string_lossy(), &result_str]);
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let line = stdout.lines().find(|l| l.contains("scenario matches")).unwrap_or_default();
+    assert!(line.starts_with("FAIL"), "{stdout}");
+    assert!(line.contains("at uav.max_power_dbm: 33"), "{line}");
+    assert!(line.contains("in the scenario, 30"), "{line}");
+
+    // A slot over the budget is named.
+    let mut value: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&result).unwrap()).unwrap();
+    let power = value["slots"][4]["power_w"][0].as_f64().unwrap();
+    value["slots"][4]["power_w"][0] = serde_json::json!(power + 1.0);
+    std::fs::write(&result, serde_json::to_string(&value).unwrap()).unwrap();
+    let out = starris(&["evaluate", &path_str, &result_str]);
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let line = stdout.lines().find(|l| l.contains("power budget (7g)")).unwrap_or_default();
+    assert!(line.starts_with("FAIL") && line.ends_with("at slot 4"), "{stdout}");
+}

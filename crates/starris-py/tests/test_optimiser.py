@@ -72,7 +72,7 @@ def test_every_field_is_an_attribute_and_round_trips():
     [
         (lambda s: setattr(s.uav, "max_step_m", -1.0), "uav.max_step_m"),
         (lambda s: setattr(s.propagation, "direct_link_loss_db", -3.0), "propagation.direct_link_loss_db"),
-        (lambda s: setattr(s.surface, "elements", 7), "surface.elements"),
+        (lambda s: setattr(s.surface, "elements", 0), "surface.elements"),
         (lambda s: setattr(s.uav, "altitude_m", 10.0), "uav.altitude_m"),
     ],
 )

@@ -3,14 +3,12 @@
 
 use serde::{Deserialize, Serialize};
 use starris_channel::{
-    ChannelModel, Fading, Normalisation, SlotDecision, ValidScenario, evaluate_rates,
-    trajectory_violation,
+    Block, ChannelModel, Fading, Normalisation, SlotDecision, Termination, ValidScenario,
+    evaluate_rates, trajectory_violation,
 };
 
 use crate::error::StarrisError;
 use crate::initial::initial_point;
-use starris_channel::{Block, Termination};
-
 use crate::record::BlockRecord;
 use crate::result::{RunResult, SideCoefficients};
 
@@ -36,6 +34,9 @@ pub struct Check {
     pub tolerance: f64,
     /// Whether `value ≤ tolerance` (false for NaN).
     pub passed: bool,
+    /// Where the largest violation is, when the check locates one (`slot 7`, a scenario field).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub detail: Option<String>,
 }
 
 /// The outcome of [`evaluate`].
@@ -62,6 +63,49 @@ impl Evaluation {
 }
 
 /// `max` that lets NaN through (a NaN anywhere makes the check fail).
+/// The slot (from 0) with the largest of `per_slot`, when it is a violation (positive or NaN).
+fn worst_slot(per_slot: &[f64]) -> Option<String> {
+    let mut found: Option<(usize, f64)> = None;
+    for (n, &v) in per_slot.iter().enumerate() {
+        let larger = match found {
+            None => v.is_nan() || v > 0.0,
+            Some((_, best)) => !best.is_nan() && (v.is_nan() || v > best),
+        };
+        if larger {
+            found = Some((n, v));
+        }
+    }
+    found.map(|(n, _)| format!("slot {n}"))
+}
+
+/// The first field (dotted path) in which two scenarios differ, with both values.
+fn first_difference(result: &serde_json::Value, scenario: &serde_json::Value) -> Option<String> {
+    fn walk(a: &serde_json::Value, b: &serde_json::Value, path: &str) -> Option<String> {
+        let join =
+            |key: &str| if path.is_empty() { key.to_owned() } else { format!("{path}.{key}") };
+        match (a, b) {
+            (serde_json::Value::Object(x), serde_json::Value::Object(y)) => {
+                let keys: std::collections::BTreeSet<&String> = x.keys().chain(y.keys()).collect();
+                keys.into_iter().find_map(|k| match (x.get(k), y.get(k)) {
+                    (Some(u), Some(v)) => walk(u, v, &join(k)),
+                    _ => Some(join(k)),
+                })
+            }
+            (serde_json::Value::Array(x), serde_json::Value::Array(y)) if x.len() == y.len() => x
+                .iter()
+                .zip(y)
+                .enumerate()
+                .find_map(|(i, (u, v))| walk(u, v, &join(&i.to_string()))),
+            _ if a == b => None,
+            _ => Some(format!(
+                "{}: {b} in the scenario, {a} in the result",
+                if path.is_empty() { "scenario" } else { path }
+            )),
+        }
+    }
+    walk(result, scenario, "")
+}
+
 fn worst(values: impl IntoIterator<Item = f64>) -> f64 {
     values
         .into_iter()
@@ -87,6 +131,7 @@ fn raw_coefficient_violation(side: &SideCoefficients) -> f64 {
 /// everything measurable is a [`Check`].
 pub fn evaluate(scenario: &ValidScenario, result: &RunResult) -> Result<Evaluation, StarrisError> {
     let slots = scenario.slots();
+    let difference = same_users_and_slots(scenario, result)?;
     if result.trajectory_m.len() != slots + 1 {
         return Err(StarrisError::result(
             "trajectory_m",
@@ -99,7 +144,8 @@ pub fn evaluate(scenario: &ValidScenario, result: &RunResult) -> Result<Evaluati
     let decisions = result.decisions(scenario)?;
     let mut checks = Vec::new();
     let mut check = |name: &str, value: f64, tolerance: f64| {
-        checks.push(Check { name: name.to_owned(), value, tolerance, passed: value <= tolerance });
+        let passed = value <= tolerance;
+        checks.push(Check { name: name.to_owned(), value, tolerance, passed, detail: None });
     };
 
     check("scenario matches", f64::from(u8::from(&result.scenario != scenario.scenario())), 0.0);
@@ -130,25 +176,7 @@ pub fn evaluate(scenario: &ValidScenario, result: &RunResult) -> Result<Evaluati
         COEFFICIENT_TOLERANCE,
     );
 
-    let p_max = scenario.max_power_w();
-    let budget = worst(decisions.iter().map(|d| {
-        let total: f64 = d.powers_w.iter().sum();
-        let negative = worst(d.powers_w.iter().map(|&p| -p));
-        worst([(total - p_max) / p_max, negative / p_max])
-    }));
-    check("power budget (7g)", budget, POWER_TOLERANCE);
-    let power_order = worst(decisions.iter().map(|d| {
-        worst(d.order.as_slice().windows(2).map(|w| (d.powers_w[w[1]] - d.powers_w[w[0]]) / p_max))
-    }));
-    check("power order (7i)", power_order, POWER_TOLERANCE);
-
-    let mut gain_order = Vec::with_capacity(slots);
-    for (n, d) in decisions.iter().enumerate() {
-        let gains = model.slot(n, result.trajectory_m[n])?.gains(&d.coefficients)?;
-        let largest = worst(gains.iter().copied()).max(f64::MIN_POSITIVE);
-        gain_order.push(d.order.gain_order_violation(&gains) / largest);
-    }
-    check("gain order (7h)", worst(gain_order), GAIN_ORDER_TOLERANCE);
+    let per_slot = slot_checks(&model, result, &decisions, &mut check)?;
 
     let report = evaluate_rates(&model, &result.trajectory_m, &decisions)?;
     let rate_difference = worst(result.slots.iter().zip(&report.rate_bps_hz).flat_map(|(s, r)| {
@@ -171,12 +199,90 @@ pub fn evaluate(scenario: &ValidScenario, result: &RunResult) -> Result<Evaluati
         RATE_TOLERANCE_BPS_HZ,
     );
     claims(&model, result, &decisions, report.objective_bps_hz, &mut check)?;
+    let located = per_slot.into_iter().map(|(name, values)| (name, worst_slot(&values)));
+    for (name, detail) in [("scenario matches", difference)].into_iter().chain(located) {
+        if let Some(c) = checks.iter_mut().find(|c| c.name == name && !c.passed) {
+            c.detail = detail;
+        }
+    }
     Ok(Evaluation {
         passed: checks.iter().all(|c| c.passed),
         checks,
         objective_bps_hz: report.objective_bps_hz,
         average_sum_rate_bps_hz: report.average_sum_rate_bps_hz,
     })
+}
+
+/// Where the result's scenario differs from `scenario`, if it does; refused when its users or
+/// slots differ, since nothing of it can then be measured against `scenario`.
+fn same_users_and_slots(
+    scenario: &ValidScenario,
+    result: &RunResult,
+) -> Result<Option<String>, StarrisError> {
+    let (stored, given) = (
+        serde_json::to_value(&result.scenario).unwrap_or_default(),
+        serde_json::to_value(scenario.scenario()).unwrap_or_default(),
+    );
+    let difference = first_difference(&stored, &given);
+    if result.scenario.users.len() != scenario.users()
+        || result.scenario.uav.slots != scenario.slots()
+    {
+        return Err(StarrisError::result(
+            "scenario",
+            format!(
+                "the result was computed on another scenario ({}); evaluate it against the \
+                 scenario it was run on",
+                difference.as_deref().unwrap_or("its users or slots differ")
+            ),
+        ));
+    }
+    Ok(difference)
+}
+
+/// The per-slot constraint checks (power budget and order, gain order), and each one's
+/// per-slot violations so that a failure can name its slot.
+fn slot_checks(
+    model: &ChannelModel,
+    result: &RunResult,
+    decisions: &[SlotDecision],
+    check: &mut impl FnMut(&str, f64, f64),
+) -> Result<[(&'static str, Vec<f64>); 3], StarrisError> {
+    let (scenario, slots) = (model.scenario(), model.scenario().slots());
+    let p_max = scenario.max_power_w();
+    let budget: Vec<f64> = decisions
+        .iter()
+        .map(|d| {
+            let total: f64 = d.powers_w.iter().sum();
+            let negative = worst(d.powers_w.iter().map(|&p| -p));
+            worst([(total - p_max) / p_max, negative / p_max])
+        })
+        .collect();
+    check("power budget (7g)", worst(budget.iter().copied()), POWER_TOLERANCE);
+    let power_order: Vec<f64> = decisions
+        .iter()
+        .map(|d| {
+            worst(
+                d.order
+                    .as_slice()
+                    .windows(2)
+                    .map(|w| (d.powers_w[w[1]] - d.powers_w[w[0]]) / p_max),
+            )
+        })
+        .collect();
+    check("power order (7i)", worst(power_order.iter().copied()), POWER_TOLERANCE);
+
+    let mut gain_order = Vec::with_capacity(slots);
+    for (n, d) in decisions.iter().enumerate() {
+        let gains = model.slot(n, result.trajectory_m[n])?.gains(&d.coefficients)?;
+        let largest = worst(gains.iter().copied()).max(f64::MIN_POSITIVE);
+        gain_order.push(d.order.gain_order_violation(&gains) / largest);
+    }
+    check("gain order (7h)", worst(gain_order.iter().copied()), GAIN_ORDER_TOLERANCE);
+    Ok([
+        ("power budget (7g)", budget),
+        ("power order (7i)", power_order),
+        ("gain order (7h)", gain_order),
+    ])
 }
 
 /// 1 when `holds` is false, 0 when it is true (a check on a yes/no claim).
