@@ -11,7 +11,7 @@ use std::time::Duration;
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use starris::{BlockStep, JointSettings, RunResult, Scheme, Stage, StarrisError};
+use starris::{BlockStep, JointSettings, Progress, RunResult, Scheme, Stage, StarrisError};
 use starris_channel::{ChannelError, Scenario, ValidScenario};
 use starris_sdp::{BlockValue, Settings, Solution, Status, json, sdpa};
 
@@ -119,14 +119,11 @@ fn default_settings_json() -> PyResult<String> {
     serde_json::to_string(&settings).map_err(|e| json_error("settings", e))
 }
 
-/// A progress report crossing from the optimising thread.
-type Report = starris::Progress;
-
 /// A progress report as the Python callback gets it: `iteration`, `max_iterations`, `block`
 /// (as results spell it), `objective_bps_hz`, and `stage`: `"step"` with `slot`, `done` and
 /// `slots` (per-slot blocks) or `step` and `max_steps` (the trajectory block), or `"finished"`
 /// with `accepted`.
-fn event_dict<'py>(py: Python<'py>, report: &Report) -> PyResult<Bound<'py, PyDict>> {
+fn event_dict<'py>(py: Python<'py>, report: &Progress) -> PyResult<Bound<'py, PyDict>> {
     let event = PyDict::new(py);
     event.set_item("iteration", report.iteration)?;
     event.set_item("max_iterations", report.max_iterations)?;
@@ -175,7 +172,7 @@ fn run(
         serde_json::from_str(settings_json).map_err(|e| json_error("settings", e))?;
     let optimiser = settings.validate().map_err(starris_error)?;
     let stop = AtomicBool::new(false);
-    let (sender, receiver) = mpsc::channel::<Report>();
+    let (sender, receiver) = mpsc::channel::<Progress>();
     // Shared with the GIL-free waits below, which need a `Sync` handle.
     let receiver = Mutex::new(receiver);
     let (scenario, optimiser, stop_flag) = (&scenario, &optimiser, &stop);
@@ -185,7 +182,7 @@ fn run(
             optimiser.run_until(
                 scenario,
                 scheme,
-                &|p: &starris::Progress| {
+                &|p: &Progress| {
                     // The receiver outlives the worker unless this thread is being abandoned.
                     let _ = sender.send(*p);
                 },
