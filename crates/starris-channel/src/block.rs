@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::channel::ChannelModel;
 use crate::error::{ChannelError, Reason};
+use crate::objective::Objective;
 use crate::rates::SlotDecision;
 
 /// The three blocks of Algorithm 4, in the order they run.
@@ -61,11 +62,13 @@ pub enum Termination {
     NothingToOptimise,
     /// A closed form was evaluated (no iteration to converge).
     ClosedForm,
+    /// A joint run ended with a rate guarantee unmet (MODEL.md §9): not a solution.
+    GuaranteesUnmet,
 }
 
 impl Termination {
     /// Every termination, in declaration order.
-    pub const ALL: [Termination; 8] = [
+    pub const ALL: [Termination; 9] = [
         Termination::Optimal,
         Termination::Converged,
         Termination::IterationLimit,
@@ -74,10 +77,12 @@ impl Termination {
         Termination::SolverTrouble,
         Termination::NothingToOptimise,
         Termination::ClosedForm,
+        Termination::GuaranteesUnmet,
     ];
 
     /// The name in results and traces: `optimal`, `converged`, `iteration-limit`, `delta-floor`,
-    /// `trust-region-floor`, `solver-trouble`, `nothing-to-optimise`, `closed-form`.
+    /// `trust-region-floor`, `solver-trouble`, `nothing-to-optimise`, `closed-form`,
+    /// `guarantees-unmet`.
     pub fn name(self) -> &'static str {
         match self {
             Termination::Optimal => "optimal",
@@ -88,6 +93,7 @@ impl Termination {
             Termination::SolverTrouble => "solver-trouble",
             Termination::NothingToOptimise => "nothing-to-optimise",
             Termination::ClosedForm => "closed-form",
+            Termination::GuaranteesUnmet => "guarantees-unmet",
         }
     }
 
@@ -177,9 +183,9 @@ impl<'de> Deserialize<'de> for StatusCounts {
     }
 }
 
-/// What a block starts from: the model, the current trajectory and the current decisions, their
-/// lengths checked at construction. New fields (the objective) come with setters, so that code
-/// building it with [`BlockInput::new`] keeps compiling.
+/// What a block starts from: the model, the current trajectory and decisions (their lengths
+/// checked at construction) and the objective to raise. New fields come with setters, so that
+/// code building it with [`BlockInput::new`] keeps compiling.
 #[derive(Debug, Clone, Copy)]
 #[non_exhaustive]
 pub struct BlockInput<'a> {
@@ -189,11 +195,13 @@ pub struct BlockInput<'a> {
     pub trajectory_m: &'a [[f64; 2]],
     /// One decision per slot: coefficients, powers, decoding order.
     pub decisions: &'a [SlotDecision],
+    /// What the block raises and which guarantees it keeps (the scenario's by default).
+    pub objective: &'a Objective,
 }
 
 impl<'a> BlockInput<'a> {
-    /// The input, refused when the trajectory does not have N + 1 points or the decisions are
-    /// not one per slot.
+    /// The input with the scenario's objective, refused when the trajectory does not have
+    /// N + 1 points or the decisions are not one per slot.
     pub fn new(
         model: &'a ChannelModel,
         trajectory_m: &'a [[f64; 2]],
@@ -207,7 +215,16 @@ impl<'a> BlockInput<'a> {
                 return Err(ChannelError::invalid(field, Reason::Length { got, expected }));
             }
         }
-        Ok(BlockInput { model, trajectory_m, decisions })
+        Ok(BlockInput { model, trajectory_m, decisions, objective: model.scenario().objective() })
+    }
+
+    /// The same input with another objective, refused when it is for another number of users.
+    pub fn with_objective(self, objective: &'a Objective) -> Result<BlockInput<'a>, ChannelError> {
+        let (got, expected) = (objective.weights().len(), self.model.scenario().users());
+        if got != expected {
+            return Err(ChannelError::invalid("objective", Reason::Length { got, expected }));
+        }
+        Ok(BlockInput { objective, ..self })
     }
 
     /// N, the number of slots.

@@ -124,6 +124,21 @@ pub enum Reason {
         /// The largest accepted value.
         max: f64,
     },
+    /// A field another one needs is missing.
+    #[error("is required by {by}")]
+    Required {
+        /// What needs it.
+        by: &'static str,
+    },
+    /// A field given where nothing reads it.
+    #[error("is only read with {read_by}; remove it or change the kind")]
+    Unused {
+        /// What reads it.
+        read_by: &'static str,
+    },
+    /// Values that may not all be zero.
+    #[error("must not all be zero")]
+    AllZero,
     /// An index given twice in what should be a permutation.
     #[error("holds index {index} twice")]
     Repeated {

@@ -38,21 +38,27 @@ mod constraints;
 mod error;
 mod fading;
 pub mod geometry;
+mod objective;
 mod rates;
 mod scenario;
 mod side;
+mod slot_objective;
 mod surface;
 
 pub use block::{
     Block, BlockControl, BlockEvent, BlockInput, BlockOptimiser, BlockOutcome, BlockReport,
     BlockStep, ControlError, Observer, StatusCounts, Termination,
 };
-pub use budget::{coherent_cascade_snr_db, mean_direct_snr_db};
+pub use budget::{coherent_cascade_snr_db, mean_direct_snr_db, rate_upper_bound_bps_hz};
 pub use channel::{ChannelModel, Normalisation, SlotChannel};
 pub use constraints::{TrajectoryViolation, trajectory_violation};
 pub use error::{ChannelError, Reason};
 pub use fading::Fading;
 pub use num_complex::Complex64;
+pub use objective::{
+    Guarantee, GuaranteeScope, GuaranteeSpec, GuaranteedRates, MAX_GUARANTEE_BPS_HZ, MAX_WEIGHT,
+    Objective, ObjectiveKind, ObjectiveSpec, Standing, flight_rates_bps_hz, flight_totals_bps_hz,
+};
 pub use rates::{
     DecodingOrder, RateReport, SlotDecision, decisions_along, evaluate_rates, sic_rates_bps_hz,
     telescoped_sum_rate_bps_hz,
@@ -64,4 +70,5 @@ pub use scenario::{
     SPACING_RANGE_WAVELENGTHS, Scenario, Surface, Uav, User, ValidScenario, distance,
 };
 pub use side::{PerSide, Side};
+pub use slot_objective::{SlotForm, SlotObjective};
 pub use surface::{SlotCoefficients, SurfaceKind};

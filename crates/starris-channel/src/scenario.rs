@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ChannelError, Reason};
+use crate::objective::{Objective, ObjectiveSpec};
 use crate::side::Side;
 
 /// The default scenario of MODEL.md §1 as a commented TOML file (also `scenarios/paper.toml`).
@@ -61,6 +62,10 @@ pub struct Scenario {
     /// How the small-scale fading varies over the flight (MODEL.md §1); per slot by default.
     #[serde(default, skip_serializing_if = "FadingModel::is_default")]
     pub fading: FadingModel,
+    /// What is maximised and which rates are guaranteed (MODEL.md §9); the letter's sum rate
+    /// when absent, and then not written.
+    #[serde(default, skip_serializing_if = "ObjectiveSpec::is_default")]
+    pub objective: ObjectiveSpec,
 }
 
 /// How the small-scale fading h̃ of the direct links varies over the flight.
@@ -233,11 +238,13 @@ impl Scenario {
     /// Checks every field and returns the only scenario type the rest of the workspace accepts.
     pub fn validate(self) -> Result<ValidScenario, ChannelError> {
         validate(&self)?;
+        let objective = self.objective.validate(self.users.len())?;
         let dbm_to_w = |dbm: f64| 10f64.powf((dbm - 30.0) / 10.0);
         Ok(ValidScenario {
             reference_gain: 10f64.powf(self.propagation.reference_gain_db / 10.0),
             noise_w: dbm_to_w(self.propagation.noise_dbm),
             max_power_w: dbm_to_w(self.uav.max_power_dbm),
+            objective,
             raw: self,
         })
     }
@@ -395,6 +402,7 @@ pub struct ValidScenario {
     reference_gain: f64,
     noise_w: f64,
     max_power_w: f64,
+    objective: Objective,
 }
 
 impl Serialize for ValidScenario {
@@ -416,6 +424,10 @@ impl ValidScenario {
     /// How the fading varies over the flight.
     pub fn coherence(&self) -> Coherence {
         self.raw.fading.coherence
+    }
+    /// The checked objective and guarantees.
+    pub fn objective(&self) -> &Objective {
+        &self.objective
     }
     /// Number of slots N.
     pub fn slots(&self) -> usize {

@@ -2,7 +2,10 @@
 
 use serde::Serialize;
 use starris::BeamformingMethod;
-use starris_channel::{Side, ValidScenario, coherent_cascade_snr_db, mean_direct_snr_db};
+use starris_channel::{
+    Fading, GuaranteeScope, ObjectiveKind, Side, ValidScenario, coherent_cascade_snr_db,
+    mean_direct_snr_db, rate_upper_bound_bps_hz,
+};
 
 /// SROCR's time per slot at M = 40 on one core (s) and its growth exponent in M: the least-squares
 /// fit of `cargo xtask beamformers` over M = 16…256 (results/beamformers/scaling.csv).
@@ -39,6 +42,14 @@ pub(crate) struct Summary {
     /// SROCR's estimated beamforming time of one run on one core (s), whichever beamformer is
     /// chosen.
     srocr_run_estimate_s: f64,
+    /// What is maximised (MODEL.md §9).
+    objective: ObjectiveKind,
+    /// w_k, when weighted.
+    weights: Option<Vec<f64>>,
+    /// r_k per user and over what, when guaranteed.
+    guarantee: Option<(Vec<f64>, GuaranteeScope)>,
+    /// Per user: the upper bound of its flight-average rate (with the surface, without it).
+    rate_bounds_bps_hz: Vec<[f64; 2]>,
     /// What the user should know before a run.
     warnings: Vec<String>,
 }
@@ -51,6 +62,63 @@ struct UserBudget {
     /// None when the scenario has no direct links.
     direct_snr_db: [Option<f64>; 3],
     cascade_snr_db: [f64; 3],
+}
+
+/// One user's rate bounds (MODEL.md §9): [with the surface, without it].
+struct RateBound {
+    /// The flight average of the per-slot bounds.
+    flight: [f64; 2],
+    /// The least per-slot bound.
+    least_slot: [f64; 2],
+}
+
+fn rate_bounds(s: &ValidScenario) -> Vec<RateBound> {
+    let fading = Fading::for_scenario(s);
+    (0..s.users())
+        .map(|k| {
+            let per_slot = |elements: usize| -> Vec<f64> {
+                (0..s.slots())
+                    .map(|n| rate_upper_bound_bps_hz(s, &fading, k, n, elements))
+                    .collect()
+            };
+            let (with, without) = (per_slot(s.elements()), per_slot(0));
+            let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+            let least = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
+            RateBound {
+                flight: [mean(&with), mean(&without)],
+                least_slot: [least(&with), least(&without)],
+            }
+        })
+        .collect()
+}
+
+/// A warning for every guarantee above its user's bound, with the surface (no scheme can meet
+/// it) or without it (no-surface cannot).
+fn guarantee_warnings(s: &ValidScenario, bounds: &[RateBound]) -> Vec<String> {
+    let Some(g) = s.objective().guarantee() else { return Vec::new() };
+    let mut warnings = Vec::new();
+    for (k, (&r, bound)) in g.rates_bps_hz.iter().zip(bounds).enumerate() {
+        let (limits, what) = match g.scope {
+            GuaranteeScope::Flight => (bound.flight, "flight-average rate"),
+            GuaranteeScope::Slot => (bound.least_slot, "rate in its worst slot"),
+        };
+        let name = &s.scenario().users[k].name;
+        if r > limits[0] {
+            warnings.push(format!(
+                "guarantee of {name} ({r} bit/s/Hz) is above what any point can give it: its \
+                 {what} is at most {:.4} bit/s/Hz (MODEL.md §9); every run will end with \
+                 guarantees unmet",
+                limits[0]
+            ));
+        } else if r > limits[1] {
+            warnings.push(format!(
+                "guarantee of {name} ({r} bit/s/Hz) is above what the direct link alone can give \
+                 it ({what} at most {:.4} bit/s/Hz): the no-surface scheme cannot meet it",
+                limits[1]
+            ));
+        }
+    }
+    warnings
 }
 
 impl Summary {
@@ -85,7 +153,15 @@ impl Summary {
                 estimate_s / (PASSES * s.slots() as f64)
             ));
         }
+        let bounds = rate_bounds(s);
+        warnings.extend(guarantee_warnings(s, &bounds));
+        let objective = s.objective();
         Summary {
+            objective: objective.kind(),
+            weights: (objective.kind() == ObjectiveKind::WeightedSumRate)
+                .then(|| objective.weights().to_vec()),
+            guarantee: objective.guarantee().map(|g| (g.rates_bps_hz.clone(), g.scope)),
+            rate_bounds_bps_hz: bounds.iter().map(|b| [b.flight[0], b.flight[1]]).collect(),
             slots: s.slots(),
             elements: s.elements(),
             users_reflection: on(Side::Reflection),
@@ -160,6 +236,28 @@ impl Summary {
                 u.side.to_string()
             );
         }
+        let _ = write!(t, "objective: {} ({})", self.objective, self.objective.unit());
+        if let Some(weights) = &self.weights {
+            let _ = write!(t, ", weights {weights:?}");
+        }
+        let _ = writeln!(t);
+        if let Some((rates, scope)) = &self.guarantee {
+            let over = match scope {
+                GuaranteeScope::Flight => "flight average",
+                GuaranteeScope::Slot => "every slot",
+            };
+            let _ = writeln!(t, "guaranteed rates ({over}), bit/s/Hz: {rates:?}");
+        }
+        let _ = writeln!(
+            t,
+            "upper bound of each user's flight-average rate, bit/s/Hz (with the surface / without): {}",
+            self.users
+                .iter()
+                .zip(&self.rate_bounds_bps_hz)
+                .map(|(u, [with, without])| format!("{} {with:.3} / {without:.3}", u.name))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
         for warning in &self.warnings {
             let _ = writeln!(t, "warning: {warning}");
         }

@@ -3,6 +3,7 @@
 
 mod beamform;
 mod check;
+mod objective;
 mod output;
 mod run;
 mod sdp;
@@ -55,6 +56,8 @@ enum Command {
         /// The beamformer to be used: srocr warns when a run would take more than an hour.
         #[arg(long, default_value = "srocr")]
         beamformer: starris::BeamformingMethod,
+        #[command(flatten)]
+        objective: objective::ObjectiveArgs,
     },
     /// Solve an SDP with the native interior-point solver and print status, objectives, gap,
     /// iterations and time. SDPA sparse files (`.dat-s`) report SDPA's objectives and
@@ -137,6 +140,9 @@ enum Command {
         /// Print the report as JSON.
         #[arg(long)]
         json: bool,
+        /// The objective the result claims, when the run was given objective flags.
+        #[command(flatten)]
+        objective: objective::ObjectiveArgs,
     },
 }
 
@@ -173,7 +179,7 @@ fn run(cli: Cli) -> anyhow::Result<Outcome> {
     match cli.command {
         Command::Run(args) => {
             let scheme: starris::Scheme = args.scheme.parse()?;
-            let scenario = read_scenario(&args.scenario)?;
+            let scenario = read_scenario(&args.scenario, &args.objective)?;
             match run::run(&args, &scenario, scheme)? {
                 run::RunEnd::Finished(summary) => {
                     output::stdout(&summary).map(|()| Outcome::Passed)
@@ -182,10 +188,14 @@ fn run(cli: Cli) -> anyhow::Result<Outcome> {
                     output::progress_line(&message);
                     Ok(Outcome::Code(run::STOPPED_EXIT_CODE))
                 }
+                run::RunEnd::GuaranteesUnmet(message) => {
+                    output::progress_line(&message);
+                    Ok(Outcome::Code(run::GUARANTEES_UNMET_EXIT_CODE))
+                }
             }
         }
         Command::Beamform(args) => {
-            let scenario = read_scenario(&args.scenario)?;
+            let scenario = read_scenario(&args.scenario, &objective::ObjectiveArgs::default())?;
             output::stdout(&beamform::beamform(&args, &scenario)?)?;
             Ok(Outcome::Passed)
         }
@@ -211,8 +221,8 @@ fn run(cli: Cli) -> anyhow::Result<Outcome> {
             output::stdout(&sweep::merge(&dir, allow_missing)?)?;
             Ok(Outcome::Passed)
         }
-        Command::Evaluate { scenario, result, json } => {
-            let scenario = read_scenario(&scenario)?;
+        Command::Evaluate { scenario, result, json, objective } => {
+            let scenario = read_scenario(&scenario, &objective)?;
             let evaluation = run::evaluate(&scenario, &result)?;
             if json {
                 output::stdout(&(serde_json::to_string_pretty(&evaluation)? + "\n"))?;
@@ -229,8 +239,8 @@ fn run(cli: Cli) -> anyhow::Result<Outcome> {
                     .map(|()| Outcome::Passed)
             }
         },
-        Command::Check { scenario, json, beamformer } => {
-            let scenario = read_scenario(&scenario)?;
+        Command::Check { scenario, json, beamformer, objective } => {
+            let scenario = read_scenario(&scenario, &objective)?;
             let summary = check::Summary::of(&scenario, beamformer);
             if json {
                 output::stdout(&(serde_json::to_string_pretty(&summary)? + "\n"))?;
@@ -265,8 +275,12 @@ fn run(cli: Cli) -> anyhow::Result<Outcome> {
     }
 }
 
-/// Reads and validates a scenario from a file or standard input (`-`).
-fn read_scenario(path: &Path) -> anyhow::Result<ValidScenario> {
+/// Reads a scenario from a file or standard input (`-`), applies the objective flags and
+/// validates it.
+fn read_scenario(
+    path: &Path,
+    objective: &objective::ObjectiveArgs,
+) -> anyhow::Result<ValidScenario> {
     let (text, is_json) = if path == Path::new("-") {
         let mut bytes = Vec::new();
         std::io::stdin()
@@ -280,6 +294,7 @@ fn read_scenario(path: &Path) -> anyhow::Result<ValidScenario> {
         (text, path.extension().is_some_and(|e| e == "json"))
     };
     let scenario = if is_json { Scenario::from_json(&text) } else { Scenario::from_toml(&text) };
-    let valid = scenario.and_then(Scenario::validate);
-    valid.with_context(|| format!("scenario {} is not valid", path.display()))
+    let scenario = scenario.with_context(|| format!("scenario {} is not valid", path.display()))?;
+    let scenario = objective.apply(scenario)?;
+    scenario.validate().with_context(|| format!("scenario {} is not valid", path.display()))
 }

@@ -12,6 +12,7 @@ use starris::{
     StarrisError, ValidScenario,
 };
 
+use crate::objective::ObjectiveArgs;
 use crate::output;
 
 /// What `starris run` was asked to do.
@@ -57,6 +58,8 @@ pub(crate) struct RunArgs {
     /// No progress display (the same as --progress none).
     #[arg(long)]
     pub(crate) quiet: bool,
+    #[command(flatten)]
+    pub(crate) objective: ObjectiveArgs,
 }
 
 /// How `starris run` shows its progress.
@@ -76,10 +79,14 @@ pub(crate) enum RunEnd {
     Finished(String),
     /// A signal stopped the run; what was stopped (nothing was written).
     Stopped(String),
+    /// The run ended with a rate guarantee unmet; which users, how far (nothing was written).
+    GuaranteesUnmet(String),
 }
 
 /// The exit code of a run stopped by a signal (128 + SIGINT, as a shell reports Ctrl-C).
 pub(crate) const STOPPED_EXIT_CODE: u8 = 130;
+/// The exit code of a run whose rate guarantees do not hold (MODEL.md §9).
+pub(crate) const GUARANTEES_UNMET_EXIT_CODE: u8 = 3;
 
 /// Set by SIGINT, SIGTERM or SIGHUP: the run stops at its next block step.
 static STOP: AtomicBool = AtomicBool::new(false);
@@ -95,7 +102,7 @@ pub(crate) fn progress_text(p: &Progress) -> String {
         Stage::Finished { accepted: false } => "finished, not kept".to_owned(),
     };
     format!(
-        "iteration {}/{}, {} block: {at}, objective {:.4} bit/s/Hz",
+        "iteration {}/{}, {} block: {at}, sum rate {:.4} bit/s/Hz",
         p.iteration, p.max_iterations, p.block, p.objective_bps_hz
     )
 }
@@ -170,6 +177,9 @@ pub(crate) fn run(
         }
         other => other.context("the optimisation failed")?,
     };
+    if result.status == starris::Termination::GuaranteesUnmet {
+        return Ok(RunEnd::GuaranteesUnmet(unmet_text(scenario, &result, &out)));
+    }
     output::write_atomically(&out, result.to_json()?.as_bytes())?;
     Ok(RunEnd::Finished(summary(&result, &out)))
 }
@@ -217,6 +227,59 @@ fn stopped_text(scheme: Scheme, last: Option<&Progress>, out: &Path) -> String {
     )
 }
 
+/// Which guarantees a run did not meet: per user its guarantee and best flight rate.
+fn unmet_text(scenario: &ValidScenario, r: &RunResult, out: &Path) -> String {
+    let outcome = r.objective.as_ref();
+    let guarantee = scenario.objective().guarantee();
+    let users: Vec<String> = outcome
+        .map(|o| &o.unmet_users[..])
+        .unwrap_or_default()
+        .iter()
+        .map(|&k| {
+            let name = &scenario.scenario().users[k].name;
+            let wanted = guarantee.map_or(f64::NAN, |g| g.rates_bps_hz[k]);
+            let reached = outcome.map_or(f64::NAN, |o| o.flight_rates_bps_hz[k]);
+            format!("{name} (guaranteed {wanted} bit/s/Hz, flight average reached {reached:.6})")
+        })
+        .collect();
+    let over = guarantee.map_or("", |g| match g.scope {
+        starris::GuaranteeScope::Flight => "on the flight average",
+        starris::GuaranteeScope::Slot => "in some slot",
+    });
+    format!(
+        "guarantees unmet: the {} run ended after {} outer iterations with {} short {over}: {}; \
+         total shortfall {:.6} bit/s/Hz; nothing written ({} not created)",
+        r.scheme,
+        r.outer_iterations,
+        if users.len() == 1 { "one user" } else { "users" },
+        users.join(", "),
+        outcome.map_or(f64::NAN, |o| o.shortfall_bps_hz),
+        out.display()
+    )
+}
+
+/// The run's own objective in words, when it is not the letter's sum rate.
+fn objective_text(r: &RunResult) -> String {
+    let Some(o) = &r.objective else { return String::new() };
+    let users: Vec<String> = r
+        .scenario
+        .users
+        .iter()
+        .zip(&o.flight_rates_bps_hz)
+        .map(|(u, rate)| format!("{} {rate:.4}", u.name))
+        .collect();
+    format!(
+        "{}: {:.6} {} (initial {:.6})
+flight-average rates, bit/s/Hz: {}
+",
+        o.kind,
+        o.value,
+        o.kind.unit(),
+        o.initial_value,
+        users.join(", ")
+    )
+}
+
 /// The short summary printed after a run.
 fn summary(r: &RunResult, out: &Path) -> String {
     let slots = r.slots.len().max(1) as f64;
@@ -229,7 +292,7 @@ fn summary(r: &RunResult, out: &Path) -> String {
     format!(
         "scheme: {}\nbeamformer: {}\nstatus: {:?} after {} outer iterations\nobjective: {:.6} bit/s/Hz \
          (initial {:.6}, {gain})\naverage sum rate: {:.6} bit/s/Hz per slot (initial {:.6})\n\
-         time: {:.2} s (beamforming {:.2} s, trajectory {:.2} s, power {:.2} s)\nwritten: {}\n",
+         {}time: {:.2} s (beamforming {:.2} s, trajectory {:.2} s, power {:.2} s)\nwritten: {}\n",
         r.scheme,
         r.settings.beamforming.method,
         r.status,
@@ -238,6 +301,7 @@ fn summary(r: &RunResult, out: &Path) -> String {
         r.initial_objective_bps_hz,
         r.average_sum_rate_bps_hz,
         r.initial_objective_bps_hz / slots,
+        objective_text(r),
         r.timings.total_s,
         r.timings.beamforming_s,
         r.timings.trajectory_s,

@@ -48,12 +48,14 @@ mod clarabel_backend;
 mod error;
 mod model;
 mod native_backend;
+mod objective;
 mod settings;
 mod solution;
 mod solve;
 
 pub use error::ConicError;
 pub use model::{Affine, Constraint, ConstraintId, Domain, MatVar, MatrixKind, Model, Sense, Var};
+pub use objective::{ComposedObjective, compose_objective};
 pub use settings::{Backend, Settings};
 pub use solution::{Solution, Status};
 pub use starris_sdp::{Mat, c64};

@@ -37,7 +37,7 @@ pub fn surrogate_bps_hz(gains: &[f64], psi: &[f64], psi0: &[f64], noise: f64) ->
 /// A feasible point near `p` (powers in order): pooled where they increase (the pool-adjacent-
 /// violators step of isotonic regression), clipped at 0 and scaled into the budget. Used only to
 /// propose extrapolated points; every proposal is judged by the exact sum rate.
-fn feasible_map(p: &[f64], budget: f64) -> Vec<f64> {
+pub(crate) fn feasible_map(p: &[f64], budget: f64) -> Vec<f64> {
     // Blocks of (sum, count), merged while a later block's mean exceeds an earlier one's.
     let mut blocks: Vec<(f64, usize)> = Vec::with_capacity(p.len());
     for &value in p {
@@ -66,7 +66,7 @@ fn feasible_map(p: &[f64], budget: f64) -> Vec<f64> {
 }
 
 /// Checks a slot's input and returns the gains in decoding order.
-fn checked_gains_in_order(input: &SlotPowerInput<'_>) -> Result<Vec<f64>, PowerError> {
+pub(crate) fn checked_gains_in_order(input: &SlotPowerInput<'_>) -> Result<Vec<f64>, PowerError> {
     let SlotPowerInput { gains, order, start_w, max_power_w, noise } = *input;
     let users = order.len();
     check_values("gains", gains, users)?;

@@ -1,11 +1,14 @@
 //! The power block: the runner [`PowerOptimiser`] its settings validate into, one slot, and the
 //! block contract (every slot of a trajectory, in parallel).
 
-use starris_channel::{Block, BlockControl, BlockInput, BlockOptimiser, BlockOutcome};
+use starris_channel::{
+    Block, BlockControl, BlockInput, BlockOptimiser, BlockOutcome, Objective, sic_rates_bps_hz,
+};
 
 use crate::algorithm::algorithm_3;
 use crate::error::PowerError;
-use crate::outcome::{PowerReport, SlotPower, SlotPowerInput};
+use crate::objective::optimise_objective;
+use crate::outcome::{ObjectivePower, PowerReport, SlotPower, SlotPowerInput};
 use crate::settings::PowerSettings;
 
 impl PowerSettings {
@@ -66,6 +69,19 @@ impl PowerOptimiser {
     ) -> Result<SlotPower, PowerError> {
         algorithm_3(input, &self.settings, control)
     }
+
+    /// The powers of every slot for `objective` (MODEL.md §9), gains and orders fixed, from
+    /// the feasible starts: a minorise–maximise loop on P8's lower bound of every rate, all
+    /// slots in one conic problem, each step kept only if the exact standing does not fall.
+    /// Under max–min the result is not the equal split.
+    pub fn optimise_objective(
+        &self,
+        slots: &[SlotPowerInput<'_>],
+        objective: &Objective,
+        control: &BlockControl<'_>,
+    ) -> Result<ObjectivePower, PowerError> {
+        optimise_objective(slots, objective, &self.settings, control)
+    }
 }
 
 impl BlockOptimiser for PowerOptimiser {
@@ -82,6 +98,9 @@ impl BlockOptimiser for PowerOptimiser {
         input: &BlockInput<'_>,
         control: &BlockControl<'_>,
     ) -> Result<BlockOutcome<PowerReport>, PowerError> {
+        if !input.objective.is_letters() {
+            return self.propose_objective(input, control);
+        }
         let model = input.model;
         let slots = control.map_slots(Block::Power, input.slots(), |n| {
             let decision = &input.decisions[n];
@@ -103,7 +122,56 @@ impl BlockOptimiser for PowerOptimiser {
         Ok(BlockOutcome {
             trajectory_m: input.trajectory_m.to_vec(),
             decisions,
-            report: PowerReport { slots },
+            report: PowerReport { slots, objective: None },
+        })
+    }
+}
+
+impl PowerOptimiser {
+    /// The block on an objective other than the letter's: every slot at once.
+    fn propose_objective(
+        &self,
+        input: &BlockInput<'_>,
+        control: &BlockControl<'_>,
+    ) -> Result<BlockOutcome<PowerReport>, PowerError> {
+        let model = input.model;
+        let gains = (0..input.slots())
+            .map(|n| {
+                let channel = model.slot(n, input.trajectory_m[n]).map_err(in_slot(n))?;
+                channel.gains(&input.decisions[n].coefficients).map_err(in_slot(n))
+            })
+            .collect::<Result<Vec<_>, PowerError>>()?;
+        let slots: Vec<SlotPowerInput<'_>> = input
+            .decisions
+            .iter()
+            .zip(&gains)
+            .map(|(decision, gains)| SlotPowerInput {
+                gains,
+                order: &decision.order,
+                start_w: &decision.powers_w,
+                max_power_w: model.scenario().max_power_w(),
+                noise: model.noise_power(),
+            })
+            .collect();
+        let found = self.optimise_objective(&slots, input.objective, control)?;
+        let mut decisions = input.decisions.to_vec();
+        let mut per_slot = Vec::with_capacity(decisions.len());
+        for ((decision, powers), slot) in decisions.iter_mut().zip(&found.powers_w).zip(&slots) {
+            decision.powers_w.clone_from(powers);
+            let rates = sic_rates_bps_hz(slot.gains, powers, slot.order, slot.noise)?;
+            per_slot.push(SlotPower {
+                powers_w: powers.clone(),
+                sum_rate_bps_hz: rates.iter().sum(),
+                termination: found.termination,
+                solver: found.solver,
+                certificate: None,
+                trace: Vec::new(),
+            });
+        }
+        Ok(BlockOutcome {
+            trajectory_m: input.trajectory_m.to_vec(),
+            decisions,
+            report: PowerReport { slots: per_slot, objective: Some(found) },
         })
     }
 }

@@ -20,6 +20,7 @@ mod algorithm;
 mod block;
 mod error;
 mod kkt;
+mod objective;
 mod outcome;
 mod settings;
 
@@ -27,5 +28,7 @@ pub use algorithm::{equal_split, surrogate_bps_hz};
 pub use block::PowerOptimiser;
 pub use error::PowerError;
 pub use kkt::KktCertificate;
-pub use outcome::{PowerReport, PowerStep, SlotPower, SlotPowerInput, StepKind};
+pub use outcome::{
+    ObjectivePower, ObjectivePowerStep, PowerReport, PowerStep, SlotPower, SlotPowerInput, StepKind,
+};
 pub use settings::PowerSettings;

@@ -1,7 +1,7 @@
 //! What Algorithm 3 reports: its steps, a slot's powers and status, the slot's input, and the
 //! block's report.
 
-use starris_channel::{BlockReport, DecodingOrder, StatusCounts, Termination};
+use starris_channel::{BlockReport, DecodingOrder, Standing, StatusCounts, Termination};
 
 use crate::kkt::KktCertificate;
 
@@ -69,15 +69,54 @@ pub struct SlotPowerInput<'a> {
     pub noise: f64,
 }
 
-/// The power block's report: one [`SlotPower`] per slot.
+/// One step of the power block on an objective other than the letter's (all slots at once).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObjectivePowerStep {
+    /// The objective's exact value at the step's powers (NaN if the problem was not solved).
+    pub value: f64,
+    /// The guarantees' exact total shortfall there, bit/s/Hz.
+    pub shortfall_bps_hz: f64,
+    /// The conic status of the step's problem.
+    pub status: starris_conic::Status,
+    /// Whether the step was kept (the exact standing did not fall).
+    pub accepted: bool,
+}
+
+/// The powers of every slot on an objective other than the letter's sum rate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObjectivePower {
+    /// p_kn as `[slot][user]`, in watts.
+    pub powers_w: Vec<Vec<f64>>,
+    /// Where they stand on the objective.
+    pub standing: Standing,
+    /// `converged` (a step gained less than the relative tolerance), `iteration-limit`, or
+    /// `solver-trouble` (a step's problem was not solved; the best powers are kept).
+    pub termination: Termination,
+    /// The conic status behind `solver-trouble`.
+    pub solver: Option<starris_conic::Status>,
+    /// One entry per step.
+    pub trace: Vec<ObjectivePowerStep>,
+}
+
+/// The power block's report: one [`SlotPower`] per slot, and on an objective other than the
+/// letter's, the steps over all slots.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PowerReport {
-    /// By slot.
+    /// By slot. On another objective, each slot's powers and sum rate, with the whole block's
+    /// termination and no trace of its own.
     pub slots: Vec<SlotPower>,
+    /// The block's steps on an objective other than the letter's.
+    pub objective: Option<ObjectivePower>,
 }
 
 impl BlockReport for PowerReport {
     fn counts(&self) -> StatusCounts {
-        StatusCounts::of(self.slots.iter().map(|slot| slot.termination))
+        match &self.objective {
+            None => StatusCounts::of(self.slots.iter().map(|slot| slot.termination)),
+            Some(flight) => StatusCounts {
+                steps: Some(flight.trace.len()),
+                ..StatusCounts::of([flight.termination])
+            },
+        }
     }
 }

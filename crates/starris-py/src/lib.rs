@@ -73,6 +73,12 @@ fn full_json(scenario: &Scenario) -> PyResult<String> {
     value["fading"] = fading;
     value["propagation"]["direct_link_loss_db"] = scenario.propagation.direct_link_loss_db.into();
     value["propagation"]["direct_link"] = scenario.propagation.direct_link.into();
+    let objective = &scenario.objective;
+    value["objective"] = serde_json::json!({
+        "kind": objective.kind,
+        "weights": objective.weights,
+        "guarantee": objective.guarantee,
+    });
     serde_json::to_string(&value).map_err(|e| json_error("scenario", e))
 }
 

@@ -193,3 +193,50 @@ def test_ctrl_c_stops_a_long_run_within_a_second():
     stopped = time.monotonic() - started - 0.5
     timer.join()
     assert stopped < 1.0, f"took {stopped:.2f} s after Ctrl-C"
+
+
+def small_scenario():
+    scenario = starris.Scenario.default()
+    scenario.uav.slots = 6
+    scenario.uav.start_m = [10.0, -50.0]
+    scenario.uav.end_m = [10.0, 50.0]
+    scenario.surface.elements = 8
+    return scenario
+
+
+def test_an_objective_is_a_scenario_field_and_a_run_argument():
+    scenario = small_scenario()
+    assert scenario.objective.kind == "sum-rate" and scenario.objective.guarantee is None
+    settings = {"beamforming": {"method": "gradient"}}
+    letters = starris.run(scenario, settings=settings, threads=1)
+    assert letters.objective is None
+    fair = starris.run(scenario, settings=settings, threads=1, objective="max-min")
+    assert fair.objective["kind"] == "max-min" and fair.scenario.objective.kind == "max-min"
+    assert starris.evaluate(fair.scenario, fair).passed
+    # Judged against the scenario without the objective, the result fails named checks.
+    failed = {c["name"] for c in starris.evaluate(scenario, fair).checks if not c["passed"]}
+    assert {"scenario matches", "objective kind"} <= failed
+    least = lambda r: r.rate_bps_hz.mean(axis=0).min()
+    assert least(fair) > least(letters)
+    np.testing.assert_allclose(fair.objective["value"], least(fair), rtol=1e-12)
+    # The same through the scenario's own section, with a guarantee.
+    scenario.objective.kind = "proportional-fairness"
+    scenario.objective.guarantee = {"rate_bps_hz": 0.5 * least(letters), "over": "slot"}
+    guaranteed = starris.run(scenario, settings=settings, threads=1)
+    assert guaranteed.rate_bps_hz.min() >= 0.5 * least(letters)
+    assert starris.evaluate(scenario, guaranteed).passed
+
+
+def test_a_guarantee_no_point_meets_raises_with_the_best_point():
+    scenario = small_scenario()
+    settings = {"beamforming": {"method": "gradient"}}
+    with pytest.raises(starris.GuaranteesUnmetError) as raised:
+        starris.run(
+            scenario,
+            settings=settings,
+            threads=1,
+            objective={"kind": "max-min", "guarantee": {"rate_bps_hz": 50.0}},
+        )
+    error = raised.value
+    assert error.result.status == "guarantees-unmet" and len(error.users) == len(scenario.users)
+    assert error.result.objective["shortfall_bps_hz"] > 0 and "R1" in str(error)

@@ -15,7 +15,7 @@ use crate::gradient::{AscentLimits, Parametrisation, polish};
 use crate::outcome::{
     AscentStep, BeamformingStatus, SlotBeamforming, SlotBeamformingInput, SrocrStep,
 };
-use crate::p3::{Diagonal, P3, P3Input, P3Solution, P3User, solve};
+use crate::p3::{Diagonal, P3, P3Input, P3Shape, P3Solution, P3User, solve};
 use crate::settings::{BeamformingMethod, BeamformingSettings};
 use crate::slot::{Rounded, Run, best_rounding, exact};
 
@@ -54,6 +54,8 @@ struct Polisher<'a> {
     limits: AscentLimits,
     /// P3's order and powers.
     p3: &'a SlotDecision,
+    /// What P3 maximises.
+    shape: &'a P3Shape,
 }
 
 /// Ascents of one polish at most: each in the order its start's gains give.
@@ -71,8 +73,14 @@ struct Polished {
 }
 
 impl<'a> Polisher<'a> {
-    fn new(in_force: &'a SlotDecision, layout: &Layout, s: &BeamformingSettings) -> Polisher<'a> {
+    fn new(
+        in_force: &'a SlotDecision,
+        shape: &'a P3Shape,
+        layout: &Layout,
+        s: &BeamformingSettings,
+    ) -> Polisher<'a> {
         Polisher {
+            shape,
             parametrisation: layout.parametrisation(),
             limits: AscentLimits {
                 relative_tolerance: s.gradient_tolerance,
@@ -96,7 +104,8 @@ impl<'a> Polisher<'a> {
                 outer.kind,
                 &decision,
                 outer.noise,
-            );
+            )
+            .with_objective(outer.objective);
             let found =
                 polish(&input, &self.parametrisation, &decision.coefficients, self.limits, ascent)?;
             let (found_rate, found_decision) = exact(outer, &found.coefficients)?;
@@ -113,7 +122,7 @@ impl<'a> Polisher<'a> {
         let p3 = self.p3;
         let at_taylor = sic_rates_bps_hz(&gains, &p3.powers_w, &p3.order, outer.noise)?;
         Ok(Polished {
-            at_taylor_bps_hz: at_taylor.iter().sum(),
+            at_taylor_bps_hz: self.shape.value(&at_taylor),
             keeps_order: p3.order.gain_order_violation(&gains) <= 0.0,
             coefficients: decision.coefficients,
             rate,
@@ -281,6 +290,7 @@ fn run(
     let (_, in_force) = exact(input, start)?;
     let order = &in_force.order;
     let Lifting { auxiliary, sizes, users: p3_users } = lifting(input, layout, &in_force);
+    let shape = shape_at(input, start, &in_force)?;
     // Users on a side without a matrix see only their direct link (constant in P3).
     let mut taylor: Vec<f64> = input.channel.gains(start)?;
     let mut best = start.clone();
@@ -291,7 +301,7 @@ fn run(
     let mut settling = Settling { previous_bps_hz: f64::NAN, floor_bps_hz: None };
     let mut trace = Vec::new();
     let mut ascent = Vec::new();
-    let polisher = Polisher::new(&in_force, layout, s);
+    let polisher = Polisher::new(&in_force, &shape, layout, s);
     let mut status = (Termination::IterationLimit, None);
     for iteration in 0..s.max_iterations {
         control.check()?;
@@ -304,6 +314,7 @@ fn run(
             taylor_gains: &taylor,
             srocr: rule.constraints(),
             tolerance: s.solver_tolerance,
+            shape: &shape,
         })?;
         let used_alpha = rule.alpha_used();
         let solution = match outcome {
@@ -365,6 +376,22 @@ fn run(
     let (termination, solver) = status;
     let plain = Run::without_sdp(best, improved, termination, ascent);
     Ok(Run { sdp_objective, alpha, rank_ratio: ratio, solver, trace, ..plain })
+}
+
+/// What P3 maximises from `start` (whose order and powers are `in_force`).
+fn shape_at(
+    input: &SlotBeamformingInput<'_>,
+    start: &SlotCoefficients,
+    in_force: &SlotDecision,
+) -> Result<P3Shape, SrocrError> {
+    Ok(match input.objective {
+        None => P3Shape::of(None, &in_force.powers_w),
+        Some(_) => {
+            let gains = input.channel.gains(start)?;
+            let rates = sic_rates_bps_hz(&gains, &in_force.powers_w, &in_force.order, input.noise)?;
+            P3Shape::of(input.objective, &rates)
+        }
+    })
 }
 
 /// P3's lifting of one slot: which sides have the auxiliary coordinate t, each side's matrix

@@ -3,7 +3,8 @@
 //! neighbours' coefficients).
 
 use starris_channel::{
-    Block, BlockControl, BlockInput, BlockOptimiser, BlockOutcome, SlotDecision,
+    Block, BlockControl, BlockInput, BlockOptimiser, BlockOutcome, SlotDecision, SlotObjective,
+    evaluate_rates, sic_rates_bps_hz,
 };
 
 use crate::algorithm;
@@ -63,36 +64,89 @@ impl BlockOptimiser for Beamformer {
     /// The beamforming block of Algorithm 4: [`Beamformer::optimise_slot`] on every slot of the
     /// trajectory, on the control's threads (slots are independent), each started from the best
     /// of its own coefficients and its neighbours' (MODEL.md §8). The stop flag is checked
-    /// before each slot and each SDP; every finished slot is reported.
+    /// before each slot and each SDP; every finished slot is reported. On an objective other
+    /// than the letter's, each slot raises its share of it with the other slots held
+    /// ([`SlotObjective`]), and the slots' results are then taken in slot order only where
+    /// each still raises the whole flight's standing (MODEL.md §9).
     fn propose(
         &self,
         input: &BlockInput<'_>,
         control: &BlockControl<'_>,
     ) -> Result<BlockOutcome<BeamformingReport>, SrocrError> {
         let model = input.model;
-        let slots = control.map_slots(Block::Beamforming, input.slots(), |n| {
+        let start_rates = if input.objective.is_letters() {
+            None
+        } else {
+            Some(evaluate_rates(model, input.trajectory_m, input.decisions)?.rate_bps_hz)
+        };
+        let budget = model.scenario().max_power_w();
+        let objectives: Vec<Option<SlotObjective>> = (0..input.slots())
+            .map(|n| {
+                start_rates
+                    .as_ref()
+                    .and_then(|r| SlotObjective::for_slot(input.objective, r, n, budget))
+            })
+            .collect();
+        let mut slots = control.map_slots(Block::Beamforming, input.slots(), |n| {
             let channel = model.slot(n, input.trajectory_m[n])?;
             let own = SlotBeamformingInput::from_decision(
                 &channel,
                 model.kind(),
                 &input.decisions[n],
                 model.noise_power(),
-            );
+            )
+            .with_objective(objectives[n].as_ref());
             let start = best_start(&own, input.decisions, n)?;
             let slot = SlotBeamformingInput::from_decision(
                 &channel,
                 model.kind(),
                 &start,
                 model.noise_power(),
-            );
+            )
+            .with_objective(objectives[n].as_ref());
             self.optimise_slot_with(&slot, control)
         })?;
+        if let Some(rates) = start_rates {
+            keep_raising(input, rates, &mut slots)?;
+        }
         Ok(BlockOutcome {
             trajectory_m: input.trajectory_m.to_vec(),
             decisions: slots.iter().map(|slot| slot.decision.clone()).collect(),
             report: BeamformingReport { slots },
         })
     }
+}
+
+/// Takes the slots' results in slot order, each only if it raises the flight's standing with
+/// the slots before it as taken and those after it as they were: every slot was judged with
+/// all others held, and two slots that each raise the same user's flight rate can together
+/// overshoot. A slot not taken keeps its input decision (`fell_back`).
+fn keep_raising(
+    input: &BlockInput<'_>,
+    mut rates: Vec<Vec<f64>>,
+    slots: &mut [SlotBeamforming],
+) -> Result<(), SrocrError> {
+    let model = input.model;
+    let budget = model.scenario().max_power_w();
+    for (n, slot) in slots.iter_mut().enumerate() {
+        let Some(objective) = SlotObjective::for_slot(input.objective, &rates, n, budget) else {
+            return Ok(());
+        };
+        let decision = &slot.decision;
+        let gains = model.slot(n, input.trajectory_m[n])?.gains(&decision.coefficients)?;
+        let new =
+            sic_rates_bps_hz(&gains, &decision.powers_w, &decision.order, model.noise_power())?;
+        if objective.score(&new) > objective.score(&rates[n]) {
+            rates[n] = new;
+        } else {
+            let start = &input.decisions[n];
+            slot.coefficients = start.coefficients.clone();
+            slot.decision = start.clone();
+            slot.exact_after_bps_hz = slot.exact_before_bps_hz;
+            slot.fell_back = true;
+        }
+    }
+    Ok(())
 }
 
 /// The start of slot `n`: the best by exact sum rate of its own coefficients and those of slots

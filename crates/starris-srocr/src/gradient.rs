@@ -202,7 +202,8 @@ impl Parametrisation {
 
 /// One slot's sum rate in a fixed decoding order as a function of the variables:
 /// Σ_k log2(P_k S_k + σ²) − log2(I_k S_k + σ²), with S_k = |g_k|², I_k the power decoded after k
-/// and P_k = p_k + I_k (MODEL.md §2).
+/// and P_k = p_k + I_k (MODEL.md §2); under another objective, its smooth form
+/// ([`starris_channel::SlotObjective::smooth`]) of the same rates.
 pub(crate) struct SlotRate<'a> {
     input: &'a SlotBeamformingInput<'a>,
     parametrisation: &'a Parametrisation,
@@ -231,21 +232,31 @@ impl<'a> SlotRate<'a> {
         let channel = self.input.channel;
         let noise = self.input.noise;
         let mut value = 0.0;
-        let mut weights = Vec::with_capacity(channel.direct.len());
-        let mut combined = Vec::with_capacity(channel.direct.len());
-        for k in 0..channel.direct.len() {
+        let users = channel.direct.len();
+        let mut rates = Vec::with_capacity(users);
+        let mut weights = Vec::with_capacity(users);
+        let mut combined = Vec::with_capacity(users);
+        for k in 0..users {
             let side = u.side(channel.sides[k]);
             let g = channel.direct[k]
                 + channel.cascade[k].iter().zip(side).map(|(c, u)| c * u).sum::<Complex64>();
             let s = g.norm_sqr();
             let (interference, total) = (self.after_w[k], self.after_w[k] + self.input.powers_w[k]);
-            value += ((total * s + noise) / (interference * s + noise)).log2();
+            let rate = ((total * s + noise) / (interference * s + noise)).log2();
+            value += rate;
+            rates.push(rate);
             // dR_k/dS_k, in bit/s/Hz per unit gain.
             weights.push(
                 (total / (total * s + noise) - interference / (interference * s + noise))
                     / std::f64::consts::LN_2,
             );
             combined.push(g);
+        }
+        // Another objective: its smooth form in the rates, chained through dR_k/dS_k.
+        if let Some(objective) = self.input.objective {
+            let mut slopes = vec![0.0; users];
+            value = objective.smooth(&rates, &mut slopes);
+            weights.iter_mut().zip(&slopes).for_each(|(w, s)| *w *= s);
         }
         let Some(gradient) = gradient else { return value };
         gradient.fill(0.0);
@@ -455,6 +466,7 @@ mod tests {
             powers_w: &powers,
             order: &order,
             noise: 0.5,
+            objective: None,
         };
         let mask = PerSide {
             reflection: vec![true, false, true, true, false, true],
@@ -492,6 +504,7 @@ mod tests {
             powers_w: &powers,
             order: &order,
             noise: 0.5,
+            objective: None,
         };
         let rate = SlotRate::new(&input, &Parametrisation::Split);
         let x = Parametrisation::Split.variables(&start);

@@ -4,8 +4,8 @@
 use std::time::Duration;
 
 use starris_channel::{
-    BlockReport, DecodingOrder, PerSide, SlotChannel, SlotCoefficients, SlotDecision, StatusCounts,
-    SurfaceKind, Termination,
+    BlockReport, DecodingOrder, PerSide, SlotChannel, SlotCoefficients, SlotDecision,
+    SlotObjective, StatusCounts, SurfaceKind, Termination,
 };
 
 use crate::settings::BeamformingMethod;
@@ -140,6 +140,9 @@ pub struct SlotBeamformingInput<'a> {
     pub order: &'a DecodingOrder,
     /// σ² in the channel's units (1 when noise-normalised).
     pub noise: f64,
+    /// What the slot raises: `None` for the letter's sum rate, or this slot's share of another
+    /// objective (MODEL.md §9), by whose score every candidate is then judged.
+    pub objective: Option<&'a SlotObjective>,
 }
 
 impl<'a> SlotBeamformingInput<'a> {
@@ -157,7 +160,13 @@ impl<'a> SlotBeamformingInput<'a> {
             powers_w: &decision.powers_w,
             order: &decision.order,
             noise,
+            objective: None,
         }
+    }
+
+    /// The same input judged by `objective` (`None`: the letter's sum rate).
+    pub fn with_objective(self, objective: Option<&'a SlotObjective>) -> SlotBeamformingInput<'a> {
+        SlotBeamformingInput { objective, ..self }
     }
 }
 

@@ -5,7 +5,7 @@ use starris_conic::{
     Affine, Backend, Constraint, Domain, MatVar, MatrixKind, Model, Settings, c64,
 };
 
-use starris_channel::{PerSide, Side};
+use starris_channel::{PerSide, Side, SlotForm, SlotObjective};
 
 use crate::error::SrocrError;
 use crate::taylor::{RateSlopes, rate_bound, rate_slopes};
@@ -33,6 +33,74 @@ pub(crate) struct P3User {
     pub interference_w: f64,
 }
 
+/// What P3 maximises over the lower bounds R̄_k of the rates (MODEL.md §9): Σ_k ω_k R̄_k, or
+/// with an epigraph min_k (c_k + R̄_k) − min_k c_k; and the floors R̄_k ≥ f_k it keeps.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct P3Shape {
+    /// ω_k (all 1 for the letter's sum rate).
+    pub weights: Vec<f64>,
+    /// Max–min: c_k, the other slots' rates.
+    pub epigraph: Option<Vec<f64>>,
+    /// f_k (−∞: none).
+    pub floors: Vec<f64>,
+}
+
+impl P3Shape {
+    /// The shape for `objective` (None: the letter's sum rate) at the run's start rates. A
+    /// linear objective keeps its weights; proportional fairness is linearised at the start,
+    /// ω_k ∝ 1/(c_k + R_k), scaled to sum to K; max–min is an epigraph. The floors are the
+    /// objective's where the start meets them all; otherwise only the floors it meets are
+    /// kept and the users short of theirs carry the weight.
+    pub(crate) fn of(objective: Option<&SlotObjective>, start_rates: &[f64]) -> P3Shape {
+        let users = start_rates.len();
+        let Some(o) = objective else {
+            return P3Shape {
+                weights: vec![1.0; users],
+                epigraph: None,
+                floors: vec![f64::NEG_INFINITY; users],
+            };
+        };
+        let floors = o.floors_bps_hz();
+        if !o.start_meets_floors() {
+            let (weights, kept) = (0..users)
+                .map(|k| {
+                    let short = start_rates[k] < floors[k];
+                    (f64::from(u8::from(short)), if short { f64::NEG_INFINITY } else { floors[k] })
+                })
+                .unzip();
+            return P3Shape { weights, epigraph: None, floors: kept };
+        }
+        let (weights, epigraph) = match o.form() {
+            SlotForm::Linear => (o.weights().to_vec(), None),
+            SlotForm::Log => {
+                let inverse: Vec<f64> = o
+                    .offsets_bps_hz()
+                    .iter()
+                    .zip(start_rates)
+                    .map(|(c, r)| 1.0 / (c + r).max(1e-12))
+                    .collect();
+                let total: f64 = inverse.iter().sum();
+                (inverse.iter().map(|w| w * users as f64 / total).collect(), None)
+            }
+            SlotForm::Min => (vec![1.0; users], Some(o.offsets_bps_hz().to_vec())),
+        };
+        P3Shape { weights, epigraph, floors: floors.to_vec() }
+    }
+
+    /// P3's objective at exact rates R_k (how the settling test compares a point with P3).
+    pub(crate) fn value(&self, rates_bps_hz: &[f64]) -> f64 {
+        match &self.epigraph {
+            None if self.weights.iter().all(|&w| w == 1.0) => rates_bps_hz.iter().sum(),
+            None => rates_bps_hz.iter().zip(&self.weights).map(|(r, w)| w * r).sum(),
+            Some(offsets) => {
+                let low = offsets.iter().copied().fold(f64::INFINITY, f64::min);
+                let total = offsets.iter().zip(rates_bps_hz).map(|(c, r)| c + r);
+                total.fold(f64::INFINITY, f64::min) - low
+            }
+        }
+    }
+}
+
 /// One P3 to solve.
 pub(crate) struct P3Input<'a> {
     /// The size (active elements, + 1 with the auxiliary coordinate) of each side's matrix; 0
@@ -50,6 +118,8 @@ pub(crate) struct P3Input<'a> {
     /// Per side: (α, e_max) when the SROCR constraint is on.
     pub srocr: PerSide<Option<(f64, &'a [c64])>>,
     pub tolerance: f64,
+    /// What it maximises and the floors it keeps.
+    pub shape: &'a P3Shape,
 }
 
 /// A solved P3.
@@ -58,20 +128,19 @@ pub(crate) struct P3Solution {
     pub matrices: PerSide<starris_conic::Mat<c64>>,
     /// S_k = Tr(V_k E) at the solution.
     pub gains: Vec<f64>,
-    /// Σ_k R̄_k, the surrogate sum rate at the solution (bit/s/Hz).
+    /// Σ_k R̄_k, the surrogate sum rate at the solution (bit/s/Hz); under another objective,
+    /// the shape's value of the bounds ([`P3Shape`]).
     pub objective_bps_hz: f64,
     /// Optimal, or almost optimal (the solver's reduced accuracy).
     pub status: starris_conic::Status,
 }
 
-/// One P3's outcome: its solution, or the status of a solve that did not succeed.
-pub(crate) enum P3 {
-    Solved(P3Solution),
-    Unsolved(starris_conic::Status),
-}
-
-pub(crate) fn solve(input: &P3Input<'_>) -> Result<P3, SrocrError> {
-    let mut m = Model::new();
+/// The lifted matrices E^p of the sides that have one, with their diagonal, auxiliary and
+/// SROCR constraints and, for energy splitting, β^r + β^t = 1 over the shared elements.
+fn lifted_matrices(
+    m: &mut Model,
+    input: &P3Input<'_>,
+) -> Result<PerSide<Option<MatVar>>, SrocrError> {
     let mut matrices: PerSide<Option<MatVar>> = PerSide::default();
     for side in Side::BOTH {
         if input.sizes[side] > 0 {
@@ -106,6 +175,45 @@ pub(crate) fn solve(input: &P3Input<'_>) -> Result<P3, SrocrError> {
             m.add(&format!("split {i}"), (r.re(i, i) + t.re(i, i)).equals(1.0))?;
         }
     }
+    Ok(matrices)
+}
+
+/// Sets P3's objective: Σ_k ω_k R̄_k through `weighted` (the letter's form, minimised), or with
+/// an epigraph τ ≤ c_k + R̄_k − min c for every user (a user without a rate: τ ≤ c_k − min c),
+/// `bounds[k]` = (constant, affine) with R̄_k = constant − affine. Returns whether it is the
+/// epigraph (then the objective is −τ).
+fn set_objective(
+    m: &mut Model,
+    shape: &P3Shape,
+    bounds: &[Option<(f64, Affine)>],
+    weighted: Affine,
+) -> Result<bool, SrocrError> {
+    let Some(offsets) = &shape.epigraph else {
+        m.minimise(weighted)?;
+        return Ok(false);
+    };
+    let least = offsets.iter().copied().fold(f64::INFINITY, f64::min);
+    let tau = m.variable("tau", Domain::Free);
+    for (k, bound) in bounds.iter().enumerate() {
+        let room = match bound {
+            Some((c, b)) => Affine::constant(offsets[k] - least + c) - b.clone(),
+            None => Affine::constant(offsets[k] - least),
+        };
+        m.add(&format!("epigraph {k}"), room.at_least(tau))?;
+    }
+    m.minimise(Affine::constant(0.0) - tau)?;
+    Ok(true)
+}
+
+/// One P3's outcome: its solution, or the status of a solve that did not succeed.
+pub(crate) enum P3 {
+    Solved(P3Solution),
+    Unsolved(starris_conic::Status),
+}
+
+pub(crate) fn solve(input: &P3Input<'_>) -> Result<P3, SrocrError> {
+    let mut m = Model::new();
+    let matrices = lifted_matrices(&mut m, input)?;
     let gain = |k: usize| -> Affine {
         let user = &input.users[k];
         // A user on a side without a matrix (mode selection with no element there) keeps its
@@ -118,8 +226,11 @@ pub(crate) fn solve(input: &P3Input<'_>) -> Result<P3, SrocrError> {
         };
         matrices[user.side].map_or(Affine::constant(direct), |e| e.quadratic(1.0, w.to_vec()))
     };
+    let shape = input.shape;
     let mut objective = Affine::constant(0.0);
     let mut constant = 0.0;
+    // R̄_k = bound_constant_k − bound_k: the rate's lower bound, affine in A_k and S_k.
+    let mut bounds: Vec<Option<(f64, Affine)>> = vec![None; input.users.len()];
     for (k, user) in input.users.iter().enumerate() {
         if user.power_w <= 0.0 {
             continue; // no power, no rate, whatever the coefficients
@@ -137,13 +248,21 @@ pub(crate) fn solve(input: &P3Input<'_>) -> Result<P3, SrocrError> {
             &format!("A {k}"),
             Constraint::hyperbolic(a, gain(k) * user.power_w, vec![Affine::constant(1.0)]),
         )?;
-        objective = objective + a * slope_a + gain(k) * (slope_b * user.interference_w);
-        constant += rate_bound(a0, b0) + slope_a * a0 + slope_b * b0 - slope_b;
+        let w = shape.weights[k];
+        objective = objective + a * (w * slope_a) + gain(k) * (w * slope_b * user.interference_w);
+        let bound_constant = rate_bound(a0, b0) + slope_a * a0 + slope_b * b0 - slope_b;
+        constant += w * bound_constant;
+        let bound = Affine::from(a) * slope_a + gain(k) * (slope_b * user.interference_w);
+        if shape.floors[k] > f64::NEG_INFINITY {
+            let floor = shape.floors[k] - bound_constant;
+            m.add(&format!("floor {k}"), (Affine::constant(0.0) - bound.clone()).at_least(floor))?;
+        }
+        bounds[k] = Some((bound_constant, bound));
     }
     for pair in input.order.windows(2) {
         m.add(&format!("order {}", pair[0]), (gain(pair[1]) - gain(pair[0])).at_least(0.0))?;
     }
-    m.minimise(objective)?;
+    let epigraph = set_objective(&mut m, shape, &bounds, objective)?;
     let settings =
         Settings::with_tolerance(input.tolerance).with(|s| s.backend = Backend::NativeSdp);
     let solution = m.solve(&settings)?;
@@ -165,7 +284,11 @@ pub(crate) fn solve(input: &P3Input<'_>) -> Result<P3, SrocrError> {
             transmission: value(Side::Transmission)?,
         },
         gains,
-        objective_bps_hz: constant - solution.objective,
+        objective_bps_hz: if epigraph {
+            -solution.objective
+        } else {
+            constant - solution.objective
+        },
         status: solution.status,
     }))
 }

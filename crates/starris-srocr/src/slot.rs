@@ -1,5 +1,6 @@
-//! What every beamformer shares on a slot: its exact sum rate (the order re-sorted when the
-//! gains break it), a run's outcome, and the rounding of an energy split to mode selection.
+//! What every beamformer shares on a slot: its exact score (the sum rate, or the slot's share of
+//! another objective; the order re-sorted when the gains break it), a run's outcome, and the
+//! rounding of an energy split to mode selection.
 
 use starris_channel::{
     Complex64, PerSide, Side, SlotCoefficients, SlotDecision, Termination, sic_rates_bps_hz,
@@ -8,7 +9,17 @@ use starris_channel::{
 use crate::error::SrocrError;
 use crate::outcome::{AscentStep, SlotBeamformingInput, SrocrStep};
 
-/// The exact sum rate of coefficients (re-sorting the order if their gains break it).
+/// What a slot's candidates are judged by at exact rates R_k: their sum (the letter), or the
+/// score of the slot's objective ([`starris_channel::SlotObjective::score`]).
+pub(crate) fn score(input: &SlotBeamformingInput<'_>, rates_bps_hz: &[f64]) -> f64 {
+    match input.objective {
+        None => rates_bps_hz.iter().sum(),
+        Some(objective) => objective.score(rates_bps_hz),
+    }
+}
+
+/// The exact score of coefficients (re-sorting the order if their gains break it): the sum
+/// rate for the letter's objective.
 pub(crate) fn exact(
     input: &SlotBeamformingInput<'_>,
     coefficients: &SlotCoefficients,
@@ -20,12 +31,23 @@ pub(crate) fn exact(
         order: input.order.clone(),
     };
     decision.resort_to_gains(&gains);
-    let rate =
-        sic_rates_bps_hz(&gains, &decision.powers_w, &decision.order, input.noise)?.iter().sum();
-    Ok((rate, decision))
+    let rates = sic_rates_bps_hz(&gains, &decision.powers_w, &decision.order, input.noise)?;
+    let mut best = score(input, &rates);
+    // Max–min: a slot's powers answer its coefficients (MODEL.md §9); without them, coefficients
+    // that raise one user's rate at another's cost never score above a tie.
+    if let Some(powers) =
+        input.objective.and_then(|o| o.max_min_powers(&gains, &decision.order, input.noise))
+    {
+        let rates = sic_rates_bps_hz(&gains, &powers, &decision.order, input.noise)?;
+        let with_powers = score(input, &rates);
+        if with_powers > best {
+            (best, decision.powers_w) = (with_powers, powers);
+        }
+    }
+    Ok((best, decision))
 }
 
-/// The exact sum rate at these gains |g_k|² (re-sorting the order if they break it), as
+/// The exact score at these gains |g_k|² (re-sorting the order if they break it), as
 /// [`exact`] without the coefficients.
 pub(crate) fn exact_rate(
     input: &SlotBeamformingInput<'_>,
@@ -37,7 +59,8 @@ pub(crate) fn exact_rate(
         order: input.order.clone(),
     };
     decision.resort_to_gains(gains);
-    Ok(sic_rates_bps_hz(gains, &decision.powers_w, &decision.order, input.noise)?.iter().sum())
+    let rates = sic_rates_bps_hz(gains, &decision.powers_w, &decision.order, input.noise)?;
+    Ok(score(input, &rates))
 }
 
 /// The outcome of one beamformer's run on a slot.

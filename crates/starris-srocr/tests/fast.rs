@@ -73,6 +73,7 @@ fn single_user_slots_reach_the_closed_form() {
                         powers_w: &[power],
                         order: &order,
                         noise,
+                        objective: None,
                     };
                     let out = beamformer(method).optimise_slot(&input).unwrap();
                     assert!(
@@ -168,6 +169,7 @@ fn check_random_slot(
         powers_w: &powers,
         order: &order,
         noise,
+        objective: None,
     };
     for method in FAST {
         let out = beamformer(method).optimise_slot(&input).unwrap();

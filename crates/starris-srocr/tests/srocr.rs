@@ -184,6 +184,7 @@ fn small_cases_match_a_multistart_search() {
                 powers_w: &powers,
                 order: &order,
                 noise: 1.0,
+                objective: None,
             })
             .unwrap();
         let searched = multistart_best(&channel, &powers, &order, per_side, 20);
@@ -220,6 +221,7 @@ fn without_direct_links_srocr_reaches_rank_one() {
                 powers_w: &powers,
                 order: &order,
                 noise: 1.0,
+                objective: None,
             };
             let result = beamformer.optimise_slot(&input).unwrap();
             let rank_one = result.trace.iter().any(|step| {
@@ -336,6 +338,7 @@ fn malformed_inputs_are_refused() {
             powers_w: &d.powers_w,
             order: &d.order,
             noise: 1.0,
+            objective: None,
         })
         .unwrap_err();
     assert!(matches!(error, SrocrError::Channel(_)), "{error}");
@@ -347,6 +350,7 @@ fn malformed_inputs_are_refused() {
             powers_w: &[f64::NAN; 5],
             order: &d.order,
             noise: 1.0,
+            objective: None,
         })
         .unwrap_err();
     assert!(matches!(error, SrocrError::Channel(_)), "{error}");

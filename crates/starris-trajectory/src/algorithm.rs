@@ -1,23 +1,26 @@
 //! Algorithm 2: the SCA loop on P6 with a trust region, every step judged by the exact sum rate.
 
 use starris_channel::{
-    Block, BlockControl, BlockEvent, BlockInput, BlockOutcome, BlockStep, ChannelModel,
-    SlotDecision, Termination, ValidScenario, evaluate_rates, trajectory_violation,
+    Block, BlockControl, BlockEvent, BlockInput, BlockOutcome, BlockStep, ChannelModel, Objective,
+    SlotDecision, Standing, Termination, ValidScenario, evaluate_rates, trajectory_violation,
 };
-use starris_conic::{Affine, Constraint, Domain, Model, Settings, Status, Var};
+use starris_conic::{Affine, Constraint, Domain, Model, Settings, Status, Var, compose_objective};
 
 use crate::bounds::{Exponents, GainModel, GainSlopes};
 use crate::error::TrajectoryError;
 use crate::outcome::{StepOutcome, TrajectoryReport, TrajectoryStep};
 use crate::settings::TrajectorySettings;
 
-/// The exact objective Σ_n Σ_k R_kn at a trajectory.
-fn exact_objective(
+/// Where a trajectory stands on `objective` (for the letter's, its value is Σ_n Σ_k R_kn), and
+/// its rates `[slot][user]`.
+fn exact_standing(
     model: &ChannelModel,
+    objective: &Objective,
     decisions: &[SlotDecision],
     trajectory_m: &[[f64; 2]],
-) -> Result<f64, TrajectoryError> {
-    Ok(evaluate_rates(model, trajectory_m, decisions)?.objective_bps_hz)
+) -> Result<(Standing, Vec<Vec<f64>>), TrajectoryError> {
+    let rates = evaluate_rates(model, trajectory_m, decisions)?.rate_bps_hz;
+    Ok((objective.standing(&rates), rates))
 }
 
 /// The decisions with every slot's coefficients following the UAV from `from_m` to `to_m`.
@@ -55,13 +58,14 @@ fn resorted(
     Ok((out, changed))
 }
 
-/// Checks the start of Algorithm 2 (its lengths are the input's own check) and returns the exact
-/// objective there.
+/// Checks the start of Algorithm 2 (its lengths are the input's own check) and returns where it
+/// stands, and its rates.
 fn check_start(
     model: &ChannelModel,
+    objective: &Objective,
     decisions: &[SlotDecision],
     start_m: &[[f64; 2]],
-) -> Result<f64, TrajectoryError> {
+) -> Result<(Standing, Vec<Vec<f64>>), TrajectoryError> {
     let s = model.scenario();
     for (index, value) in start_m.iter().flatten().enumerate() {
         if !value.is_finite() {
@@ -77,7 +81,7 @@ fn check_start(
         }
     }
     // The rates first, so that bad powers, orders or coefficients get the channel model's error.
-    let initial = exact_objective(model, decisions, start_m)?;
+    let initial = exact_standing(model, objective, decisions, start_m)?;
     for (slot, decision) in decisions.iter().enumerate() {
         let gains = model.slot(slot, start_m[slot])?.gains(&decision.coefficients)?;
         let violation = decision.order.gain_order_violation(&gains);
@@ -153,14 +157,18 @@ enum P6 {
     Unsolved(Status),
 }
 
-/// P6 at `current_m` with trust radius `radius_m`.
+/// P6 at the search's point with trust radius `radius_m`; on an objective other than the
+/// letter's, P6's linear gains of the rates composed with it ([`compose`]).
 fn solve_p6(
     model: &ChannelModel,
-    decisions: &[SlotDecision],
-    current_m: &[[f64; 2]],
+    objective: &Objective,
+    search: &Search,
     radius_m: f64,
     settings: &TrajectorySettings,
 ) -> Result<P6, TrajectoryError> {
+    let (decisions, current_m) = (&search.held[..], &search.current[..]);
+    let composing = !objective.is_letters();
+    let mut gains: Vec<Option<Vec<Affine>>> = vec![None; current_m.len() - 1];
     let s: &ValidScenario = model.scenario();
     let slots = s.slots();
     let (omega_r, z_r, altitude) = (s.surface_position_m(), s.surface_height_m(), s.altitude_m());
@@ -185,7 +193,7 @@ fn solve_p6(
             Constraint::norm_at_most(vec![x1 - x0, y1 - y0], s.max_step_m() - settings.margin_m),
         )?;
     }
-    let mut objective = Affine::constant(0.0);
+    let mut target = Affine::constant(0.0);
     for n in 1..slots {
         let q0 = current_m[n];
         let [x, y] = [free[n - 1][0], free[n - 1][1]];
@@ -228,7 +236,11 @@ fn solve_p6(
             m.add(&format!("j cap {n},{k}"), j.at_most((far * far + altitude * altitude).sqrt()))?;
             let (w, l_slope, j_slope, s0) = expansion.terms[k];
             // The rate's tangent (letter eq. 16, with the factor W the printed P6 drops).
-            objective = objective + (l - l0) * (-w * l_slope) + (j - j0) * (-w * j_slope);
+            target = target + (l - l0) * (-w * l_slope) + (j - j0) * (-w * j_slope);
+            if composing {
+                let row = gains[n].get_or_insert_with(Vec::new);
+                row.push((l - l0) * (-w * l_slope) + (j - j0) * (-w * j_slope));
+            }
             // O_kn, the linearised gain (eq. 17), for the order constraints (20c).
             tangents.push(Affine::constant(s0) - (l - l0) * l_slope - (j - j0) * j_slope);
         }
@@ -240,7 +252,38 @@ fn solve_p6(
             )?;
         }
     }
-    m.maximise(objective)?;
+    solve_composed(m, target, (objective, search, &gains), &free, settings)
+}
+
+/// Maximises P6's `target` (the letter's objective), or on another objective the objective
+/// composed with the rates R⁰_kn + ΔR_kn (`gains` the ΔR_kn of the free slots; slot 0, at the
+/// fixed start, is held), and reads the candidate trajectory.
+fn solve_composed(
+    mut m: Model,
+    mut target: Affine,
+    (objective, search, gains): (&Objective, &Search, &[Option<Vec<Affine>>]),
+    free: &[[Var; 2]],
+    settings: &TrajectorySettings,
+) -> Result<P6, TrajectoryError> {
+    let current_m = &search.current;
+    let slots = current_m.len() - 1;
+    let at_expansion = if !objective.is_letters() {
+        let rates: Vec<Vec<Affine>> = search
+            .rates
+            .iter()
+            .zip(gains)
+            .map(|(held, delta)| match delta {
+                Some(delta) => held.iter().zip(delta).map(|(&r, d)| d.clone() + r).collect(),
+                None => held.iter().map(|&r| Affine::constant(r)).collect(),
+            })
+            .collect();
+        let composed = compose_objective(&mut m, objective, &search.standing, &rates)?;
+        target = composed.target;
+        composed.at_expansion
+    } else {
+        0.0
+    };
+    m.maximise(target)?;
     let solution = m.solve(&Settings::with_tolerance(settings.solver_tolerance))?;
     if !solution.status.is_solved() {
         return Ok(P6::Unsolved(solution.status));
@@ -249,8 +292,8 @@ fn solve_p6(
     for n in 1..slots {
         candidate[n] = [solution.value(free[n - 1][0])?, solution.value(free[n - 1][1])?];
     }
-    // The objective is the linear gain Σ −W (L (l − l⁰) + J (j − j⁰)) itself.
-    Ok(P6::Solved { candidate_m: candidate, predicted_bps_hz: solution.objective })
+    // The letter's objective is the linear gain Σ −W (L (l − l⁰) + J (j − j⁰)) itself.
+    Ok(P6::Solved { candidate_m: candidate, predicted_bps_hz: solution.objective - at_expansion })
 }
 
 /// Pulls a candidate back along the segment to the (feasible) current trajectory until it
@@ -283,12 +326,13 @@ fn repair(s: &ValidScenario, current_m: &[[f64; 2]], candidate_m: Vec<[f64; 2]>)
     at(lo)
 }
 
-/// Where Algorithm 2 is: the current trajectory, its decisions and exact objective, the trust
-/// radius, and the steps so far.
+/// Where Algorithm 2 is: the current trajectory, its decisions, where it stands on the
+/// objective and its rates, the trust radius, and the steps so far.
 struct Search {
     current: Vec<[f64; 2]>,
     held: Vec<SlotDecision>,
-    value: f64,
+    standing: Standing,
+    rates: Vec<Vec<f64>>,
     radius_m: f64,
     trace: Vec<TrajectoryStep>,
 }
@@ -309,18 +353,21 @@ pub(crate) fn algorithm_2(
     control: &BlockControl<'_>,
 ) -> Result<BlockOutcome<TrajectoryReport>, TrajectoryError> {
     let model = input.model;
-    let initial = check_start(model, input.decisions, input.trajectory_m)?;
+    let (standing, rates) =
+        check_start(model, input.objective, input.decisions, input.trajectory_m)?;
+    let initial = standing.merit();
     let mut search = Search {
         current: input.trajectory_m.to_vec(),
         held: input.decisions.to_vec(),
-        value: initial,
+        standing,
+        rates,
         radius_m: settings.initial_trust_radius_m,
         trace: Vec::new(),
     };
     let mut termination = Termination::IterationLimit;
     for step in 1..=settings.max_iterations {
         control.check()?;
-        let end = one_step(model, settings, &mut search)?;
+        let end = one_step(model, input.objective, settings, &mut search)?;
         control.report(BlockEvent {
             block: Block::Trajectory,
             step: BlockStep::Step { step, max_steps: settings.max_iterations },
@@ -330,13 +377,13 @@ pub(crate) fn algorithm_2(
             break;
         }
     }
-    let Search { current, held, value, trace, .. } = search;
+    let Search { current, held, standing, trace, .. } = search;
     Ok(BlockOutcome {
         trajectory_m: current,
         decisions: held,
         report: TrajectoryReport {
             initial_objective_bps_hz: initial,
-            objective_bps_hz: value,
+            objective_bps_hz: standing.merit(),
             termination,
             trace,
         },
@@ -344,29 +391,30 @@ pub(crate) fn algorithm_2(
 }
 
 /// One P6 step of Algorithm 2: the candidate repaired, its coefficients following the UAV (or
-/// held), its orders re-sorted, then accepted only if the exact objective does not decrease. On
-/// acceptance the radius doubles when the step realised at least half its predicted gain; on
-/// rejection it halves. Returns how the algorithm ends, if it does at this step.
+/// held), its orders re-sorted, then accepted only if the exact standing does not fall (for the
+/// letter's objective: the sum rate does not decrease). On acceptance the radius doubles when
+/// the step realised at least half its predicted gain; on rejection it halves. Returns how the
+/// algorithm ends, if it does at this step.
 fn one_step(
     model: &ChannelModel,
+    objective: &Objective,
     settings: &TrajectorySettings,
     search: &mut Search,
 ) -> Result<Option<Termination>, TrajectoryError> {
     let radius = search.radius_m;
-    let (candidate, predicted) =
-        match solve_p6(model, &search.held, &search.current, radius, settings)? {
-            P6::Solved { candidate_m, predicted_bps_hz } => (candidate_m, predicted_bps_hz),
-            P6::Unsolved(solver_status) => {
-                search.trace.push(TrajectoryStep {
-                    trust_radius_m: radius,
-                    surrogate_bps_hz: f64::NAN,
-                    exact_bps_hz: f64::NAN,
-                    resorted_slots: 0,
-                    outcome: StepOutcome::SolverFailed(solver_status),
-                });
-                return Ok(search.shrink(settings).then_some(Termination::TrustRegionFloor));
-            }
-        };
+    let (candidate, predicted) = match solve_p6(model, objective, search, radius, settings)? {
+        P6::Solved { candidate_m, predicted_bps_hz } => (candidate_m, predicted_bps_hz),
+        P6::Unsolved(solver_status) => {
+            search.trace.push(TrajectoryStep {
+                trust_radius_m: radius,
+                surrogate_bps_hz: f64::NAN,
+                exact_bps_hz: f64::NAN,
+                resorted_slots: 0,
+                outcome: StepOutcome::SolverFailed(solver_status),
+            });
+            return Ok(search.shrink(settings).then_some(Termination::TrustRegionFloor));
+        }
+    };
     let candidate = repair(model.scenario(), &search.current, candidate);
     let moved = if settings.coefficients_follow_uav {
         following(model.scenario(), &search.held, &search.current, &candidate)
@@ -374,12 +422,16 @@ fn one_step(
         search.held.clone()
     };
     let (candidate_decisions, resorted_slots) = resorted(model, &moved, &candidate)?;
-    let exact = exact_objective(model, &candidate_decisions, &candidate)?;
-    let outcome =
-        if exact < search.value { StepOutcome::ObjectiveDecreased } else { StepOutcome::Accepted };
+    let (standing, rates) = exact_standing(model, objective, &candidate_decisions, &candidate)?;
+    let outcome = if standing.at_least(&search.standing) {
+        StepOutcome::Accepted
+    } else {
+        StepOutcome::ObjectiveDecreased
+    };
+    let (before, exact) = (search.standing.merit(), standing.merit());
     search.trace.push(TrajectoryStep {
         trust_radius_m: radius,
-        surrogate_bps_hz: search.value + predicted,
+        surrogate_bps_hz: before + predicted,
         exact_bps_hz: exact,
         resorted_slots,
         outcome,
@@ -387,9 +439,11 @@ fn one_step(
     if outcome != StepOutcome::Accepted {
         return Ok(search.shrink(settings).then_some(Termination::TrustRegionFloor));
     }
-    let improvement = exact - search.value;
-    (search.current, search.value, search.held) = (candidate, exact, candidate_decisions);
-    if improvement <= settings.relative_tolerance * search.value.abs().max(1.0) {
+    let improvement = exact - before;
+    (search.current, search.standing, search.rates, search.held) =
+        (candidate, standing, rates, candidate_decisions);
+    let scale = objective.convergence_scale(exact).max(1.0);
+    if improvement <= settings.relative_tolerance * scale {
         return Ok(Some(Termination::Converged));
     }
     if improvement >= 0.5 * predicted {

@@ -1,7 +1,10 @@
 //! One beamforming block on its own: the scheme's initial point or a result's trajectory and
 //! decisions as the start, for comparing beamformers slot by slot (`starris beamform`).
 
-use starris_channel::{BlockControl, BlockInput, BlockOptimiser, ChannelModel, ValidScenario};
+use starris_channel::{
+    BlockControl, BlockInput, BlockOptimiser, ChannelModel, SlotObjective, ValidScenario,
+    evaluate_rates,
+};
 use starris_srocr::{BeamformingReport, BeamformingSettings, SlotBeamformingInput};
 
 use crate::error::StarrisError;
@@ -13,7 +16,9 @@ use crate::scheme::Scheme;
 /// given (its scheme must be `scheme`), else the scheme's initial point (the straight line,
 /// MODEL.md §6). With `slots`, only those slots, one after another, each from its own start
 /// (the block also tries its neighbours' coefficients); otherwise every slot on `threads`
-/// threads. Returns the slots' results and the trajectory they ran on.
+/// threads. On an objective other than the letter's, each slot raises its share of it
+/// (MODEL.md §9) and its "rates" before and after are that share's score. Returns the slots'
+/// results and the trajectory they ran on.
 pub fn beamform_block(
     scenario: &ValidScenario,
     scheme: Scheme,
@@ -40,6 +45,11 @@ pub fn beamform_block(
         let block = beamformer.propose(&input, &BlockControl::new(threads)?)?;
         return Ok((block.report, trajectory_m));
     };
+    let rates = if scenario.objective().is_letters() {
+        None
+    } else {
+        Some(evaluate_rates(&model, &trajectory_m, &decisions)?.rate_bps_hz)
+    };
     let slots = slots
         .iter()
         .map(|&n| {
@@ -50,12 +60,16 @@ pub fn beamform_block(
                 )
             })?;
             let channel = model.slot(n, trajectory_m[n])?;
+            let objective = rates.as_ref().and_then(|r| {
+                SlotObjective::for_slot(scenario.objective(), r, n, scenario.max_power_w())
+            });
             let input = SlotBeamformingInput::from_decision(
                 &channel,
                 model.kind(),
                 decision,
                 model.noise_power(),
-            );
+            )
+            .with_objective(objective.as_ref());
             Ok(beamformer.optimise_slot(&input)?)
         })
         .collect::<Result<Vec<_>, StarrisError>>()?;

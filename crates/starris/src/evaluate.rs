@@ -198,6 +198,7 @@ pub fn evaluate(scenario: &ValidScenario, result: &RunResult) -> Result<Evaluati
         (result.average_sum_rate_bps_hz - report.average_sum_rate_bps_hz).abs() / scale,
         RATE_TOLERANCE_BPS_HZ,
     );
+    objective_checks(scenario, result, &report.rate_bps_hz, &mut check);
     claims(&model, result, &decisions, report.objective_bps_hz, &mut check)?;
     let located = per_slot.into_iter().map(|(name, values)| (name, worst_slot(&values)));
     for (name, detail) in [("scenario matches", difference)].into_iter().chain(located) {
@@ -314,7 +315,14 @@ fn claims(
     check("settings valid", unless(settings.validate().is_ok()), 0.0);
 
     let (line, initial) = initial_point(model, result.scheme)?;
-    let initial_objective = evaluate_rates(model, &line, &initial)?.objective_bps_hz;
+    let initial_report = evaluate_rates(model, &line, &initial)?;
+    let initial_objective = initial_report.objective_bps_hz;
+    let objective = model.scenario().objective();
+    let initial_standing = objective.standing(&initial_report.rate_bps_hz);
+    if let Some(outcome) = &result.objective {
+        let error = relative(outcome.initial_value, initial_standing.value);
+        check("initial value, relative", error, RATE_TOLERANCE_BPS_HZ);
+    }
     let initial_error = relative(result.initial_objective_bps_hz, initial_objective);
     check("initial objective, relative", initial_error, RATE_TOLERANCE_BPS_HZ);
 
@@ -339,40 +347,19 @@ fn claims(
     }
     check("decisions the scheme holds", held, COEFFICIENT_TOLERANCE);
 
+    let initial = (initial_objective, initial_standing.value, initial_standing.shortfall_bps_hz);
+    let final_standing = objective.standing(&result.rates_bps_hz());
+    let end = (objective_bps_hz, final_standing.value, final_standing.shortfall_bps_hz);
+    check("trace", trace_violation(result, objective, initial, end), RATE_TOLERANCE_BPS_HZ);
     check(
-        "trace",
-        trace_violation(result, initial_objective, objective_bps_hz),
-        RATE_TOLERANCE_BPS_HZ,
+        "status and iteration counts",
+        unless(counts_hold(
+            model,
+            result,
+            (initial_standing.value, initial_standing.shortfall_bps_hz),
+        )),
+        0.0,
     );
-
-    // The status and counts follow from the trace: every iteration but a converged last one
-    // gained more than the tolerance, and only the cap ends a run otherwise.
-    let iterations = result.outer_iterations;
-    let mut counts_hold = iterations >= 1
-        && iterations <= settings.max_outer_iterations
-        && result.resorted_slots.len() == iterations
-        && result.resorted_slots.iter().all(|&n| n <= model.scenario().slots());
-    let mut start = result.initial_objective_bps_hz;
-    for iteration in 1..=iterations {
-        let end = result
-            .trace
-            .iter()
-            .rfind(|r| r.iteration == iteration && r.accepted)
-            .map_or(start, |r| r.objective_after_bps_hz);
-        let converged = end - start <= settings.relative_tolerance * start.abs();
-        let last = iteration == iterations;
-        counts_hold &= match (last, result.status) {
-            (false, _) => !converged,
-            (true, Termination::Converged) => converged,
-            (true, Termination::IterationLimit) => {
-                !converged && iterations == settings.max_outer_iterations
-            }
-            // A joint run ends converged or at its cap, never otherwise.
-            (true, _) => false,
-        };
-        start = end;
-    }
-    check("status and iteration counts", unless(counts_hold), 0.0);
 
     let t = &result.timings;
     let per_block =
@@ -394,18 +381,111 @@ fn claims(
     Ok(())
 }
 
+/// Whether the status and counts follow from the trace: every iteration but a converged last one
+/// gained more than the tolerance (MODEL.md §6, §9), only the cap ends a run otherwise, and a
+/// run whose guarantees do not hold says so; `initial` is the initial (value, shortfall).
+fn counts_hold(model: &ChannelModel, result: &RunResult, initial: (f64, f64)) -> bool {
+    let settings = result.settings;
+    let objective = model.scenario().objective();
+    let iterations = result.outer_iterations;
+    let mut hold = iterations >= 1
+        && iterations <= settings.max_outer_iterations
+        && result.resorted_slots.len() == iterations
+        && result.resorted_slots.iter().all(|&n| n <= model.scenario().slots());
+    let standing_after = |r: &BlockRecord| match r.objective {
+        Some(step) => (step.value_after, step.shortfall_after_bps_hz),
+        None => (r.objective_after_bps_hz, 0.0),
+    };
+    let mut start =
+        if objective.is_letters() { (result.initial_objective_bps_hz, 0.0) } else { initial };
+    let unmet = result.objective.as_ref().is_some_and(|o| o.shortfall_bps_hz > 0.0);
+    for iteration in 1..=iterations {
+        let end = result
+            .trace
+            .iter()
+            .rfind(|r| r.iteration == iteration && r.accepted)
+            .map_or(start, standing_after);
+        let converged = objective.converged(start, end, settings.relative_tolerance);
+        let last = iteration == iterations;
+        hold &= match (last, result.status) {
+            (false, _) => !converged,
+            (true, Termination::GuaranteesUnmet) => unmet,
+            (true, _) if unmet => false,
+            (true, Termination::Converged) => converged,
+            (true, Termination::IterationLimit) => {
+                !converged && iterations == settings.max_outer_iterations
+            }
+            // A joint run ends converged or at its cap, never otherwise.
+            (true, _) => false,
+        };
+        start = end;
+    }
+    hold
+}
+
+/// The checks of a result's own objective (MODEL.md §9) against `rates` recomputed: for the
+/// letter's sum rate, that it claims no other; otherwise its kind, value, flight rates and
+/// shortfall recomputed, and every guarantee held.
+fn objective_checks(
+    scenario: &ValidScenario,
+    result: &RunResult,
+    rates: &[Vec<f64>],
+    check: &mut impl FnMut(&str, f64, f64),
+) {
+    let objective = scenario.objective();
+    let Some(outcome) = &result.objective else {
+        check("objective kind", unless(objective.is_letters()), 0.0);
+        return;
+    };
+    check(
+        "objective kind",
+        unless(!objective.is_letters() && outcome.kind == objective.kind()),
+        0.0,
+    );
+    let standing = objective.standing(rates);
+    check(
+        "objective value, relative",
+        relative(outcome.value, standing.value),
+        RATE_TOLERANCE_BPS_HZ,
+    );
+    let flight = starris_channel::flight_rates_bps_hz(rates, scenario.users());
+    let flight_difference = if outcome.flight_rates_bps_hz.len() == flight.len() {
+        worst(outcome.flight_rates_bps_hz.iter().zip(&flight).map(|(a, b)| (a - b).abs()))
+    } else {
+        f64::INFINITY
+    };
+    check("flight rates, bit/s/Hz", flight_difference, RATE_TOLERANCE_BPS_HZ);
+    check(
+        "shortfall, bit/s/Hz",
+        (outcome.shortfall_bps_hz - standing.shortfall_bps_hz).abs(),
+        RATE_TOLERANCE_BPS_HZ,
+    );
+    check(
+        "guarantees, bit/s/Hz",
+        worst(standing.shortfalls_bps_hz.iter().copied()),
+        RATE_TOLERANCE_BPS_HZ,
+    );
+}
+
 /// The largest inconsistency of the trace with a run of Algorithm 4 (relative objective
 /// differences; 1 for a structural one): the records are the scheme's blocks in order, one
-/// round per outer iteration; each starts from the objective kept so far (the initial one
-/// first); a block is kept exactly when it does not decrease the objective; the last kept
-/// objective is the stored, recomputed one.
-fn trace_violation(result: &RunResult, initial_objective: f64, objective_bps_hz: f64) -> f64 {
+/// round per outer iteration; each starts from the point kept so far (the initial one first);
+/// a block is kept exactly when it does not decrease the objective (on another objective: by
+/// the rule of MODEL.md §9 on its recorded value and shortfall); the last kept point is the
+/// stored, recomputed one. `initial` and `end` are (sum rate, value, shortfall).
+fn trace_violation(
+    result: &RunResult,
+    objective: &starris_channel::Objective,
+    initial: (f64, f64, f64),
+    end: (f64, f64, f64),
+) -> f64 {
     let blocks = result.scheme.blocks();
     let expected = result.outer_iterations * blocks.len();
     if result.trace.len() != expected {
         return 1.0;
     }
-    let mut kept = initial_objective;
+    let letters = objective.is_letters();
+    let mut kept = initial;
     let mut violation = 0.0f64;
     for (i, record) in result.trace.iter().enumerate() {
         let &BlockRecord { iteration, block, objective_before_bps_hz: before, .. } = record;
@@ -413,13 +493,37 @@ fn trace_violation(result: &RunResult, initial_objective: f64, objective_bps_hz:
             return 1.0;
         }
         let after = record.objective_after_bps_hz;
-        if !(before.is_finite() && after.is_finite()) || record.accepted != (after >= before) {
+        if !(before.is_finite() && after.is_finite()) || letters != record.objective.is_none() {
             return 1.0;
         }
-        violation = violation.max(relative(before, kept));
+        violation = violation.max(relative(before, kept.0));
+        let next = match record.objective {
+            None => {
+                if record.accepted != (after >= before) {
+                    return 1.0;
+                }
+                (after, after, 0.0)
+            }
+            Some(step) => {
+                violation = violation
+                    .max(relative(step.value_before, kept.1))
+                    .max(relative(step.shortfall_before_bps_hz, kept.2));
+                let (s0, s1) = (step.shortfall_before_bps_hz, step.shortfall_after_bps_hz);
+                let rule = s1 <= s0 && (s1 < s0 || step.value_after >= step.value_before);
+                // With every guarantee met before, the totals decide; otherwise a guarantee met
+                // before and broken after can refuse a block the totals would keep.
+                if (record.accepted && !rule) || (!record.accepted && rule && s0 == 0.0) {
+                    return 1.0;
+                }
+                (after, step.value_after, s1)
+            }
+        };
         if record.accepted {
-            kept = after;
+            kept = next;
         }
     }
-    violation.max(relative(kept, objective_bps_hz))
+    if !letters {
+        violation = violation.max(relative(kept.1, end.1)).max(relative(kept.2, end.2));
+    }
+    violation.max(relative(kept.0, end.0))
 }

@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 use starris_channel::{
     Block, BlockControl, BlockEvent, BlockInput, BlockOptimiser, BlockReport, ChannelModel,
-    Observer, SlotDecision, StatusCounts, Termination, ValidScenario, evaluate_rates,
+    Observer, SlotDecision, Standing, StatusCounts, Termination, ValidScenario, evaluate_rates,
 };
 use starris_power::PowerOptimiser;
 use starris_srocr::Beamformer;
@@ -15,7 +15,7 @@ use starris_trajectory::TrajectoryOptimiser;
 
 use crate::error::StarrisError;
 use crate::initial::initial_point;
-use crate::record::{BlockRecord, Progress, Stage};
+use crate::record::{BlockRecord, ObjectiveStep, Progress, Stage};
 use crate::result::{Assembly, RunResult, Timings};
 use crate::scheme::Scheme;
 use crate::settings::{JointSettings, MAX_THREADS};
@@ -60,13 +60,15 @@ pub struct JointOptimiser {
     power: PowerOptimiser,
 }
 
-/// Σ_n Σ_k R_kn of a configuration.
-fn objective(
+/// Where a configuration stands: Σ_n Σ_k R_kn and the run's objective (MODEL.md §9).
+fn stand(
     model: &ChannelModel,
     trajectory_m: &[[f64; 2]],
     decisions: &[SlotDecision],
-) -> Result<f64, StarrisError> {
-    Ok(evaluate_rates(model, trajectory_m, decisions)?.objective_bps_hz)
+) -> Result<(f64, Standing), StarrisError> {
+    let report = evaluate_rates(model, trajectory_m, decisions)?;
+    let standing = model.scenario().objective().standing(&report.rate_bps_hz);
+    Ok((report.objective_bps_hz, standing))
 }
 
 /// The current point of the outer loop.
@@ -74,6 +76,7 @@ struct Point {
     trajectory_m: Vec<[f64; 2]>,
     decisions: Vec<SlotDecision>,
     objective_bps_hz: f64,
+    standing: Standing,
 }
 
 /// A block's proposal and its statuses.
@@ -145,9 +148,10 @@ impl JointOptimiser {
         let s = &self.settings;
         let model = ChannelModel::for_scenario(scenario, scheme.surface())?;
         let (trajectory_m, decisions) = initial_point(&model, scheme)?;
-        let initial_objective_bps_hz = objective(&model, &trajectory_m, &decisions)?;
+        let (initial_objective_bps_hz, standing) = stand(&model, &trajectory_m, &decisions)?;
+        let initial_standing = standing.clone();
         let mut point =
-            Point { trajectory_m, decisions, objective_bps_hz: initial_objective_bps_hz };
+            Point { trajectory_m, decisions, objective_bps_hz: initial_objective_bps_hz, standing };
         let blocks = scheme.blocks();
         let mut trace = Vec::new();
         let mut block_time = BTreeMap::<Block, Duration>::new();
@@ -164,7 +168,7 @@ impl JointOptimiser {
         };
         for iteration in 1..=s.max_outer_iterations {
             iterations = iteration;
-            let start_objective = point.objective_bps_hz;
+            let start = (point.standing.value, point.standing.shortfall_bps_hz);
             resorted_slots.push(self.refresh_orders(&model, &mut point)?);
             for &block in &blocks {
                 // What the block's reports say; each sets its own `stage`.
@@ -181,11 +185,14 @@ impl JointOptimiser {
                 *block_time.entry(block).or_default() += Duration::from_secs_f64(record.time_s);
                 trace.push(record);
             }
-            let gained = point.objective_bps_hz - start_objective;
-            if gained <= s.relative_tolerance * start_objective.abs() {
+            let end = (point.standing.value, point.standing.shortfall_bps_hz);
+            if scenario.objective().converged(start, end, s.relative_tolerance) {
                 status = Termination::Converged;
                 break;
             }
+        }
+        if !point.standing.meets_guarantees() {
+            status = Termination::GuaranteesUnmet;
         }
         let seconds = |block| block_time.get(&block).map_or(0.0, Duration::as_secs_f64);
         let timings = Timings {
@@ -201,6 +208,7 @@ impl JointOptimiser {
             trajectory_m: &point.trajectory_m,
             decisions: &point.decisions,
             initial_objective_bps_hz,
+            initial_standing: &initial_standing,
             status,
             outer_iterations: iterations,
             resorted_slots,
@@ -209,8 +217,9 @@ impl JointOptimiser {
         })
     }
 
-    /// One block through the contract from `point`, which it replaces if the exact objective
-    /// does not decrease; `at` is the progress report the block's steps and end are reported as.
+    /// One block through the contract from `point`, which it replaces if the exact standing
+    /// does not fall ([`Standing::at_least`]: for the letter's sum rate, if the objective does
+    /// not decrease); `at` is the progress report the block's steps and end are reported as.
     fn run_block(
         &self,
         model: &ChannelModel,
@@ -232,15 +241,22 @@ impl JointOptimiser {
             Block::Trajectory => propose(trajectory, &input, &control)?,
             Block::Power => propose(&self.power, &input, &control)?,
         };
-        let after = objective(model, &proposal.trajectory_m, &proposal.decisions)?;
+        let (after, standing) = stand(model, &proposal.trajectory_m, &proposal.decisions)?;
         let before = point.objective_bps_hz;
-        let accepted = after >= before;
+        let accepted = standing.at_least(&point.standing);
+        let objective = (!model.scenario().objective().is_letters()).then_some(ObjectiveStep {
+            value_before: point.standing.value,
+            value_after: standing.value,
+            shortfall_before_bps_hz: point.standing.shortfall_bps_hz,
+            shortfall_after_bps_hz: standing.shortfall_bps_hz,
+        });
         let time_s = started.elapsed().as_secs_f64();
         if accepted {
             *point = Point {
                 trajectory_m: proposal.trajectory_m,
                 decisions: proposal.decisions,
                 objective_bps_hz: after,
+                standing,
             };
         }
         progress.observe(&Progress {
@@ -256,6 +272,7 @@ impl JointOptimiser {
             accepted,
             time_s,
             status: proposal.status,
+            objective,
         })
     }
 
@@ -272,7 +289,8 @@ impl JointOptimiser {
             changed += usize::from(decision.resort_to_gains(&gains));
         }
         if changed > 0 {
-            point.objective_bps_hz = objective(model, &point.trajectory_m, &point.decisions)?;
+            (point.objective_bps_hz, point.standing) =
+                stand(model, &point.trajectory_m, &point.decisions)?;
         }
         Ok(changed)
     }

@@ -52,13 +52,17 @@ pub use files::{check_writable, resolve_target, write_atomically};
 pub use hand_made::{HandMade, fly_hover_leave, hand_made};
 pub use initial::RANDOM_PHASE_STREAM;
 pub use joint::JointOptimiser;
-pub use record::{BlockRecord, Progress, Stage};
-pub use result::{RESULT_FORMAT, RunResult, SideCoefficients, SlotRecord, Timings};
+pub use record::{BlockRecord, ObjectiveStep, Progress, Stage};
+pub use result::{
+    ObjectiveOutcome, RESULT_FORMAT, RunResult, SideCoefficients, SlotRecord, Timings,
+};
 pub use scheme::Scheme;
 pub use settings::{JointSettings, MAX_THREADS};
 pub use starris_channel::{
     Block, BlockControl, BlockEvent, BlockInput, BlockOptimiser, BlockOutcome, BlockReport,
-    BlockStep, ControlError, Observer, Scenario, StatusCounts, Termination, ValidScenario,
+    BlockStep, ControlError, GuaranteeScope, GuaranteeSpec, GuaranteedRates, Objective,
+    ObjectiveKind, ObjectiveSpec, Observer, Scenario, Standing, StatusCounts, Termination,
+    ValidScenario,
 };
 pub use starris_power::PowerSettings;
 pub use starris_srocr::{

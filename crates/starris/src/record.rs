@@ -22,6 +22,24 @@ pub struct BlockRecord {
     /// `delta-floor`, `optimal`, …, and `fell-back` for slots that kept their start), one for
     /// the trajectory, with `steps` its number of P6 solves.
     pub status: StatusCounts,
+    /// The run's objective before and after, when it is not the letter's sum rate; the block
+    /// was kept by these (MODEL.md §9), not by the sum rate above.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub objective: Option<ObjectiveStep>,
+}
+
+/// A block's effect on a run's objective and guarantees.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectiveStep {
+    /// The objective's value before the block.
+    pub value_before: f64,
+    /// Its value at the block's output.
+    pub value_after: f64,
+    /// The guarantees' total shortfall before, bit/s/Hz (flight average).
+    pub shortfall_before_bps_hz: f64,
+    /// The shortfall at the block's output.
+    pub shortfall_after_bps_hz: f64,
 }
 
 /// What the optimiser reports during a run, for progress displays: after each step of a block

@@ -3,8 +3,9 @@
 
 use serde::{Deserialize, Serialize};
 use starris_channel::{
-    ChannelModel, DecodingOrder, Fading, Scenario, Side, SlotCoefficients, SlotDecision,
-    SurfaceKind, Termination, ValidScenario, evaluate_rates,
+    ChannelModel, DecodingOrder, Fading, ObjectiveKind, Scenario, Side, SlotCoefficients,
+    SlotDecision, Standing, SurfaceKind, Termination, ValidScenario, evaluate_rates,
+    flight_rates_bps_hz,
 };
 
 use crate::error::StarrisError;
@@ -57,6 +58,25 @@ pub struct Timings {
     pub power_s: f64,
 }
 
+/// How a run ends on its objective, when that is not the letter's sum rate (MODEL.md §9); the
+/// kind, weights and guarantees are the scenario's `objective` section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectiveOutcome {
+    /// What was maximised (the scenario's `objective.kind`).
+    pub kind: ObjectiveKind,
+    /// Its value at the result.
+    pub value: f64,
+    /// Its value at the initial point.
+    pub initial_value: f64,
+    /// R̄_k = (1/N) Σ_n R_kn per user, bit/s/Hz.
+    pub flight_rates_bps_hz: Vec<f64>,
+    /// The guarantees' total shortfall, bit/s/Hz (flight average; 0 when every one holds).
+    pub shortfall_bps_hz: f64,
+    /// The users with a guarantee unmet, by index.
+    pub unmet_users: Vec<usize>,
+}
+
 /// A finished run: what [`crate::JointOptimiser::run`] returns and `starris run` writes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -83,7 +103,8 @@ pub struct RunResult {
     pub average_sum_rate_bps_hz: f64,
     /// The objective at the initial point.
     pub initial_objective_bps_hz: f64,
-    /// How the outer loop ended: `converged` or `iteration-limit`.
+    /// How the outer loop ended: `converged`, `iteration-limit`, or `guarantees-unmet` (a
+    /// rate guarantee does not hold: not a solution, and `starris run` does not write it).
     pub status: Termination,
     /// Outer iterations run.
     pub outer_iterations: usize,
@@ -93,6 +114,9 @@ pub struct RunResult {
     pub trace: Vec<BlockRecord>,
     /// Wall times.
     pub timings: Timings,
+    /// The run's own objective, when it is not the letter's sum rate.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub objective: Option<ObjectiveOutcome>,
 }
 
 /// What [`RunResult::assemble`] is built from.
@@ -103,11 +127,35 @@ pub(crate) struct Assembly<'a> {
     pub(crate) trajectory_m: &'a [[f64; 2]],
     pub(crate) decisions: &'a [SlotDecision],
     pub(crate) initial_objective_bps_hz: f64,
+    pub(crate) initial_standing: &'a Standing,
     pub(crate) status: Termination,
     pub(crate) outer_iterations: usize,
     pub(crate) resorted_slots: Vec<usize>,
     pub(crate) trace: Vec<BlockRecord>,
     pub(crate) timings: Timings,
+}
+
+impl ObjectiveOutcome {
+    /// The outcome of rates `[slot][user]` on the scenario's objective.
+    pub fn of(scenario: &ValidScenario, rates_bps_hz: &[Vec<f64>], initial_value: f64) -> Self {
+        let objective = scenario.objective();
+        let standing = objective.standing(rates_bps_hz);
+        let flight_rates_bps_hz = flight_rates_bps_hz(rates_bps_hz, scenario.users());
+        let users = scenario.users();
+        let unmet_users = (0..users)
+            .filter(|&k| {
+                standing.shortfalls_bps_hz.iter().skip(k).step_by(users.max(1)).any(|&s| s > 0.0)
+            })
+            .collect();
+        ObjectiveOutcome {
+            kind: objective.kind(),
+            value: standing.value,
+            initial_value,
+            flight_rates_bps_hz,
+            shortfall_bps_hz: standing.shortfall_bps_hz,
+            unmet_users,
+        }
+    }
 }
 
 fn all_finite(mut values: impl Iterator<Item = f64>) -> bool {
@@ -151,16 +199,30 @@ impl RunResult {
             resorted_slots: a.resorted_slots,
             trace: a.trace,
             timings: a.timings,
+            objective: None,
         };
         result.slots = std::mem::take(&mut slots);
         let stored = result.decisions(a.model.scenario())?;
         let report = evaluate_rates(a.model, &result.trajectory_m, &stored)?;
-        for (slot, rates) in result.slots.iter_mut().zip(report.rate_bps_hz) {
-            slot.rate_bps_hz = rates;
+        for (slot, rates) in result.slots.iter_mut().zip(&report.rate_bps_hz) {
+            slot.rate_bps_hz.clone_from(rates);
         }
         result.objective_bps_hz = report.objective_bps_hz;
         result.average_sum_rate_bps_hz = report.average_sum_rate_bps_hz;
+        let objective = a.model.scenario().objective();
+        if !objective.is_letters() {
+            result.objective = Some(ObjectiveOutcome::of(
+                a.model.scenario(),
+                &report.rate_bps_hz,
+                a.initial_standing.value,
+            ));
+        }
         Ok(result)
+    }
+
+    /// The rates `[slot][user]` as stored.
+    pub fn rates_bps_hz(&self) -> Vec<Vec<f64>> {
+        self.slots.iter().map(|s| s.rate_bps_hz.clone()).collect()
     }
 
     /// The first field holding a NaN or an infinity, which JSON cannot carry.

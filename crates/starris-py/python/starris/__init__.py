@@ -27,6 +27,7 @@ from . import _starris
 __all__ = [
     "SCHEMES",
     "Evaluation",
+    "GuaranteesUnmetError",
     "Result",
     "ResultError",
     "Scenario",
@@ -75,6 +76,18 @@ class ResultError(StarrisInputError):
     """A result that is not ``starris-result/1``."""
 
 
+class GuaranteesUnmetError(Exception):
+    """A run whose rate guarantees do not hold at its end (MODEL.md §9): not a solution.
+    ``users`` names the users short of their guarantee; ``result`` is the best point found
+    (status ``guarantees-unmet``), with every user's flight-average rate in
+    ``result.objective["flight_rates_bps_hz"]``."""
+
+    def __init__(self, message: str, users: list, result: "Result"):
+        super().__init__(message)
+        self.users = users
+        self.result = result
+
+
 _KINDS = {"scenario": ScenarioError, "settings": SettingsError, "result": ResultError}
 
 
@@ -109,6 +122,8 @@ def _plain(value: Any) -> Any:
         return value.item()
     if isinstance(value, (list, tuple)):
         return [_plain(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
     return value
 
 
@@ -262,6 +277,9 @@ class Result:
         self.timings = data["timings"]
         self.settings = data["settings"]
         self.scenario = Scenario.from_json(json.dumps(data["scenario"]))
+        # The run's own objective (kind, value, initial_value, flight_rates_bps_hz,
+        # shortfall_bps_hz, unmet_users) when it is not the letter's sum rate, else None.
+        self.objective = data.get("objective")
         slots = data["slots"]
 
         def frozen(values: Any, dtype: Any = float) -> np.ndarray:
@@ -311,8 +329,16 @@ def run(
     settings: Optional[dict] = None,
     threads: Optional[int] = None,
     progress: Optional[Callable[[dict], Any]] = None,
+    objective: Union[None, str, dict] = None,
 ) -> Result:
     """Runs the joint optimiser (Algorithm 4) of ``scheme`` on ``scenario``.
+
+    ``objective`` replaces the scenario's ``objective`` section for this run (MODEL.md §9): a
+    kind (``"sum-rate"``, ``"weighted-sum-rate"``, ``"proportional-fairness"``, ``"max-min"``)
+    or a dict with ``kind``, ``weights`` (per user) and ``guarantee`` (``{"rate_bps_hz": r or
+    [r_1, …], "over": "flight" or "slot"}``); the result's scenario records it, so evaluate
+    the result against ``result.scenario``. A run whose guarantees do not hold raises
+    :class:`GuaranteesUnmetError` carrying the best point found.
 
     ``settings``: changes to :func:`default_settings` (nested dicts, e.g.
     ``{"beamforming": {"method": "gradient"}}``); ``threads``: threads over the slots (default:
@@ -329,9 +355,26 @@ def run(
     merged = _merged(default_settings(), settings or {})
     if threads is not None:
         merged["threads"] = int(threads)
+    data = scenario._data
+    if objective is not None:
+        section = {"kind": objective} if isinstance(objective, str) else dict(objective)
+        data = dict(data, objective={"weights": None, "guarantee": None, **_plain(section)})
     with _translated():
-        text = _starris.run(_scenario_json(scenario._data), scheme, json.dumps(merged), progress)
-    return Result(text)
+        text = _starris.run(_scenario_json(data), scheme, json.dumps(merged), progress)
+    result = Result(text)
+    if result.status == "guarantees-unmet":
+        users = [result.scenario.users[k].name for k in result.objective["unmet_users"]]
+        reached = result.objective["flight_rates_bps_hz"]
+        detail = ", ".join(
+            f"{name} (flight average {reached[k]:.6f} bit/s/Hz)"
+            for name, k in zip(users, result.objective["unmet_users"])
+        )
+        raise GuaranteesUnmetError(
+            f"guarantees unmet after {result.outer_iterations} outer iterations: {detail}",
+            users,
+            result,
+        )
+    return result
 
 
 class Evaluation:
