@@ -3,8 +3,8 @@
 
 use serde_json::Value;
 use starris::{
-    Block, JointSettings, RATE_TOLERANCE_BPS_HZ, RunResult, Scenario, Scheme, Termination,
-    ValidScenario, evaluate,
+    Block, JointSettings, ObjectiveKind, ObjectiveSpec, RATE_TOLERANCE_BPS_HZ, RunResult, Scenario,
+    Scheme, Termination, ValidScenario, evaluate,
 };
 
 fn small() -> ValidScenario {
@@ -31,6 +31,47 @@ fn assert_monotone(result: &RunResult) {
         }
     }
     assert!((result.objective_bps_hz - current).abs() <= 1e-9 * current);
+}
+
+/// The same on the run's own objective (MODEL.md §9): every kept block raised it (value, or
+/// shortfall first), rejected ones kept the point, and the result's value is the trace's last.
+fn assert_monotone_in_own_objective(result: &RunResult) {
+    let outcome = result.objective.as_ref().expect("an objective section");
+    let mut current = (outcome.initial_value, 0.0);
+    for record in &result.trace {
+        let step = record.objective.expect("every record carries the objective");
+        let before = (step.value_before, step.shortfall_before_bps_hz);
+        assert!((before.0 - current.0).abs() <= 1e-9 * current.0.abs().max(1.0), "{record:?}");
+        let gains = step.shortfall_after_bps_hz < before.1
+            || (step.shortfall_after_bps_hz == before.1 && step.value_after >= before.0);
+        assert!(!record.accepted || gains, "{record:?}");
+        if record.accepted {
+            current = (step.value_after, step.shortfall_after_bps_hz);
+        }
+    }
+    assert!((outcome.value - current.0).abs() <= 1e-9 * current.0.abs().max(1.0));
+}
+
+#[test]
+fn every_scheme_runs_on_every_objective_monotone_in_it() {
+    for kind in
+        [ObjectiveKind::WeightedSumRate, ObjectiveKind::ProportionalFairness, ObjectiveKind::MaxMin]
+    {
+        let mut s = Scenario::small();
+        let weights = (kind == ObjectiveKind::WeightedSumRate).then(|| vec![1.0, 3.0, 2.0]);
+        s.objective = ObjectiveSpec { kind, weights, guarantee: None };
+        let s = s.validate().unwrap();
+        for scheme in Scheme::ALL {
+            let result = run(&s, scheme);
+            assert_monotone_in_own_objective(&result);
+            let outcome = result.objective.as_ref().unwrap();
+            assert!(outcome.value >= outcome.initial_value, "{kind} {scheme}");
+            let read_back = RunResult::from_json(&result.to_json().unwrap()).unwrap();
+            assert_eq!(read_back, result, "{kind} {scheme}");
+            let evaluation = evaluate(&s, &read_back).unwrap();
+            assert!(evaluation.passed, "{kind} {scheme}: {evaluation:#?}");
+        }
+    }
 }
 
 #[test]

@@ -28,6 +28,9 @@ fn describe(group: &str) -> &'static str {
         "trajectory" => "trajectory block (Algorithm 2): one P6 step or the whole loop",
         "power" => "power block (Algorithm 3), 30 slots",
         "joint" => "one whole run of Algorithm 4, energy splitting",
+        "objectives" => {
+            "one whole run, energy splitting, by beamformer and objective (MODEL.md §9)"
+        }
         _ => "",
     }
 }
@@ -140,6 +143,7 @@ pub(crate) fn bench(quick: bool, with_sdplib: bool) -> anyhow::Result<PathBuf> {
     for (group, id, ns) in &rows {
         table += &format!("| `{id}` | {} | {} |\n", describe(group), human(*ns));
     }
+    table += &objective_ratios(&rows);
     table += END;
     let path = root.join("docs/performance.md");
     let text =
@@ -154,6 +158,33 @@ pub(crate) fn bench(quick: bool, with_sdplib: bool) -> anyhow::Result<PathBuf> {
     };
     write_atomically(&path, updated.as_bytes())?;
     Ok(path)
+}
+
+/// The whole runs per objective as multiples of the sum-rate run with the same beamformer.
+fn objective_ratios(rows: &[(String, String, f64)]) -> String {
+    let runs: Vec<(&str, &str, f64)> = rows
+        .iter()
+        .filter(|(group, ..)| group == "objectives")
+        .filter_map(|(_, id, ns)| {
+            let mut parts = id.rsplit('/');
+            let kind = parts.next()?;
+            Some((parts.next()?, kind, *ns))
+        })
+        .collect();
+    let mut text = String::new();
+    for &(beamformer, kind, ns) in &runs {
+        let base = runs.iter().find(|r| r.0 == beamformer && r.1 == "sum-rate");
+        if let (Some(&(_, _, base_ns)), true) = (base, kind != "sum-rate") {
+            if text.is_empty() {
+                text = "\nWhole runs per objective as multiples of the sum-rate run with the same \
+                        beamformer (medians above):\n\n| beamformer | objective | time / sum-rate \
+                        run's |\n|---|---|---:|\n"
+                    .to_owned();
+            }
+            text += &format!("| {beamformer} | {kind} | {:.2} |\n", ns / base_ns);
+        }
+    }
+    text
 }
 
 /// Sort key that orders `slot/10` before `slot/100`.

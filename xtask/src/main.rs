@@ -1,5 +1,5 @@
 //! `cargo xtask`: project automation that needs no tool beyond cargo (reproduce-paper, regimes,
-//! bench, downstream).
+//! beamformers, objectives, bench, downstream).
 
 mod beamformer_data;
 mod beamformer_report;
@@ -10,6 +10,7 @@ mod data;
 mod downstream;
 mod figures;
 mod files;
+mod objectives;
 mod paper;
 mod regime_data;
 mod regime_figures;
@@ -90,6 +91,17 @@ enum Task {
         #[arg(long)]
         report_only: bool,
     },
+    /// Whole runs per objective (MODEL.md §9) on the default scenario and without direct links,
+    /// with gradient and SROCR, each scored on its own objective against the sum-rate run and
+    /// the hand-made solution; writes REPORT.md and runs.csv.
+    Objectives {
+        /// Threads per run [default: the machine's cores].
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Output folder, relative to the workspace root [default: results/objectives].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Run the criterion benchmarks of every layer (per-slot SDP, beamforming, trajectory,
     /// power, whole runs) and write their medians into docs/performance.md's summary table.
     Bench {
@@ -160,6 +172,13 @@ fn main() -> anyhow::Result<()> {
                 return beamformers::report_only(quick, &out);
             }
             beamformers::beamformers(quick, threads.unwrap_or_else(default_threads), &out)
+        }
+        Task::Objectives { threads, out } => {
+            let plan = objectives::ObjectivesPlan {
+                threads: threads.unwrap_or_else(default_threads),
+                out: out.unwrap_or_else(|| PathBuf::from("results/objectives")),
+            };
+            files::list("objectives", objectives::objectives(&plan)?)
         }
         Task::Bench { quick, sdplib } => {
             let path = bench::bench(quick, sdplib)?;

@@ -245,7 +245,8 @@ pub enum BlockStep {
         /// N.
         slots: usize,
     },
-    /// A whole-trajectory block finished step `step` (from 1) of at most `max_steps`.
+    /// A whole-trajectory block (the trajectory block; the power block on an objective other
+    /// than the sum rate) finished step `step` (from 1) of at most `max_steps`.
     Step {
         /// The step (from 1).
         step: usize,

@@ -100,17 +100,18 @@ fn sigint_in_the_trajectory_block_stops_it_there() {
 
 #[test]
 fn sigint_and_sigterm_in_the_power_block_stop_it_there() {
-    // The equal split starts every run and is certified optimal at once under the sum rate, so
-    // a power block takes microseconds per slot: 20000 slots make it the longest one can be
-    // (about 0.2 s here), after a fast closed-form beamforming block.
+    // Under max–min the power block takes every slot at once in up to 50 conic steps (MODEL.md
+    // §9), tens of milliseconds each at 60 slots, after a fast closed-form beamforming block.
     let mut scenario = Scenario::paper();
-    scenario.uav.slots = 20_000;
-    scenario.surface.elements = 2;
-    let extra = ["--scheme", "straight-line", "--beamformer", "aligned"];
+    scenario.uav.slots = 60;
+    let extra = ["--scheme", "straight-line", "--beamformer", "aligned", "--objective", "max-min"];
     for signal in ["-INT", "-TERM"] {
         let dir = folder(&format!("signal_power{signal}"));
         let (code, after) = signalled_in(&dir, &scenario, &extra, "power", &[signal]);
         assert_stopped_inside(&dir, "power", code, &after);
+        // Within one step: at most the step in flight reports after the signal.
+        let steps = after.iter().filter(|l| l.contains("power block: step")).count();
+        assert!(steps <= 1, "{steps} steps after the signal: {after:?}");
     }
 }
 

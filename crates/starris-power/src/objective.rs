@@ -1,7 +1,9 @@
 //! The power block on an objective other than the letter's sum rate (MODEL.md §9): a
 //! minorise–maximise loop on P8's lower bound of every rate, all slots in one conic problem.
 
-use starris_channel::{BlockControl, Objective, Standing, Termination, sic_rates_bps_hz};
+use starris_channel::{
+    Block, BlockControl, BlockEvent, BlockStep, Objective, Standing, Termination, sic_rates_bps_hz,
+};
 use starris_conic::{Affine, Constraint, Domain, Model, Settings, compose_objective};
 
 use crate::algorithm::{checked_gains_in_order, feasible_map};
@@ -41,8 +43,10 @@ fn by_user(input: &SlotPowerInput<'_>, in_order: &[f64]) -> Vec<f64> {
 /// Maximises `objective` over the powers of every slot (each slot's budget and power order
 /// 7g, 7i held; gains and orders fixed) from the inputs' starts. Each step solves P8's lower
 /// bound of every rate (letter eq. 21, which is tight at the current powers) composed with the
-/// objective, so the exact standing cannot fall below the bound's; a step is kept only when the
-/// exact standing improves ([`Standing::at_least`]).
+/// objective, so the exact standing cannot fall below the bound's; the step's direction is then
+/// followed further while that gains, and a step is kept only when the exact standing improves
+/// ([`Standing::at_least`]). The stop flag is checked before each step, and each step is
+/// reported.
 pub(crate) fn optimise_objective(
     inputs: &[SlotPowerInput<'_>],
     objective: &Objective,
@@ -58,9 +62,12 @@ pub(crate) fn optimise_objective(
     let mut standing = objective.standing(&flight.rates(&powers)?);
     let mut trace = Vec::new();
     let (mut termination, mut solver) = (Termination::IterationLimit, None);
-    for _ in 0..settings.max_iterations {
+    for step in 1..=settings.max_iterations {
         control.check()?;
         let solved = solve_bound(&flight, &powers, objective, &standing, settings)?;
+        let max_steps = settings.max_iterations;
+        control
+            .report(BlockEvent { block: Block::Power, step: BlockStep::Step { step, max_steps } });
         let (candidate, status) = match solved {
             Ok(found) => found,
             Err(status) => {
@@ -74,7 +81,7 @@ pub(crate) fn optimise_objective(
                 break;
             }
         };
-        let next = objective.standing(&flight.rates(&candidate)?);
+        let (candidate, next) = extrapolated(&flight, objective, &powers, candidate)?;
         let accepted = next.at_least(&standing) && candidate != powers;
         let gained = accepted && gains_enough(objective, &standing, &next, settings);
         trace.push(ObjectivePowerStep {
@@ -93,6 +100,46 @@ pub(crate) fn optimise_objective(
     }
     let powers_w = inputs.iter().zip(&powers).map(|(input, p)| by_user(input, p)).collect();
     Ok(ObjectivePower { powers_w, standing, termination, solver, trace })
+}
+
+/// The best of `from` + t (`step` − `from`), t = 1, 2, 4, …, each slot mapped into its feasible
+/// set, by the exact standing: an MM step moves little where its bound is tight and curved, so
+/// its direction is followed further while that gains.
+fn extrapolated(
+    flight: &Flight<'_>,
+    objective: &Objective,
+    from: &[Vec<f64>],
+    step: Vec<Vec<f64>>,
+) -> Result<(Vec<Vec<f64>>, Standing), PowerError> {
+    let mut best_standing = objective.standing(&flight.rates(&step)?);
+    let mut best = step;
+    let direction: Vec<Vec<f64>> = best
+        .iter()
+        .zip(from)
+        .map(|(to, at)| to.iter().zip(at).map(|(b, a)| b - a).collect())
+        .collect();
+    let mut t = 2.0;
+    while t <= 1024.0 {
+        let moved: Vec<Vec<f64>> = from
+            .iter()
+            .zip(&direction)
+            .zip(flight.inputs)
+            .map(|((at, d), input)| {
+                let p: Vec<f64> = at.iter().zip(d).map(|(a, d)| a + t * d).collect();
+                feasible_map(&p, input.max_power_w)
+            })
+            .collect();
+        let standing = objective.standing(&flight.rates(&moved)?);
+        let better = standing.at_least(&best_standing)
+            && (standing.shortfall_bps_hz < best_standing.shortfall_bps_hz
+                || standing.value > best_standing.value);
+        if !better || moved == best {
+            break;
+        }
+        (best, best_standing) = (moved, standing);
+        t *= 2.0;
+    }
+    Ok((best, best_standing))
 }
 
 /// Whether `next` gained more than the relative tolerance over `before`.

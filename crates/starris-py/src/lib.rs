@@ -127,8 +127,8 @@ fn default_settings_json() -> PyResult<String> {
 
 /// A progress report as the Python callback gets it: `iteration`, `max_iterations`, `block`
 /// (as results spell it), `objective_bps_hz`, and `stage`: `"step"` with `slot`, `done` and
-/// `slots` (per-slot blocks) or `step` and `max_steps` (the trajectory block), or `"finished"`
-/// with `accepted`.
+/// `slots` (per-slot blocks) or `step` and `max_steps` (the trajectory block, and the power
+/// block on an objective other than the sum rate), or `"finished"` with `accepted`.
 fn event_dict<'py>(py: Python<'py>, report: &Progress) -> PyResult<Bound<'py, PyDict>> {
     let event = PyDict::new(py);
     event.set_item("iteration", report.iteration)?;

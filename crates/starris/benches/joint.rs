@@ -1,9 +1,13 @@
 //! Criterion benchmarks of whole runs of Algorithm 4 (energy splitting): the small scenario on
-//! one thread, the default scenario (N = 30, K = 5, M = 40) on two threads, and the default
-//! scenario with M = 256 and the `gradient` beamformer on two threads.
+//! one thread, the default scenario (N = 30, K = 5, M = 40) on two threads, the default
+//! scenario with M = 256 and the `gradient` beamformer on two threads, and the default scenario
+//! once per objective (MODEL.md §9) with `gradient` and with SROCR on two threads.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use starris::{BeamformingMethod, BeamformingSettings, JointSettings, Scenario, Scheme};
+use starris::{
+    BeamformingMethod, BeamformingSettings, JointSettings, ObjectiveKind, ObjectiveSpec, Scenario,
+    Scheme,
+};
 
 fn joint(c: &mut Criterion) {
     let mut group = c.benchmark_group("joint");
@@ -36,5 +40,31 @@ fn joint(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, joint);
+fn objectives(c: &mut Criterion) {
+    let mut group = c.benchmark_group("objectives");
+    group.sample_size(10);
+    for method in [BeamformingMethod::Gradient, BeamformingMethod::Srocr] {
+        let optimiser = JointSettings::default()
+            .with(|d| {
+                d.threads = 2;
+                d.beamforming.method = method;
+            })
+            .validate()
+            .unwrap();
+        for kind in ObjectiveKind::ALL {
+            let mut scenario = Scenario::paper();
+            // The transmission users count twice in the weighted sum.
+            let weights = vec![1.0, 1.0, 2.0, 2.0, 2.0];
+            let weights = (kind == ObjectiveKind::WeightedSumRate).then_some(weights);
+            scenario.objective = ObjectiveSpec { kind, weights, guarantee: None };
+            let scenario = scenario.validate().unwrap();
+            group.bench_function(format!("paper_N30_M40_threads2/{method}/{kind}"), |b| {
+                b.iter(|| optimiser.run(&scenario, Scheme::EnergySplitting).unwrap())
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, joint, objectives);
 criterion_main!(benches);
