@@ -108,6 +108,15 @@ pub(crate) fn beamform(args: &BeamformArgs, scenario: &ValidScenario) -> anyhow:
     if !scheme.optimises_coefficients() {
         anyhow::bail!("scheme {scheme} has no beamforming block to run");
     }
+    // Its report is in bit/s/Hz of sum rate per slot; another objective's slot scores are not.
+    if !scenario.objective().is_letters() {
+        anyhow::bail!(
+            "starris beamform compares beamformers on the sum rate, and the scenario's objective \
+             is {} (MODEL.md §9): remove its [objective] section, or compare whole runs with \
+             starris run --objective",
+            scenario.objective().kind()
+        );
+    }
     let result = match &args.result {
         Some(path) => {
             let text = output::read_text(path, "result")?;

@@ -101,8 +101,13 @@ pub(crate) fn progress_text(p: &Progress) -> String {
         Stage::Finished { accepted: true } => "finished, kept".to_owned(),
         Stage::Finished { accepted: false } => "finished, not kept".to_owned(),
     };
+    let own = if p.objective == starris::ObjectiveKind::SumRate {
+        String::new()
+    } else {
+        format!(", {} {:.6}", p.objective, p.objective_value)
+    };
     format!(
-        "iteration {}/{}, {} block: {at}, sum rate {:.4} bit/s/Hz",
+        "iteration {}/{}, {} block: {at}, sum rate {:.4} bit/s/Hz{own}",
         p.iteration, p.max_iterations, p.block, p.objective_bps_hz
     )
 }

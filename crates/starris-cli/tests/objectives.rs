@@ -29,10 +29,17 @@ fn a_run_on_another_objective_is_checked_with_the_same_flags() {
     let flags = ["--objective", "max-min", "--guarantee", "0.5", "--guarantee-over", "slot"];
     let run = starris_in(
         &dir,
-        &[&["run", "s.toml", "--quiet", "--threads", "1", "--beamformer", "gradient"], &flags[..]]
-            .concat(),
+        &[
+            &["run", "s.toml", "--progress", "lines", "--threads", "1", "--beamformer", "gradient"],
+            &flags[..],
+        ]
+        .concat(),
     );
     assert!(run.status.success(), "{}", text(&run.stderr));
+    // Progress shows the run's own objective beside the sum rate, and the power block's steps.
+    let progress = text(&run.stderr);
+    assert!(progress.contains("power block: step 1/50 done"), "{progress}");
+    assert!(progress.lines().all(|l| !l.contains("block:") || l.contains(", max-min ")));
     let summary = text(&run.stdout);
     assert!(summary.contains("max-min: ") && summary.contains("flight-average rates"), "{summary}");
     let out = "s.energy-splitting.gradient.result.json";
@@ -108,6 +115,13 @@ fn a_guarantee_no_point_meets_is_warned_and_ends_without_a_file() {
     );
     assert!(message.contains("nothing written (r.json not created)"), "{message}");
     assert!(!dir.join("r.json").exists());
+    // `beamform` reports sum rates per slot: a scenario with another objective is refused.
+    let mut fair = Scenario::small();
+    fair.objective.kind = starris_channel::ObjectiveKind::MaxMin;
+    std::fs::write(dir.join("fair.toml"), fair.to_toml()).unwrap();
+    let refused = starris_in(&dir, &["beamform", "fair.toml", "--beamformer", "aligned"]);
+    assert_eq!(refused.status.code(), Some(1));
+    assert!(text(&refused.stderr).contains("compares beamformers on the sum rate"));
     // Flags that make no sense are refused naming the field or the flag.
     let bad = starris_in(&dir, &["check", "s.toml", "--weights", "1,2"]);
     assert!(text(&bad.stderr).contains("objective.weights"), "{}", text(&bad.stderr));

@@ -126,7 +126,8 @@ fn default_settings_json() -> PyResult<String> {
 }
 
 /// A progress report as the Python callback gets it: `iteration`, `max_iterations`, `block`
-/// (as results spell it), `objective_bps_hz`, and `stage`: `"step"` with `slot`, `done` and
+/// (as results spell it), `objective_bps_hz` (the sum rate), `objective` and `objective_value`
+/// (the run's own objective, MODEL.md §9), and `stage`: `"step"` with `slot`, `done` and
 /// `slots` (per-slot blocks) or `step` and `max_steps` (the trajectory block, and the power
 /// block on an objective other than the sum rate), or `"finished"` with `accepted`.
 fn event_dict<'py>(py: Python<'py>, report: &Progress) -> PyResult<Bound<'py, PyDict>> {
@@ -135,6 +136,8 @@ fn event_dict<'py>(py: Python<'py>, report: &Progress) -> PyResult<Bound<'py, Py
     event.set_item("max_iterations", report.max_iterations)?;
     event.set_item("block", report.block.name())?;
     event.set_item("objective_bps_hz", report.objective_bps_hz)?;
+    event.set_item("objective", report.objective.name())?;
+    event.set_item("objective_value", report.objective_value)?;
     match report.stage {
         Stage::Step(step) => {
             event.set_item("stage", "step")?;

@@ -210,8 +210,22 @@ def test_an_objective_is_a_scenario_field_and_a_run_argument():
     settings = {"beamforming": {"method": "gradient"}}
     letters = starris.run(scenario, settings=settings, threads=1)
     assert letters.objective is None
-    fair = starris.run(scenario, settings=settings, threads=1, objective="max-min")
+    seen = []
+    fair = starris.run(
+        scenario, settings=settings, threads=1, objective="max-min", progress=seen.append
+    )
     assert fair.objective["kind"] == "max-min" and fair.scenario.objective.kind == "max-min"
+    # Progress reports the run's own objective, and every step of the power block.
+    assert seen[-1]["objective"] == "max-min"
+    np.testing.assert_allclose(seen[-1]["objective_value"], fair.objective["value"], rtol=1e-12)
+    for record in fair.trace:
+        if record["block"] == "power":
+            steps = [
+                e["step"] for e in seen
+                if e["stage"] == "step" and e["block"] == "power"
+                and e["iteration"] == record["iteration"]
+            ]
+            assert steps == list(range(1, record["status"]["steps"] + 1))
     assert starris.evaluate(fair.scenario, fair).passed
     # Judged against the scenario without the objective, the result fails named checks.
     failed = {c["name"] for c in starris.evaluate(scenario, fair).checks if not c["passed"]}

@@ -178,6 +178,8 @@ impl JointOptimiser {
                     block,
                     blocks_per_iteration: blocks.len(),
                     objective_bps_hz: point.objective_bps_hz,
+                    objective: scenario.objective().kind(),
+                    objective_value: point.standing.value,
                     stage: Stage::Finished { accepted: false },
                 };
                 let record =
@@ -261,6 +263,7 @@ impl JointOptimiser {
         }
         progress.observe(&Progress {
             objective_bps_hz: point.objective_bps_hz,
+            objective_value: point.standing.value,
             stage: Stage::Finished { accepted },
             ..at
         });

@@ -1,7 +1,7 @@
 //! What a joint run records: one record per block, and the progress events it reports.
 
 use serde::{Deserialize, Serialize};
-use starris_channel::{Block, BlockStep, StatusCounts};
+use starris_channel::{Block, BlockStep, ObjectiveKind, StatusCounts};
 
 /// One block of one outer iteration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -54,8 +54,12 @@ pub struct Progress {
     pub block: Block,
     /// Blocks per outer iteration for this scheme.
     pub blocks_per_iteration: usize,
-    /// The exact objective of the point kept so far, bit/s/Hz.
+    /// Σ_n Σ_k R_kn of the point kept so far, bit/s/Hz.
     pub objective_bps_hz: f64,
+    /// The run's own objective (MODEL.md §9).
+    pub objective: ObjectiveKind,
+    /// Its value at the point kept so far (`objective_bps_hz` for the letter's sum rate).
+    pub objective_value: f64,
     /// Where the block is.
     pub stage: Stage,
 }

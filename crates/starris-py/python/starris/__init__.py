@@ -344,7 +344,7 @@ def run(
     ``{"beamforming": {"method": "gradient"}}``); ``threads``: threads over the slots (default:
     the settings', one per core). ``progress`` is called after every step of a block and after
     every block with a dict: ``iteration``, ``max_iterations``, ``block``, ``objective_bps_hz``
-    and ``stage``, which is ``"step"`` (with ``slot``, ``done`` and ``slots`` for the beamforming
+    (the sum rate), ``objective`` and ``objective_value`` (the run's own objective) and ``stage``, which is ``"step"`` (with ``slot``, ``done`` and ``slots`` for the beamforming
     and power blocks, ``step`` and ``max_steps`` for the trajectory block and, on an objective
     other than the sum rate, the power block) or ``"finished"`` (with ``accepted``). The GIL is released while it runs; Ctrl-C stops it at the next step of
     whichever block runs (a slot or SDP, a P6 solve, a slot or P8 solve) and raises
