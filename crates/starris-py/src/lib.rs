@@ -57,6 +57,9 @@ fn starris_error(error: StarrisError) -> PyErr {
         StarrisError::UnknownScheme { .. } => {
             input_error("settings", error.to_string(), Some("scheme".to_owned()))
         }
+        StarrisError::UnreachableUsers { .. } => {
+            input_error("scenario", error.to_string(), Some("objective.kind".to_owned()))
+        }
         other => pyo3::exceptions::PyRuntimeError::new_err(other.to_string()),
     }
 }

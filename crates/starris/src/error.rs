@@ -49,6 +49,18 @@ pub enum StarrisError {
         /// Why it is refused.
         reason: String,
     },
+    /// An objective no point of the scheme can give a finite value: proportional fairness with
+    /// a user that no direct link and no element of the scheme's surface reaches (MODEL.md §9).
+    #[error(
+        "objective proportional-fairness is -inf for every point of {scheme}: no direct link \
+         and no element reaches {users}; choose another objective or scheme"
+    )]
+    UnreachableUsers {
+        /// The scheme.
+        scheme: String,
+        /// The users' names, comma-separated.
+        users: String,
+    },
     /// The caller's stop flag was set before the run finished ([`crate::JointOptimiser::run_until`]);
     /// there is no result.
     #[error("the run was stopped before it finished")]

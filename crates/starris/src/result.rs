@@ -236,6 +236,12 @@ impl RunResult {
         if let Some((name, _)) = scalars.iter().find(|(_, v)| !v.is_finite()) {
             return Some((*name).to_owned());
         }
+        if let Some(o) = &self.objective {
+            let values = [o.value, o.initial_value, o.shortfall_bps_hz];
+            if !all_finite(values.into_iter().chain(o.flight_rates_bps_hz.iter().copied())) {
+                return Some("objective".to_owned());
+            }
+        }
         if !all_finite(self.fading.iter().flatten().flatten().copied()) {
             return Some("fading".to_owned());
         }
@@ -254,7 +260,17 @@ impl RunResult {
         self.trace
             .iter()
             .position(|b| {
-                !(b.objective_before_bps_hz.is_finite() && b.objective_after_bps_hz.is_finite())
+                let own = b.objective.map_or([0.0; 4], |o| {
+                    [
+                        o.value_before,
+                        o.value_after,
+                        o.shortfall_before_bps_hz,
+                        o.shortfall_after_bps_hz,
+                    ]
+                });
+                !all_finite(
+                    [b.objective_before_bps_hz, b.objective_after_bps_hz].into_iter().chain(own),
+                )
             })
             .map(|i| format!("trace[{i}]"))
     }

@@ -151,3 +151,20 @@ fn guarantees_are_met_or_named() {
     let outcome = result.objective.unwrap();
     assert!(!outcome.unmet_users.is_empty() && outcome.shortfall_bps_hz > 0.0);
 }
+
+#[test]
+fn proportional_fairness_with_an_unreachable_user_is_refused_before_the_run() {
+    // Without direct links and without a surface nothing reaches any user: Σ ln R̄_k is −∞.
+    let s = with_objective(false, kind(ObjectiveKind::ProportionalFairness));
+    let optimiser = JointSettings::default().validate().unwrap();
+    let error = optimiser.run(&s, Scheme::NoSurface).unwrap_err().to_string();
+    assert!(
+        error.contains("-inf for every point of no-surface") && error.contains("R1"),
+        "{error}"
+    );
+    // Max–min there is 0 everywhere, finite: the run ends and its result is written.
+    let s = with_objective(false, kind(ObjectiveKind::MaxMin));
+    let result = optimiser.run(&s, Scheme::NoSurface).unwrap();
+    assert_eq!(result.objective.as_ref().unwrap().value, 0.0);
+    assert!(result.to_json().is_ok());
+}
