@@ -222,9 +222,9 @@ impl SlotObjective {
 
     /// A smooth stand-in for [`SlotObjective::score`] for gradient ascent, and its partial
     /// derivatives in each R_k (written into `slopes`): the value (max–min as a soft minimum of
-    /// width 1e-3 of the start's smallest flight rate, proportional fairness with the total kept above
-    /// 1e-12) minus 1e3 (floor − R_k)² on every broken floor; without all floors met at the
-    /// start, only the penalty.
+    /// width 1e-3 of the start's smallest flight rate, proportional fairness with the total
+    /// kept above 1e-12) minus 1e3 (floor − R_k)² on every broken floor; without all floors met
+    /// at the start, only the penalty.
     pub fn smooth(&self, rates_bps_hz: &[f64], slopes: &mut [f64]) -> f64 {
         let users = rates_bps_hz.len();
         slopes.fill(0.0);
