@@ -95,7 +95,8 @@ impl P3Shape {
             Some(offsets) => {
                 let low = offsets.iter().copied().fold(f64::INFINITY, f64::min);
                 let total = offsets.iter().zip(rates_bps_hz).map(|(c, r)| c + r);
-                total.fold(f64::INFINITY, f64::min) - low
+                let sum: f64 = rates_bps_hz.iter().sum();
+                total.fold(f64::INFINITY, f64::min) - low + EPIGRAPH_TIE * sum
             }
         }
     }
@@ -201,9 +202,15 @@ fn set_objective(
         };
         m.add(&format!("epigraph {k}"), room.at_least(tau))?;
     }
-    m.minimise(Affine::constant(0.0) - tau)?;
+    // A small share of the sum breaks the epigraph's ties: with only the least users' rates in
+    // the objective, the others' coefficients are free, the SDP's solution is not unique and
+    // its rank does not settle.
+    m.minimise(weighted * EPIGRAPH_TIE - tau)?;
     Ok(true)
 }
+
+/// The weight of the sum rate beside max–min's epigraph variable in P3.
+const EPIGRAPH_TIE: f64 = 1e-2;
 
 /// One P3's outcome: its solution, or the status of a solve that did not succeed.
 pub(crate) enum P3 {
@@ -285,7 +292,7 @@ pub(crate) fn solve(input: &P3Input<'_>) -> Result<P3, SrocrError> {
         },
         gains,
         objective_bps_hz: if epigraph {
-            -solution.objective
+            EPIGRAPH_TIE * constant - solution.objective
         } else {
             constant - solution.objective
         },
