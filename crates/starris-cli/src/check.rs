@@ -15,6 +15,8 @@ const SROCR_EXPONENT: f64 = 2.51;
 const PASSES: f64 = 3.0;
 /// A run estimated longer than this gets a warning.
 const WARN_AFTER_S: f64 = 3600.0;
+/// When every link's SNR at full power is below this, `check` warns (about 0.14 bit/s/Hz).
+const WEAK_LINKS_DB: f64 = -10.0;
 
 /// The estimated time of one run's beamforming with SROCR on one core, in seconds.
 fn srocr_run_estimate_s(slots: usize, elements: usize) -> f64 {
@@ -62,6 +64,29 @@ struct UserBudget {
     /// None when the scenario has no direct links.
     direct_snr_db: [Option<f64>; 3],
     cascade_snr_db: [f64; 3],
+}
+
+/// A warning when every link, direct or through all elements aligned, at every position of the
+/// budget table, is more than 10 dB below the noise at full power.
+fn weak_links_warning(users: &[UserBudget]) -> Option<String> {
+    let mut best: Option<(f64, &str, &str)> = None;
+    for u in users {
+        let links = u.direct_snr_db.iter().flatten().map(|&v| (v, "direct"));
+        for (snr, link) in links.chain(u.cascade_snr_db.iter().map(|&v| (v, "cascade"))) {
+            if best.is_none_or(|(b, ..)| snr > b) {
+                best = Some((snr, link, &u.name));
+            }
+        }
+    }
+    let (snr, link, name) = best?;
+    (snr < WEAK_LINKS_DB).then(|| {
+        format!(
+            "every link is more than {} dB below the noise at full power (the best, {name}'s \
+             {link} link, has an SNR of {snr:.1} dB): every rate will be near 0; check \
+             propagation.reference_gain_db, propagation.noise_dbm and uav.max_power_dbm",
+            -WEAK_LINKS_DB
+        )
+    })
 }
 
 /// One user's rate bounds (MODEL.md §9): [with the surface, without it].
@@ -126,7 +151,7 @@ impl Summary {
         let (start, end) = (s.start_m(), s.end_m());
         let middle = [(start[0] + end[0]) / 2.0, (start[1] + end[1]) / 2.0];
         let positions_m = [start, middle, end];
-        let users = s
+        let users: Vec<UserBudget> = s
             .scenario()
             .users
             .iter()
@@ -153,6 +178,7 @@ impl Summary {
                 estimate_s / (PASSES * s.slots() as f64)
             ));
         }
+        warnings.extend(weak_links_warning(&users));
         let bounds = rate_bounds(s);
         warnings.extend(guarantee_warnings(s, &bounds));
         let objective = s.objective();

@@ -25,7 +25,8 @@ pub(crate) struct RunArgs {
     #[arg(long, default_value = "energy-splitting")]
     pub(crate) scheme: String,
     /// Where to write the result [default: SCENARIO-STEM.SCHEME.BEAMFORMER.result.json in the
-    /// current folder]. An existing file is refused unless --force.
+    /// current folder, with .OBJECTIVE before .result.json on an objective other than the sum
+    /// rate]. An existing file is refused unless --force.
     #[arg(long)]
     pub(crate) out: Option<PathBuf>,
     /// Replace the result file if it exists.
@@ -113,13 +114,22 @@ pub(crate) fn progress_text(p: &Progress) -> String {
 }
 
 /// The default result path: `<scenario stem>.<scheme>.<beamformer>.result.json` in the current
-/// folder, so that runs with different beamformers do not replace each other.
-fn default_out(scenario_path: &Path, scheme: Scheme, beamformer: BeamformingMethod) -> PathBuf {
+/// folder, with `.<objective>` before `.result.json` when the objective is not the letter's sum
+/// rate (MODEL.md §9), so that runs with different beamformers or objectives do not replace each
+/// other.
+fn default_out(
+    scenario_path: &Path,
+    scenario: &ValidScenario,
+    scheme: Scheme,
+    beamformer: BeamformingMethod,
+) -> PathBuf {
     let stem = scenario_path
         .file_stem()
         .filter(|_| scenario_path != Path::new("-"))
         .map_or_else(|| "scenario".to_owned(), |s| s.to_string_lossy().into_owned());
-    PathBuf::from(format!("{stem}.{scheme}.{beamformer}.result.json"))
+    let objective = scenario.objective();
+    let own = if objective.is_letters() { String::new() } else { format!(".{}", objective.kind()) };
+    PathBuf::from(format!("{stem}.{scheme}.{beamformer}{own}.result.json"))
 }
 
 /// Runs the optimisation and writes the result atomically; returns the summary text, or what a
@@ -144,8 +154,10 @@ pub(crate) fn run(
     settings.beamforming.method = request.beamformer.unwrap_or(settings.beamforming.method);
     let optimiser = settings.validate()?;
     let beamformer = settings.beamforming.method;
-    let out =
-        request.out.clone().unwrap_or_else(|| default_out(&request.scenario, scheme, beamformer));
+    let out = request
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out(&request.scenario, scenario, scheme, beamformer));
     // Before the optimisation, not after it: a target that exists or cannot be written fails
     // at once.
     starris::check_writable(&out).with_context(|| format!("cannot write {}", out.display()))?;

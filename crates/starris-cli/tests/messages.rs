@@ -1,5 +1,6 @@
 //! Error messages say where: byte offsets of invalid UTF-8, field paths of JSON errors, a
-//! settings error once and under the field the user set, JSON problem errors with the reason.
+//! settings error once and under the field the user set, JSON problem errors with the reason,
+//! and `check` warning when every link is far below the noise.
 
 mod common;
 
@@ -116,4 +117,28 @@ fn evaluate_names_the_other_scenario_the_field_and_the_slot() {
     let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
     let line = stdout.lines().find(|l| l.contains("power budget (7g)")).unwrap_or_default();
     assert!(line.starts_with("FAIL") && line.ends_with("at slot 4"), "{stdout}");
+}
+
+#[test]
+fn check_warns_when_every_link_is_far_below_the_noise() {
+    let dir = folder("messages_weak_links");
+    let mut scenario = Scenario::paper();
+    let default = dir.join("default.toml");
+    std::fs::write(&default, scenario.to_toml()).unwrap();
+    scenario.propagation.noise_dbm = -10.0;
+    let noisy = dir.join("noisy.toml");
+    std::fs::write(&noisy, scenario.to_toml()).unwrap();
+    let report = |path: &std::path::Path| {
+        let out = starris(&["check", path.to_str().unwrap()]);
+        assert!(out.status.success());
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    let warned = report(&noisy);
+    assert!(
+        warned.contains("warning: every link is more than 10 dB below the noise at full power")
+            && warned.contains("R1's direct link, has an SNR of -38.5 dB")
+            && warned.contains("propagation.noise_dbm"),
+        "{warned}"
+    );
+    assert!(!report(&default).contains("below the noise"));
 }

@@ -42,7 +42,9 @@ fn a_run_on_another_objective_is_checked_with_the_same_flags() {
     assert!(progress.lines().all(|l| !l.contains("block:") || l.contains(", max-min ")));
     let summary = text(&run.stdout);
     assert!(summary.contains("max-min: ") && summary.contains("flight-average rates"), "{summary}");
-    let out = "s.energy-splitting.gradient.result.json";
+    // The default name says the objective.
+    let out = "s.energy-splitting.gradient.max-min.result.json";
+    assert!(summary.contains(&format!("written: {out}")), "{summary}");
     let same = starris_in(&dir, &[&["evaluate", "s.toml", out], &flags[..]].concat());
     assert!(same.status.success(), "{}", text(&same.stdout));
     let checks = text(&same.stdout);
