@@ -385,11 +385,11 @@ fn shape_at(
     in_force: &SlotDecision,
 ) -> Result<P3Shape, SrocrError> {
     Ok(match input.objective {
-        None => P3Shape::of(None, &in_force.powers_w),
-        Some(_) => {
+        None => P3Shape::sum_rate(in_force.powers_w.len()),
+        Some(objective) => {
             let gains = input.channel.gains(start)?;
             let rates = sic_rates_bps_hz(&gains, &in_force.powers_w, &in_force.order, input.noise)?;
-            P3Shape::of(input.objective, &rates)
+            P3Shape::of(objective, &rates)
         }
     })
 }

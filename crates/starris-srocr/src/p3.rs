@@ -46,20 +46,22 @@ pub(crate) struct P3Shape {
 }
 
 impl P3Shape {
-    /// The shape for `objective` (None: the letter's sum rate) at the run's start rates. A
+    /// The letter's shape: every weight 1, no epigraph, no floor.
+    pub(crate) fn sum_rate(users: usize) -> P3Shape {
+        P3Shape {
+            weights: vec![1.0; users],
+            epigraph: None,
+            floors: vec![f64::NEG_INFINITY; users],
+        }
+    }
+
+    /// The shape for a slot's share of another objective at the run's start rates. A
     /// linear objective keeps its weights; proportional fairness is linearised at the start,
     /// ω_k ∝ 1/(c_k + R_k), scaled to sum to K; max–min is an epigraph. The floors are the
     /// objective's where the start meets them all; otherwise only the floors it meets are
     /// kept and the users short of theirs carry the weight.
-    pub(crate) fn of(objective: Option<&SlotObjective>, start_rates: &[f64]) -> P3Shape {
+    pub(crate) fn of(o: &SlotObjective, start_rates: &[f64]) -> P3Shape {
         let users = start_rates.len();
-        let Some(o) = objective else {
-            return P3Shape {
-                weights: vec![1.0; users],
-                epigraph: None,
-                floors: vec![f64::NEG_INFINITY; users],
-            };
-        };
         let floors = o.floors_bps_hz();
         if !o.start_meets_floors() {
             let (weights, kept) = (0..users)

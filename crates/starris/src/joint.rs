@@ -71,24 +71,22 @@ fn stand(
     Ok((report.objective_bps_hz, standing))
 }
 
-/// Refuses proportional fairness where a user's rate is 0 at the initial point: every slot's
-/// power is positive there, so that user has no channel at all under the scheme and Σ ln R̄_k
-/// is −∞ everywhere.
+/// Refuses proportional fairness where a user's flight rate is 0 at the initial point `rates`:
+/// every power is positive there, so that user has no channel at all under the scheme and
+/// Σ ln R̄_k is −∞ everywhere.
 fn refuse_unreachable(
     model: &ChannelModel,
     scheme: Scheme,
-    trajectory_m: &[[f64; 2]],
-    decisions: &[SlotDecision],
+    rates_bps_hz: &[Vec<f64>],
 ) -> Result<(), StarrisError> {
-    if model.scenario().objective().kind() != starris_channel::ObjectiveKind::ProportionalFairness {
+    let s = model.scenario();
+    if s.objective().kind() != starris_channel::ObjectiveKind::ProportionalFairness {
         return Ok(());
     }
-    let rates = evaluate_rates(model, trajectory_m, decisions)?.rate_bps_hz;
-    let users = model.scenario().users();
-    let flight = starris_channel::flight_rates_bps_hz(&rates, users);
-    let names: Vec<&str> = (0..users)
+    let flight = starris_channel::flight_rates_bps_hz(rates_bps_hz, s.users());
+    let names: Vec<&str> = (0..s.users())
         .filter(|&k| flight[k] <= 0.0 || flight[k].is_nan())
-        .map(|k| model.scenario().scenario().users[k].name.as_str())
+        .map(|k| s.scenario().users[k].name.as_str())
         .collect();
     if names.is_empty() {
         return Ok(());
@@ -173,8 +171,10 @@ impl JointOptimiser {
         let s = &self.settings;
         let model = ChannelModel::for_scenario(scenario, scheme.surface())?;
         let (trajectory_m, decisions) = initial_point(&model, scheme)?;
-        let (initial_objective_bps_hz, standing) = stand(&model, &trajectory_m, &decisions)?;
-        refuse_unreachable(&model, scheme, &trajectory_m, &decisions)?;
+        let initial = evaluate_rates(&model, &trajectory_m, &decisions)?;
+        refuse_unreachable(&model, scheme, &initial.rate_bps_hz)?;
+        let initial_objective_bps_hz = initial.objective_bps_hz;
+        let standing = scenario.objective().standing(&initial.rate_bps_hz);
         let initial_standing = standing.clone();
         let mut point =
             Point { trajectory_m, decisions, objective_bps_hz: initial_objective_bps_hz, standing };
