@@ -3,10 +3,14 @@
 
 mod beamform;
 mod check;
+mod claim;
 mod objective;
 mod output;
 mod run;
 mod sdp;
+mod signals;
+mod slurm;
+mod status;
 mod sweep;
 
 use std::io::Read;
@@ -120,6 +124,17 @@ enum Command {
         /// Replace the --summary FILE if it exists (the sweep folder itself always resumes).
         #[arg(long)]
         force: bool,
+        #[command(flatten)]
+        slurm: SlurmArgs,
+    },
+    /// Where a sweep folder stands: finished, running (by whom), failed (why), damaged and
+    /// missing cases. Exits 0 when every case is finished, 1 otherwise.
+    Status {
+        /// The sweep's output folder.
+        dir: PathBuf,
+        /// Print the standing as JSON (`starris-sweep-status/1`).
+        #[arg(long)]
+        json: bool,
     },
     /// Gather a sweep's results into DIR/merged.csv and DIR/merged.json, re-evaluating each.
     /// Exits non-zero when a case is missing (unless --allow-missing) or fails evaluation.
@@ -144,6 +159,36 @@ enum Command {
         #[command(flatten)]
         objective: objective::ObjectiveArgs,
     },
+}
+
+/// `starris sweep --slurm`: the sweep as a Slurm job array (docs/sweeps.md, "On a cluster").
+#[derive(clap::Args)]
+struct SlurmArgs {
+    /// Submit the sweep to Slurm as a job array plus a merge job that runs once every task
+    /// succeeded, instead of running a shard here. The scripts go to OUT/slurm/.
+    #[arg(long)]
+    slurm: bool,
+    /// With --slurm: print the scripts and the sbatch commands; write and submit nothing.
+    #[arg(long, requires = "slurm")]
+    dry_run: bool,
+    /// With --slurm: the number of shards [default: one per case]. Choose it so that each
+    /// takes minutes, not seconds.
+    #[arg(long, requires = "slurm", value_name = "N")]
+    tasks: Option<usize>,
+    /// With --slurm: the site's MaxArraySize; more shards than this run several per task
+    /// [default: scontrol show config's; 1001, Slurm's default, on a dry run].
+    #[arg(long, requires = "slurm", value_name = "N")]
+    max_array_size: Option<usize>,
+    /// With --slurm: at most K tasks at once (the array's %K).
+    #[arg(long, requires = "slurm", value_name = "K")]
+    throttle: Option<usize>,
+    /// With --slurm: each task's time limit, as sbatch takes it (e.g. 02:00:00).
+    #[arg(long, requires = "slurm", value_name = "LIMIT")]
+    time: Option<String>,
+    /// With --slurm: further sbatch options for both jobs, after `--` (e.g. -- --partition=short
+    /// --account=lab).
+    #[arg(last = true, requires = "slurm", value_name = "SBATCH OPTIONS")]
+    sbatch: Vec<String>,
 }
 
 fn main() -> ExitCode {
@@ -186,7 +231,7 @@ fn run(cli: Cli) -> anyhow::Result<Outcome> {
                 }
                 run::RunEnd::Stopped(message) => {
                     output::progress_line(&message);
-                    Ok(Outcome::Code(run::STOPPED_EXIT_CODE))
+                    Ok(Outcome::Code(signals::STOPPED_EXIT_CODE))
                 }
                 run::RunEnd::GuaranteesUnmet(message) => {
                     output::progress_line(&message);
@@ -199,23 +244,27 @@ fn run(cli: Cli) -> anyhow::Result<Outcome> {
             output::stdout(&beamform::beamform(&args, &scenario)?)?;
             Ok(Outcome::Passed)
         }
-        Command::Sweep { sweep, out, shard, threads, quiet, summary, force } => {
-            if let Some(path) = &summary {
-                output::refuse_existing(path, force)?;
+        Command::Sweep { sweep, out, shard, threads, quiet, summary, force, slurm } => {
+            if slurm.slurm {
+                return submit_to_slurm(sweep, out, threads, slurm);
             }
-            let done = sweep::sweep(sweep::SweepRequest {
+            let request = sweep::SweepRequest {
                 spec_path: sweep,
                 out,
                 shard: sweep::parse_shard(&shard)?,
                 threads,
                 quiet,
-            })?;
-            if let Some(path) = summary {
-                let json = serde_json::to_string_pretty(&done.summary)? + "\n";
-                output::write_atomically(&path, json.as_bytes())?;
+            };
+            run_shard(request, summary, force)
+        }
+        Command::Status { dir, json } => {
+            let status = status::status(&dir)?;
+            if json {
+                output::stdout(&(serde_json::to_string_pretty(&status)? + "\n"))?;
+            } else {
+                output::stdout(&status.to_text())?;
             }
-            output::stdout(&done.text)?;
-            Ok(Outcome::Passed)
+            Ok(status.complete().into())
         }
         Command::Merge { dir, allow_missing } => {
             output::stdout(&sweep::merge(&dir, allow_missing)?)?;
@@ -264,15 +313,76 @@ fn run(cli: Cli) -> anyhow::Result<Outcome> {
                 d.max_iterations = max_iterations;
                 d.facial_reduction = !no_facial_reduction;
             });
-            let report = sdp::solve(&file, settings, trace, memory_limit_gib)?;
-            if json {
-                output::stdout(&(serde_json::to_string_pretty(&report)? + "\n"))?;
-            } else {
-                output::stdout(&report.to_text())?;
-            }
-            Ok(Outcome::Code(report.exit_code))
+            solve_sdp(&file, settings, trace, memory_limit_gib, json)
         }
     }
+}
+
+/// `starris sdp`: solves the file and prints the report; the exit code is its status's.
+fn solve_sdp(
+    file: &Path,
+    settings: starris_sdp::Settings,
+    trace: bool,
+    memory_limit_gib: f64,
+    json: bool,
+) -> anyhow::Result<Outcome> {
+    let report = sdp::solve(file, settings, trace, memory_limit_gib)?;
+    if json {
+        output::stdout(&(serde_json::to_string_pretty(&report)? + "\n"))?;
+    } else {
+        output::stdout(&report.to_text())?;
+    }
+    Ok(Outcome::Code(report.exit_code))
+}
+
+/// `starris sweep` without `--slurm`: one shard here, its summary to `summary` if asked.
+fn run_shard(
+    request: sweep::SweepRequest,
+    summary: Option<PathBuf>,
+    force: bool,
+) -> anyhow::Result<Outcome> {
+    if let Some(path) = &summary {
+        output::refuse_existing(path, force)?;
+    }
+    let done = match sweep::sweep(request)? {
+        sweep::SweepEnd::Finished(done) => done,
+        sweep::SweepEnd::Stopped(message) => {
+            output::progress_line(&message);
+            return Ok(Outcome::Code(signals::STOPPED_EXIT_CODE));
+        }
+    };
+    if let Some(path) = summary {
+        let json = serde_json::to_string_pretty(&done.summary)? + "\n";
+        output::write_atomically(&path, json.as_bytes())?;
+    }
+    output::stdout(&done.text)?;
+    Ok(Outcome::Passed)
+}
+
+/// `starris sweep --slurm`: expands the sweep (refusing an invalid one before anything is
+/// submitted), then writes and submits the scripts, or prints them.
+fn submit_to_slurm(
+    spec_path: PathBuf,
+    out: PathBuf,
+    threads: Option<usize>,
+    args: SlurmArgs,
+) -> anyhow::Result<Outcome> {
+    let expanded = sweep::expand(&spec_path, threads)?;
+    expanded.spec.settings.validate()?;
+    let request = slurm::SlurmRequest {
+        spec_path,
+        out,
+        threads: expanded.spec.settings.threads,
+        shards: args.tasks,
+        max_array_size: args.max_array_size,
+        throttle: args.throttle,
+        time: args.time,
+        sbatch_args: args.sbatch,
+        dry_run: args.dry_run,
+    };
+    let record = || sweep::prepare_folder(&request.out, &expanded.manifest);
+    output::stdout(&slurm::submit(&request, expanded.cases.len(), record)?)?;
+    Ok(Outcome::Passed)
 }
 
 /// Reads a scenario from a file or standard input (`-`), applies the objective flags and

@@ -3,7 +3,6 @@
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -84,13 +83,8 @@ pub(crate) enum RunEnd {
     GuaranteesUnmet(String),
 }
 
-/// The exit code of a run stopped by a signal (128 + SIGINT, as a shell reports Ctrl-C).
-pub(crate) const STOPPED_EXIT_CODE: u8 = 130;
 /// The exit code of a run whose rate guarantees do not hold (MODEL.md §9).
 pub(crate) const GUARANTEES_UNMET_EXIT_CODE: u8 = 3;
-
-/// Set by SIGINT, SIGTERM or SIGHUP: the run stops at its next block step.
-static STOP: AtomicBool = AtomicBool::new(false);
 
 /// A progress event in words: the iteration, the block and where it is.
 pub(crate) fn progress_text(p: &Progress) -> String {
@@ -178,14 +172,7 @@ pub(crate) fn run(
             ProgressMode::None => {}
         }
     };
-    // The first signal stops the run at its next block step, which then says where it was; a
-    // second one ends the process at once (files are written atomically, so nothing partial).
-    let _ = ctrlc::set_handler(|| {
-        if STOP.swap(true, Ordering::Relaxed) {
-            std::process::exit(i32::from(STOPPED_EXIT_CODE));
-        }
-    });
-    let result = optimiser.run_until(scenario, scheme, &observe, &STOP);
+    let result = optimiser.run_until(scenario, scheme, &observe, crate::signals::stop_flag());
     bar.finish_and_clear();
     let result = match result {
         Err(StarrisError::Stopped) => {

@@ -111,10 +111,52 @@ pub fn describe_case(
 pub struct SweepManifest {
     /// Always [`SWEEP_FORMAT`].
     pub format: String,
+    /// The `starris` version that expanded the sweep (every case id includes it).
+    #[serde(default)]
+    pub version: String,
     /// The grid's dotted paths, in column order.
     pub grid: Vec<String>,
     /// Every case, in sweep order.
     pub cases: Vec<CaseLabel>,
+}
+
+impl SweepManifest {
+    /// Why a folder holding manifest `self` cannot take the sweep of manifest `other`, in words;
+    /// `None` when they are the same sweep.
+    pub fn differs_from(&self, other: &SweepManifest) -> Option<String> {
+        if self == other {
+            return None;
+        }
+        if self.version != other.version {
+            return Some(format!(
+                "it was written by starris {}, this is starris {}",
+                or_unknown(&self.version),
+                or_unknown(&other.version)
+            ));
+        }
+        if self.grid != other.grid {
+            return Some(format!(
+                "its grid is over [{}], this sweep's over [{}]",
+                self.grid.join(", "),
+                other.grid.join(", ")
+            ));
+        }
+        let first = self.cases.iter().zip(&other.cases).find(|(a, b)| a != b);
+        Some(match first {
+            Some((a, b)) => format!(
+                "its cases differ from this sweep's: {} ({}) where this sweep has {} ({})",
+                a.id,
+                a.describe(),
+                b.id,
+                b.describe()
+            ),
+            None => format!("it has {} cases, this sweep {}", self.cases.len(), other.cases.len()),
+        })
+    }
+}
+
+fn or_unknown(version: &str) -> &str {
+    if version.is_empty() { "(unknown)" } else { version }
 }
 
 /// The `format` of a sweep summary.
@@ -335,6 +377,7 @@ impl SweepSpec {
     pub fn manifest(&self, cases: &[Case]) -> SweepManifest {
         SweepManifest {
             format: SWEEP_FORMAT.to_owned(),
+            version: env!("CARGO_PKG_VERSION").to_owned(),
             grid: self.grid.keys().cloned().collect(),
             cases: cases
                 .iter()
