@@ -123,7 +123,7 @@ pub(crate) fn wait_claim(out: &Path, name: &str) -> anyhow::Result<Claim> {
 /// holder ended, is no claim).
 pub(crate) fn holder_of(out: &Path, name: &str) -> Option<String> {
     let path = claim_path(out, name);
-    let mut file = OpenOptions::new().read(true).write(true).open(path).ok()?;
+    let mut file = File::open(path).ok()?;
     match file.try_lock() {
         Ok(()) => {
             let _ = file.unlock();

@@ -232,7 +232,7 @@ fn stopped_text(scheme: Scheme, last: Option<&Progress>, out: &Path) -> String {
 }
 
 /// Which guarantees a run did not meet: per user its guarantee and best flight rate.
-fn unmet_text(scenario: &ValidScenario, r: &RunResult, out: &Path) -> String {
+pub(crate) fn unmet_text(scenario: &ValidScenario, r: &RunResult, out: &Path) -> String {
     let outcome = r.objective.as_ref();
     let guarantee = scenario.objective().guarantee();
     let users: Vec<String> = outcome

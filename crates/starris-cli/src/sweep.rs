@@ -280,11 +280,8 @@ impl ShardRun<'_> {
             Err(starris::StarrisError::Stopped) => Err(CaseEnd::Stopped),
             Err(e) => Err(CaseEnd::Failed(format!("{e:#}"))),
             Ok(result) if result.status == starris::Termination::GuaranteesUnmet => {
-                let users = result.objective.as_ref().map(|o| o.unmet_users.clone());
-                Err(CaseEnd::Failed(format!(
-                    "rate guarantees unmet (users {:?}); see starris run's message for the same case",
-                    users.unwrap_or_default()
-                )))
+                let path = case_path(self.out, &case.id);
+                Err(CaseEnd::Failed(crate::run::unmet_text(&case.scenario, &result, &path)))
             }
             Ok(result) => Ok(result),
         }

@@ -260,7 +260,7 @@ fn status_tells_finished_failed_and_missing_cases() {
     assert_eq!(output.status.code(), Some(1));
     assert_eq!(standing["failed"], 4, "{standing}");
     let reason = standing["open"][0]["detail"].as_str().unwrap_or_default();
-    assert!(reason.contains("rate guarantees unmet"), "{reason}");
+    assert!(reason.contains("guarantees unmet") && reason.contains("nothing written"), "{reason}");
     let words = starris(&["status", &path_str(&failing)]);
     assert!(text(&words.stdout).starts_with("4 cases: 0 finished, 0 running, 4 failed"));
 }
