@@ -165,11 +165,12 @@ fn ci_runs_the_test_command_the_readme_gives() {
 
 /// Crate layers, bottom first; a crate may depend only on workspace crates of a lower layer
 /// (the dependency direction of ARCHITECTURE.md).
-const LAYERS: [&[&str]; 6] = [
+const LAYERS: [&[&str]; 7] = [
     &["starris-channel", "starris-sdp"],
     &["starris-conic"],
     &["starris-power", "starris-trajectory", "starris-srocr"],
     &["starris"],
+    &["starris-study"],
     &["starris-cli"],
     &["xtask", "tests"],
 ];
