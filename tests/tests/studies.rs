@@ -1,13 +1,13 @@
 //! The committed study files parse and hold what MODEL.md §7 declares, and a study file's
 //! errors name the field and the reason.
 
-use std::path::PathBuf;
+use std::path::Path;
 
 use starris_study::{Direction, Study, StudyError};
 
 fn claims_text() -> String {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../studies/claims.toml");
-    std::fs::read_to_string(path).unwrap()
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("tests/ sits in the root");
+    std::fs::read_to_string(root.join("studies").join("claims.toml")).unwrap()
 }
 
 #[test]
