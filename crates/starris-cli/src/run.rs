@@ -51,6 +51,11 @@ pub(crate) struct RunArgs {
     /// (ascent on the exact rate; for large M) [default: the settings file's, else srocr].
     #[arg(long)]
     pub(crate) beamformer: Option<BeamformingMethod>,
+    /// The initial trajectory: straight-line (the letter's), hover (fly to beside the surface,
+    /// hover, leave) or dp-grid (a grid dynamic programme over the trajectory) [default: the
+    /// settings file's, else straight-line].
+    #[arg(long)]
+    pub(crate) start: Option<starris::Start>,
     /// How progress is shown on standard error: `bar` (a status line, only on a terminal),
     /// `lines` (a line per block step, for logs and batch jobs) or `none`.
     #[arg(long, value_enum, default_value = "bar")]
@@ -108,22 +113,28 @@ pub(crate) fn progress_text(p: &Progress) -> String {
 }
 
 /// The default result path: `<scenario stem>.<scheme>.<beamformer>.result.json` in the current
-/// folder, with `.<objective>` before `.result.json` when the objective is not the letter's sum
-/// rate (MODEL.md §9), so that runs with different beamformers or objectives do not replace each
-/// other.
+/// folder, with `.<start>` after the beamformer when the start is not the straight line and
+/// `.<objective>` before `.result.json` when the objective is not the letter's sum rate (MODEL.md
+/// §9), so that runs with different beamformers, starts or objectives do not replace each other.
 fn default_out(
     scenario_path: &Path,
     scenario: &ValidScenario,
     scheme: Scheme,
-    beamformer: BeamformingMethod,
+    settings: &JointSettings,
 ) -> PathBuf {
+    let beamformer = settings.beamforming.method;
+    let start = if settings.start.is_straight_line() {
+        String::new()
+    } else {
+        format!(".{}", settings.start)
+    };
     let stem = scenario_path
         .file_stem()
         .filter(|_| scenario_path != Path::new("-"))
         .map_or_else(|| "scenario".to_owned(), |s| s.to_string_lossy().into_owned());
     let objective = scenario.objective();
     let own = if objective.is_letters() { String::new() } else { format!(".{}", objective.kind()) };
-    PathBuf::from(format!("{stem}.{scheme}.{beamformer}{own}.result.json"))
+    PathBuf::from(format!("{stem}.{scheme}.{beamformer}{start}{own}.result.json"))
 }
 
 /// Runs the optimisation and writes the result atomically; returns the summary text, or what a
@@ -146,12 +157,12 @@ pub(crate) fn run(
     settings.max_outer_iterations = request.max_iterations.unwrap_or(settings.max_outer_iterations);
     settings.relative_tolerance = request.tolerance.unwrap_or(settings.relative_tolerance);
     settings.beamforming.method = request.beamformer.unwrap_or(settings.beamforming.method);
+    settings.start = request.start.unwrap_or(settings.start);
     let optimiser = settings.validate()?;
-    let beamformer = settings.beamforming.method;
     let out = request
         .out
         .clone()
-        .unwrap_or_else(|| default_out(&request.scenario, scenario, scheme, beamformer));
+        .unwrap_or_else(|| default_out(&request.scenario, scenario, scheme, &settings));
     // Before the optimisation, not after it: a target that exists or cannot be written fails
     // at once.
     starris::check_writable(&out).with_context(|| format!("cannot write {}", out.display()))?;
@@ -294,11 +305,12 @@ fn summary(r: &RunResult, out: &Path) -> String {
         "no relative gain from 0".to_owned()
     };
     format!(
-        "scheme: {}\nbeamformer: {}\nstatus: {:?} after {} outer iterations\nobjective: {:.6} bit/s/Hz \
+        "scheme: {}\nbeamformer: {}\nstart: {}\nstatus: {:?} after {} outer iterations\nobjective: {:.6} bit/s/Hz \
          (initial {:.6}, {gain})\naverage sum rate: {:.6} bit/s/Hz per slot (initial {:.6})\n\
          {}time: {:.2} s (beamforming {:.2} s, trajectory {:.2} s, power {:.2} s)\nwritten: {}\n",
         r.scheme,
         r.settings.beamforming.method,
+        r.settings.start,
         r.status,
         r.outer_iterations,
         r.objective_bps_hz,

@@ -10,13 +10,15 @@
 pub struct ReadmeExamples;
 
 mod error;
+mod layout;
 mod study;
 mod verdict;
 
 pub use error::StudyError;
+pub use layout::LAYOUT_STREAM;
 pub use study::{
     BetaClaim, Budget, Claims, CrossCheck, DirectLink, Grid, LayoutFamily, NoDirectLink, Quick,
-    STUDY_FORMAT, Start, Study, Threshold, UserRegion,
+    STUDY_FORMAT, Study, Threshold, UserRegion,
 };
 pub use verdict::{
     Direction, Interval, Rule, Verdict, paired_differences, relative_gap_percent, t_quantile,

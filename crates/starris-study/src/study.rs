@@ -1,7 +1,7 @@
 //! A study file (`starris-study/1`, MODEL.md §7): the grid, the replications, the layout
 //! families, the starts and the claims' thresholds, declared before any result exists.
 
-use starris::{BeamformingMethod, ObjectiveKind, Scheme};
+use starris::{BeamformingMethod, ObjectiveKind, Scheme, Start};
 use starris_channel::Side;
 
 use crate::error::StudyError;
@@ -39,20 +39,6 @@ pub struct Study {
     pub quick: Quick,
     /// The time budget and how replications are cut to fit it.
     pub budget: Budget,
-}
-
-/// An initial point of a run (MODEL.md §6 and §7).
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
-)]
-#[serde(rename_all = "kebab-case")]
-pub enum Start {
-    /// The letter's: the straight line at uniform speed.
-    StraightLine,
-    /// The hand-made fly–hover–leave trajectory of §6.
-    Hover,
-    /// The grid dynamic programme's trajectory.
-    DpGrid,
 }
 
 /// A direct-link regime: an extra loss L in dB, or no direct link.

@@ -11,6 +11,7 @@ use crate::error::StarrisError;
 use crate::initial::initial_point;
 use crate::result::RunResult;
 use crate::scheme::Scheme;
+use crate::settings::Start;
 
 /// The beamforming block of `settings` on a start: `result`'s trajectory and decisions when
 /// given (its scheme must be `scheme`), else the scheme's initial point (the straight line,
@@ -38,7 +39,7 @@ pub fn beamform_block(
             }
             (result.trajectory_m.clone(), result.decisions(scenario)?)
         }
-        None => initial_point(&model, scheme)?,
+        None => initial_point(&model, scheme, Start::StraightLine)?,
     };
     let Some(slots) = slots else {
         let input = BlockInput::new(&model, &trajectory_m, &decisions)?;

@@ -33,6 +33,14 @@ pub enum StarrisError {
         /// Why not.
         reason: &'static str,
     },
+    /// A start other than the straight line for a scheme that holds the straight line.
+    #[error("the start `{}` cannot be used with the scheme `{}`, which holds the straight line", start.name(), scheme.name())]
+    StartForScheme {
+        /// The start asked for.
+        start: crate::settings::Start,
+        /// The scheme.
+        scheme: crate::scheme::Scheme,
+    },
     /// A result file that cannot be read as `starris-result/1`.
     #[error("invalid result file: {field}: {reason}")]
     InvalidResult {

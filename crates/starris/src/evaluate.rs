@@ -314,7 +314,7 @@ fn claims(
     let settings = result.settings;
     check("settings valid", unless(settings.validate().is_ok()), 0.0);
 
-    let (line, initial) = initial_point(model, result.scheme)?;
+    let (line, initial) = initial_point(model, result.scheme, settings.start)?;
     let initial_report = evaluate_rates(model, &line, &initial)?;
     let initial_objective = initial_report.objective_bps_hz;
     let objective = model.scenario().objective();

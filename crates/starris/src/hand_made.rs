@@ -54,6 +54,12 @@ pub fn fly_hover_leave(
     Ok(points)
 }
 
+/// Where the hand-made trajectory hovers: 0.5 m beside the surface on the reflection side.
+pub(crate) fn hover_point_m(scenario: &ValidScenario) -> [f64; 2] {
+    let surface = scenario.surface_position_m();
+    [surface[0] + 0.5, surface[1]]
+}
+
 /// The amplitude patterns (β^r per element) the hand-made family tries for a surface kind:
 /// 11 uniform values for energy splitting; all reflecting, all transmitting and half each for
 /// mode selection; β = 1 for the conventional pair (the β^t are 1 − β^r, or 1 for the pair).
@@ -137,8 +143,7 @@ pub fn hand_made(scenario: &ValidScenario, scheme: Scheme) -> Result<HandMade, S
         }
     };
     let model = ChannelModel::for_scenario(scenario, kind)?;
-    let surface = scenario.surface_position_m();
-    let trajectory_m = fly_hover_leave(scenario, [surface[0] + 0.5, surface[1]])?;
+    let trajectory_m = fly_hover_leave(scenario, hover_point_m(scenario))?;
     let powers_w = vec![scenario.max_power_w() / scenario.users() as f64; scenario.users()];
     let decisions = (0..scenario.slots())
         .map(|n| best_slot(&model, n, trajectory_m[n], &powers_w))

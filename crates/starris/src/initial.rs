@@ -10,8 +10,11 @@ use starris_channel::{
     SurfaceKind, geometry::straight_line_m,
 };
 
+use crate::dp::{DpGrid, dp_trajectory};
 use crate::error::StarrisError;
+use crate::hand_made::{fly_hover_leave, hover_point_m};
 use crate::scheme::Scheme;
+use crate::settings::Start;
 
 /// The ChaCha20 stream (of the scenario's seed) that draws the `random-phase` scheme's phases;
 /// the fading uses stream 0.
@@ -43,22 +46,29 @@ fn strongest_user(channel: &SlotChannel, side: Side) -> Option<usize> {
         .max_by(|&a, &b| bound(a).total_cmp(&bound(b)))
 }
 
+/// Where one slot's initial phases come from.
+pub(crate) enum PhaseSource<'a> {
+    /// Aligned to the strongest user of each side.
+    Aligned,
+    /// The next draws of this stream.
+    Random(&'a mut ChaCha20Rng),
+}
+
 /// Coefficients of one slot: the kind's plain amplitudes ([`SlotCoefficients::initial`]) with
 /// the given phases.
-fn slot_coefficients(
+pub(crate) fn slot_coefficients(
     kind: SurfaceKind,
     per_side: usize,
     channel: &SlotChannel,
-    phases: Phases,
-    rng: &mut ChaCha20Rng,
+    mut phases: PhaseSource<'_>,
 ) -> SlotCoefficients {
     let plain = SlotCoefficients::initial(kind, per_side);
     let mut side_phases = |side: Side| -> Vec<f64> {
-        match phases {
-            Phases::Random => (0..per_side)
+        match &mut phases {
+            PhaseSource::Random(rng) => (0..per_side)
                 .map(|_| (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64) * TAU)
                 .collect(),
-            Phases::Aligned => match strongest_user(channel, side) {
+            PhaseSource::Aligned => match strongest_user(channel, side) {
                 Some(k) => aligned_phases(channel, k),
                 None => vec![0.0; per_side],
             },
@@ -75,16 +85,25 @@ fn slot_coefficients(
     }
 }
 
-/// The documented initial point of `scheme` (MODEL.md §6): the straight line at uniform speed,
-/// the equal power split, and per slot the coefficients above (random phases for
+/// The documented initial point of `scheme` (MODEL.md §6) from `start`: the straight line at
+/// uniform speed (or the start's trajectory; schemes that hold the straight line refuse
+/// another), the equal power split, and per slot the coefficients above (random phases for
 /// `random-phase`, aligned ones otherwise). The joint optimiser starts here and `evaluate`
 /// recomputes it.
 pub(crate) fn initial_point(
     model: &ChannelModel,
     scheme: Scheme,
+    start: Start,
 ) -> Result<(Vec<[f64; 2]>, Vec<SlotDecision>), StarrisError> {
     let s = model.scenario();
-    let trajectory_m = straight_line_m(s);
+    let trajectory_m = match start {
+        Start::StraightLine => straight_line_m(s),
+        _ if !scheme.optimises_trajectory() => {
+            return Err(StarrisError::StartForScheme { start, scheme });
+        }
+        Start::Hover => fly_hover_leave(s, hover_point_m(s))?,
+        Start::DpGrid => dp_trajectory(model, DpGrid::default())?.trajectory_m,
+    };
     let powers_w = vec![s.max_power_w() / s.users() as f64; s.users()];
     let phases = if scheme.draws_random_phases() { Phases::Random } else { Phases::Aligned };
     let decisions = initial_decisions(model, &trajectory_m, &powers_w, phases)?;
@@ -105,13 +124,12 @@ pub(crate) fn initial_decisions(
     (0..s.slots())
         .map(|n| {
             let channel = model.slot(n, trajectory_m[n])?;
-            let coefficients = slot_coefficients(
-                model.kind(),
-                model.elements_per_side(),
-                &channel,
-                phases,
-                &mut rng,
-            );
+            let source = match phases {
+                Phases::Aligned => PhaseSource::Aligned,
+                Phases::Random => PhaseSource::Random(&mut rng),
+            };
+            let coefficients =
+                slot_coefficients(model.kind(), model.elements_per_side(), &channel, source);
             let gains = channel.gains(&coefficients)?;
             Ok(SlotDecision {
                 coefficients,

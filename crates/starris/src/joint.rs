@@ -170,7 +170,7 @@ impl JointOptimiser {
         let started = Instant::now();
         let s = &self.settings;
         let model = ChannelModel::for_scenario(scenario, scheme.surface())?;
-        let (trajectory_m, decisions) = initial_point(&model, scheme)?;
+        let (trajectory_m, decisions) = initial_point(&model, scheme, s.start)?;
         let initial = evaluate_rates(&model, &trajectory_m, &decisions)?;
         refuse_unreachable(&model, scheme, &initial.rate_bps_hz)?;
         let initial_objective_bps_hz = initial.objective_bps_hz;

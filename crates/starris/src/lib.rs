@@ -30,6 +30,7 @@
 pub struct ReadmeExamples;
 
 mod beamform;
+mod dp;
 mod error;
 mod evaluate;
 mod files;
@@ -43,6 +44,7 @@ mod settings;
 mod sweep;
 
 pub use beamform::beamform_block;
+pub use dp::{DpGrid, DpTrajectory, dp_trajectory};
 pub use error::StarrisError;
 pub use evaluate::{
     COEFFICIENT_TOLERANCE, Check, Evaluation, GAIN_ORDER_TOLERANCE, POWER_TOLERANCE,
@@ -57,7 +59,7 @@ pub use result::{
     ObjectiveOutcome, RESULT_FORMAT, RunResult, SideCoefficients, SlotRecord, Timings,
 };
 pub use scheme::Scheme;
-pub use settings::{JointSettings, MAX_THREADS};
+pub use settings::{JointSettings, MAX_THREADS, Start};
 pub use starris_channel::{
     Block, BlockControl, BlockEvent, BlockInput, BlockOptimiser, BlockOutcome, BlockReport,
     BlockStep, ControlError, GuaranteeScope, GuaranteeSpec, GuaranteedRates, Objective,
