@@ -3,7 +3,8 @@
 
 use std::path::Path;
 
-use starris_study::{Direction, Study, StudyError};
+use starris::{BeamformingMethod, JointSettings, Scheme, Start, case_id};
+use starris_study::{Direction, Part, Study, StudyError};
 
 fn claims_text() -> String {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("tests/ sits in the root");
@@ -119,4 +120,79 @@ fn bad_study_files_name_the_field() {
         StudyError::Parse { path, .. } => assert_eq!(path, "grid.objectives[2]"),
         other => panic!("{other}"),
     }
+}
+
+fn claims() -> Study {
+    Study::from_toml(&claims_text()).unwrap()
+}
+
+#[test]
+fn the_study_expands_to_the_declared_runs() {
+    let study = claims();
+    let full = study.cases(false);
+    // Per objective, layout and replication, and each of the two direct links: ES, MS and the
+    // pair at M = 10, 20, 40, no-surface once, ES and the pair without the side constraint;
+    // without direct links the same but no-surface (it serves no one); each from 3 starts.
+    let grid = 3 * 3 * 20 * (2 * (3 * 3 + 1 + 2) + (3 * 3 + 2)) * 3;
+    // The cross-check: 5 replications, 3 objectives, 2 direct links, one layout and scheme.
+    let cross = 5 * 3 * 2 * 3;
+    assert_eq!(full.len(), grid + cross);
+    assert_eq!(full.iter().filter(|c| c.part == Part::CrossCheck).count(), cross);
+    assert!(full.iter().all(|c| c.scheme != Scheme::NoSurface || c.elements == 40));
+    assert!(full.iter().filter(|c| !c.side_constraint).all(|c| c.elements == 40
+        && [Scheme::EnergySplitting, Scheme::ConventionalRis].contains(&c.scheme)));
+    let cross_beamformers: Vec<_> =
+        full.iter().filter(|c| c.part == Part::CrossCheck).map(|c| c.beamformer).collect();
+    assert!(cross_beamformers.iter().all(|b| *b == BeamformingMethod::Srocr));
+    let quick = study.cases(true);
+    // The cross-check of --quick: replication 1, the sum rate, both direct links, 2 starts.
+    assert_eq!(quick.len(), 2 * 2 * ((3 * 2 + 1 + 2) + (3 * 2 + 2)) * 2 + 2 * 2);
+    assert!(quick.iter().all(|c| c.start != Start::Hover && c.replication <= 2));
+}
+
+#[test]
+fn every_case_is_a_valid_scenario_with_its_layout_drawn_and_its_pairs_shared() {
+    let study = claims();
+    let mut ids = std::collections::BTreeSet::new();
+    let mut layouts = std::collections::BTreeMap::new();
+    for case in study.cases(true) {
+        let scenario = study.scenario(&case).unwrap();
+        let family = study.layout(&case.layout).unwrap();
+        for (user, region) in scenario.users.iter().zip(&family.users) {
+            let [x, y] = user.position_m;
+            assert!((region.x_m[0]..=region.x_m[1]).contains(&x), "{x} outside {:?}", region.x_m);
+            assert!((region.y_m[0]..=region.y_m[1]).contains(&y), "{y} outside {:?}", region.y_m);
+        }
+        assert_eq!(scenario.seed, case.replication);
+        let positions: Vec<[f64; 2]> = scenario.users.iter().map(|u| u.position_m).collect();
+        // Every case of a replication and family stands on the same layout (the pairs).
+        let seen =
+            layouts.entry((case.layout.clone(), case.replication)).or_insert(positions.clone());
+        assert_eq!(*seen, positions);
+        let settings = study.settings(&case, &JointSettings::default());
+        let valid = scenario.clone().validate().unwrap();
+        assert!(valid.users() == 5);
+        assert!(ids.insert(case_id(&scenario, case.scheme, &settings)), "two cases share an id");
+    }
+    // Replications draw different layouts.
+    assert_ne!(layouts[&("letter".to_owned(), 1)], layouts[&("letter".to_owned(), 2)]);
+}
+
+#[test]
+fn a_layout_draw_is_stream_two_of_the_seed() {
+    use rand_chacha::ChaCha20Rng;
+    use rand_core::{Rng, SeedableRng};
+    let study = claims();
+    let random = study.layout("random").unwrap();
+    let mut rng = ChaCha20Rng::seed_from_u64(7);
+    rng.set_stream(starris_study::LAYOUT_STREAM);
+    let (a, b) = (rng.next_u64(), rng.next_u64());
+    let unit = 2f64.powi(-53);
+    let first = random.draw(7)[0];
+    assert_eq!(
+        first,
+        [5.0 + (a >> 11) as f64 * unit * 55.0, -60.0 + (b >> 11) as f64 * unit * 120.0]
+    );
+    assert_eq!(starris_study::LAYOUT_STREAM, 2);
+    assert_eq!(random.draw(7), random.draw(7));
 }

@@ -115,6 +115,9 @@ enum Command {
         /// Threads of the beamforming and power blocks [default: the sweep's settings, else 1].
         #[arg(long)]
         threads: Option<usize>,
+        /// With a study file (format = "starris-study/1", MODEL.md §7): its `[quick]` subset.
+        #[arg(long)]
+        quick: bool,
         /// No progress display.
         #[arg(long)]
         quiet: bool,
@@ -244,15 +247,16 @@ fn run(cli: Cli) -> anyhow::Result<Outcome> {
             output::stdout(&beamform::beamform(&args, &scenario)?)?;
             Ok(Outcome::Passed)
         }
-        Command::Sweep { sweep, out, shard, threads, quiet, summary, force, slurm } => {
+        Command::Sweep { sweep, out, shard, threads, quick, quiet, summary, force, slurm } => {
             if slurm.slurm {
-                return submit_to_slurm(sweep, out, threads, slurm);
+                return submit_to_slurm(sweep, out, (threads, quick), slurm);
             }
             let request = sweep::SweepRequest {
                 spec_path: sweep,
                 out,
                 shard: sweep::parse_shard(&shard)?,
                 threads,
+                quick,
                 quiet,
             };
             run_shard(request, summary, force)
@@ -364,15 +368,15 @@ fn run_shard(
 fn submit_to_slurm(
     spec_path: PathBuf,
     out: PathBuf,
-    threads: Option<usize>,
+    (threads, quick): (Option<usize>, bool),
     args: SlurmArgs,
 ) -> anyhow::Result<Outcome> {
-    let expanded = sweep::expand(&spec_path, threads)?;
-    expanded.spec.settings.validate()?;
+    let expanded = sweep::expand(&spec_path, threads, quick)?;
     let request = slurm::SlurmRequest {
         spec_path,
         out,
-        threads: expanded.spec.settings.threads,
+        threads: expanded.threads,
+        quick,
         shards: args.tasks,
         max_array_size: args.max_array_size,
         throttle: args.throttle,

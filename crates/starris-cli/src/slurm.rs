@@ -18,6 +18,8 @@ pub(crate) struct SlurmRequest {
     pub(crate) out: PathBuf,
     /// Threads per shard (the sweep's settings, or `--threads`): the tasks' `--cpus-per-task`.
     pub(crate) threads: usize,
+    /// A study's `--quick` subset, passed to every shard.
+    pub(crate) quick: bool,
     /// Shards (default: one per case).
     pub(crate) shards: Option<usize>,
     /// The site's `MaxArraySize` (default: `scontrol show config`'s, or Slurm's default on a
@@ -128,7 +130,7 @@ pub(crate) fn plan(
          tasks={tasks}\n\
          task=${{SLURM_ARRAY_TASK_ID:?submit this script with sbatch: it is a job array}}\n\
          for ((shard = task; shard < shards; shard += tasks)); do\n  \
-         {exe} sweep {spec_q} --out {out_q} --shard \"$shard/$shards\" --threads {threads} \
+         {exe} sweep {spec_q} --out {out_q} --shard \"$shard/$shards\" --threads {threads}{quick} \
          --quiet \\\n    \
          --summary {summaries}\"/summary-${{SLURM_ARRAY_JOB_ID}}_${{task}}_${{shard}}.json\" \
          --force\n\
@@ -136,6 +138,7 @@ pub(crate) fn plan(
         spec = spec.display(),
         last = tasks - 1,
         threads = request.threads,
+        quick = if request.quick { " --quick" } else { "" },
         logs = logs.display(),
         spec_q = quoted(&spec.display().to_string()),
         summaries = quoted(&logs.display().to_string()),

@@ -70,6 +70,8 @@ pub(crate) struct SweepRequest {
     pub(crate) out: PathBuf,
     pub(crate) shard: (usize, usize),
     pub(crate) threads: Option<usize>,
+    /// A study's `--quick` subset.
+    pub(crate) quick: bool,
     pub(crate) quiet: bool,
 }
 
@@ -107,25 +109,58 @@ fn progress_bar(quiet: bool, cases: usize) -> ProgressBar {
     bar
 }
 
-/// A sweep file read: its spec (with `threads` applied), every case and the manifest.
+/// A sweep or study file read: every case (with `threads` applied to its settings), the
+/// manifest and the threads of each case.
 pub(crate) struct Expanded {
-    pub(crate) spec: SweepSpec,
     pub(crate) cases: Vec<starris::Case>,
     pub(crate) manifest: SweepManifest,
+    pub(crate) threads: usize,
 }
 
-/// Reads the sweep file and expands its cases (every case validated).
-pub(crate) fn expand(spec_path: &Path, threads: Option<usize>) -> anyhow::Result<Expanded> {
+/// Whether a file's text is a study (`format = "starris-study/…"`) rather than a sweep.
+fn is_study(text: &str) -> bool {
+    let table = text.parse::<toml::Table>().ok();
+    let format = table.as_ref().and_then(|t| t.get("format")).and_then(|f| f.as_str());
+    format.is_some_and(|f| f.starts_with("starris-study/"))
+}
+
+/// Reads the sweep file, or the study file (MODEL.md §7; `quick`: its `--quick` subset), and
+/// expands its cases (every case validated, every case's settings too).
+pub(crate) fn expand(
+    spec_path: &Path,
+    threads: Option<usize>,
+    quick: bool,
+) -> anyhow::Result<Expanded> {
     let text = output::read_text(spec_path, "sweep")?;
-    let folder = spec_path.parent().unwrap_or(Path::new("."));
-    let mut spec = SweepSpec::from_toml(&text, folder)
-        .with_context(|| format!("sweep {}", spec_path.display()))?;
-    if let Some(threads) = threads {
-        spec.settings.threads = threads;
+    let (cases, manifest, threads) = if is_study(&text) {
+        let study = starris_study::Study::from_toml(&text)
+            .with_context(|| format!("study {}", spec_path.display()))?;
+        let threads = threads.unwrap_or(1);
+        let base = starris::JointSettings::default().with(|s| s.threads = threads);
+        let (cases, manifest) = study.sweep(quick, &base)?;
+        (cases, manifest, threads)
+    } else {
+        if quick {
+            bail!(
+                "--quick takes a study file (format = \"{}\"); {} is a sweep file",
+                starris_study::STUDY_FORMAT,
+                spec_path.display()
+            );
+        }
+        let folder = spec_path.parent().unwrap_or(Path::new("."));
+        let mut spec = SweepSpec::from_toml(&text, folder)
+            .with_context(|| format!("sweep {}", spec_path.display()))?;
+        if let Some(threads) = threads {
+            spec.settings.threads = threads;
+        }
+        let cases = spec.cases()?;
+        let manifest = spec.manifest(&cases);
+        (cases, manifest, spec.settings.threads)
+    };
+    for case in &cases {
+        case.settings.validate().with_context(|| format!("the settings of {}", case.describe()))?;
     }
-    let cases = spec.cases()?;
-    let manifest = spec.manifest(&cases);
-    Ok(Expanded { spec, cases, manifest })
+    Ok(Expanded { cases, manifest, threads })
 }
 
 /// The claim that guards `sweep.json`.
@@ -202,8 +237,6 @@ enum CaseEnd {
 /// One shard's run: the folder, the optimiser and what is known to be finished.
 struct ShardRun<'a> {
     out: &'a Path,
-    optimiser: starris::JointOptimiser,
-    settings: &'a starris::JointSettings,
     bar: ProgressBar,
     /// Finished case files by computation key: a case whose run another case already is (no
     /// direct links: the seed and coherence do not enter) is that run relabelled.
@@ -213,7 +246,7 @@ struct ShardRun<'a> {
 
 impl ShardRun<'_> {
     fn key(&self, case: &starris::Case) -> String {
-        starris::computation_key(case.scenario.scenario(), case.scheme, self.settings)
+        starris::computation_key(case.scenario.scenario(), case.scheme, &case.settings)
     }
 
     /// The case unless it is finished; claims it first unless `wait`ing for its claim.
@@ -276,7 +309,8 @@ impl ShardRun<'_> {
             self.bar.set_message(format!("{label}: {}", crate::run::progress_text(p)));
         };
         let stop = crate::signals::stop_flag();
-        match self.optimiser.run_until(&case.scenario, case.scheme, &observe, stop) {
+        let optimiser = case.settings.validate().map_err(|e| CaseEnd::Failed(format!("{e:#}")))?;
+        match optimiser.run_until(&case.scenario, case.scheme, &observe, stop) {
             Err(starris::StarrisError::Stopped) => Err(CaseEnd::Stopped),
             Err(e) => Err(CaseEnd::Failed(format!("{e:#}"))),
             Ok(result) if result.status == starris::Termination::GuaranteesUnmet => {
@@ -296,15 +330,13 @@ impl ShardRun<'_> {
 pub(crate) fn sweep(request: SweepRequest) -> anyhow::Result<SweepEnd> {
     // Installed first: a signal at any point stops the sweep at its next block step.
     crate::signals::stop_flag();
-    let Expanded { spec, cases, manifest } = expand(&request.spec_path, request.threads)?;
-    let optimiser = spec.settings.validate()?;
+    let Expanded { cases, manifest, .. } =
+        expand(&request.spec_path, request.threads, request.quick)?;
     let total = cases.len();
     let mine = starris::shard(cases, request.shard.0, request.shard.1)?;
     prepare_folder(&request.out, &manifest)?;
     let mut shard = ShardRun {
         out: &request.out,
-        optimiser,
-        settings: &spec.settings,
         bar: progress_bar(request.quiet, mine.len()),
         finished: Default::default(),
         recomputed: Vec::new(),
@@ -482,6 +514,14 @@ fn merged_row(path: &Path, label: &CaseLabel) -> anyhow::Result<Option<(Row, Opt
     Ok(Some((row, failure)))
 }
 
+/// A grid value as a CSV cell: strings as they are, other values as JSON.
+fn cell_text(value: &serde_json::Value) -> String {
+    match value {
+        serde_json::Value::String(text) => text.clone(),
+        other => other.to_string(),
+    }
+}
+
 /// The merged table as CSV, a column per `grid` path after the id, scheme and seed.
 fn merged_csv(grid: &[String], rows: &[Row]) -> String {
     let mut csv = String::from("id,scheme,seed");
@@ -493,10 +533,8 @@ fn merged_csv(grid: &[String], rows: &[Row]) -> String {
     for r in rows {
         csv += &format!("{},{},{}", r.id, r.scheme, r.seed);
         for path in grid {
-            csv += &format!(
-                ",{}",
-                csv_field(&r.overrides.get(path).map_or(String::new(), |v| v.to_string()))
-            );
+            csv +=
+                &format!(",{}", csv_field(&r.overrides.get(path).map_or(String::new(), cell_text)));
         }
         csv += &format!(
             ",{},{},{},{},{},{},{}\n",

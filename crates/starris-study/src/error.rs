@@ -19,6 +19,14 @@ pub enum StudyError {
         /// What is wrong with it.
         reason: String,
     },
+    /// A case whose scenario the channel model refuses.
+    #[error("study case {case}: {reason}")]
+    Case {
+        /// The case in words.
+        case: String,
+        /// Why its scenario was refused.
+        reason: String,
+    },
     /// A confidence level outside (0, 1).
     #[error("confidence {value} is not in (0, 1)")]
     Confidence {

@@ -9,11 +9,13 @@
 #[doc = include_str!("../README.md")]
 pub struct ReadmeExamples;
 
+mod cases;
 mod error;
 mod layout;
 mod study;
 mod verdict;
 
+pub use cases::{LABEL_KEYS, Part, StudyCase};
 pub use error::StudyError;
 pub use layout::LAYOUT_STREAM;
 pub use study::{

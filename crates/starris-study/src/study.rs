@@ -175,6 +175,12 @@ pub struct Quick {
     pub layouts: Vec<String>,
     /// M of claim (a).
     pub elements: Vec<u32>,
+    /// The starts.
+    pub starts: Vec<Start>,
+    /// The cross-check's replications.
+    pub cross_check_replications: Vec<u64>,
+    /// The cross-check's objectives.
+    pub cross_check_objectives: Vec<ObjectiveKind>,
 }
 
 /// The study's time budget on the reference machine (2 cores).
@@ -347,6 +353,9 @@ impl Study {
         subset_links("quick.direct_links", &q.direct_links, &g.direct_links)?;
         subset("quick.layouts", &q.layouts, &g.layouts)?;
         subset("quick.elements", &q.elements, &g.elements)?;
+        subset("quick.starts", &q.starts, &self.starts)?;
+        subset("quick.cross_check_replications", &q.cross_check_replications, &c.replications)?;
+        subset("quick.cross_check_objectives", &q.cross_check_objectives, &c.objectives)?;
         if !q.elements.contains(&g.claim_elements) {
             return Err(StudyError::Invalid {
                 field: "quick.elements".into(),

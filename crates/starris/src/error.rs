@@ -34,12 +34,14 @@ pub enum StarrisError {
         reason: &'static str,
     },
     /// A start other than the straight line for a scheme that holds the straight line.
-    #[error("the start `{}` cannot be used with the scheme `{}`, which holds the straight line", start.name(), scheme.name())]
+    #[error(
+        "the start `{start}` cannot be used with the scheme `{scheme}`, which holds the straight line"
+    )]
     StartForScheme {
-        /// The start asked for.
-        start: crate::settings::Start,
-        /// The scheme.
-        scheme: crate::scheme::Scheme,
+        /// The start asked for, by name.
+        start: &'static str,
+        /// The scheme, by name.
+        scheme: &'static str,
     },
     /// A result file that cannot be read as `starris-result/1`.
     #[error("invalid result file: {field}: {reason}")]

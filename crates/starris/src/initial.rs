@@ -99,7 +99,10 @@ pub(crate) fn initial_point(
     let trajectory_m = match start {
         Start::StraightLine => straight_line_m(s),
         _ if !scheme.optimises_trajectory() => {
-            return Err(StarrisError::StartForScheme { start, scheme });
+            return Err(StarrisError::StartForScheme {
+                start: start.name(),
+                scheme: scheme.name(),
+            });
         }
         Start::Hover => fly_hover_leave(s, hover_point_m(s))?,
         Start::DpGrid => dp_trajectory(model, DpGrid::default())?.trajectory_m,

@@ -55,6 +55,9 @@ pub struct Case {
     pub overrides: BTreeMap<String, serde_json::Value>,
     /// The case's scenario, validated.
     pub scenario: ValidScenario,
+    /// The case's settings (a sweep's are every case's; a study's differ by start and
+    /// beamformer).
+    pub settings: JointSettings,
 }
 
 /// What a manifest records of each case.
@@ -366,7 +369,8 @@ impl SweepSpec {
                         .validate()
                         .map_err(|e| StarrisError::sweep(where_(), e.to_string()))?;
                     let seed = scenario.seed();
-                    cases.push(Case { id, scheme, seed, overrides: point.clone(), scenario });
+                    let (overrides, settings) = (point.clone(), self.settings);
+                    cases.push(Case { id, scheme, seed, overrides, scenario, settings });
                 }
             }
         }
@@ -375,10 +379,17 @@ impl SweepSpec {
 
     /// The manifest of `cases` (as returned by [`SweepSpec::cases`]).
     pub fn manifest(&self, cases: &[Case]) -> SweepManifest {
+        SweepManifest::of_cases(self.grid.keys().cloned().collect(), cases)
+    }
+}
+
+impl SweepManifest {
+    /// The manifest of `cases`, whose labels have the keys `grid` (the merged table's columns).
+    pub fn of_cases(grid: Vec<String>, cases: &[Case]) -> SweepManifest {
         SweepManifest {
             format: SWEEP_FORMAT.to_owned(),
             version: env!("CARGO_PKG_VERSION").to_owned(),
-            grid: self.grid.keys().cloned().collect(),
+            grid,
             cases: cases
                 .iter()
                 .map(|c| CaseLabel {
