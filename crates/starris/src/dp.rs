@@ -4,8 +4,8 @@
 
 use starris_channel::{ChannelModel, DecodingOrder, ObjectiveKind, distance, sic_rates_bps_hz};
 
+use crate::coefficients::{PhaseSource, slot_coefficients};
 use crate::error::StarrisError;
-use crate::initial::{PhaseSource, slot_coefficients};
 
 /// The grid of [`dp_trajectory`].
 #[derive(Debug, Clone, Copy, PartialEq)]

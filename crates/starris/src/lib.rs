@@ -30,6 +30,7 @@
 pub struct ReadmeExamples;
 
 mod beamform;
+mod coefficients;
 mod dp;
 mod error;
 mod evaluate;
