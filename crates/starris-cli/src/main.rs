@@ -6,6 +6,7 @@ mod check;
 mod claim;
 mod objective;
 mod output;
+mod report;
 mod run;
 mod sdp;
 mod signals;
@@ -148,6 +149,11 @@ enum Command {
         #[arg(long)]
         allow_missing: bool,
     },
+    /// Decide a study's claims from its finished cases (MODEL.md §7): REPORT.md and the
+    /// verdicts, quantities, β, starts and cross-check as CSV, in OUT (default DIR/report).
+    /// Exits non-zero when a case is missing (unless --allow-missing), fails evaluation, or
+    /// ends below its hand-made solution.
+    Report(report::ReportArgs),
     /// Recompute every gain and rate of a result from its decision variables and fading, check
     /// every constraint, and report the largest violation. Exits non-zero when any check fails.
     Evaluate {
@@ -274,6 +280,7 @@ fn run(cli: Cli) -> anyhow::Result<Outcome> {
             output::stdout(&sweep::merge(&dir, allow_missing)?)?;
             Ok(Outcome::Passed)
         }
+        Command::Report(args) => Ok(report::report(&args)?.into()),
         Command::Evaluate { scenario, result, json, objective } => {
             let scenario = read_scenario(&scenario, &objective)?;
             let evaluation = run::evaluate(&scenario, &result)?;

@@ -91,6 +91,26 @@ fn a_study_runs_resumes_and_merges_as_a_sweep() {
         1
     );
     assert_eq!(table.lines().filter(|l| l.contains(",false,straight-line,")).count(), 2);
+    // The report: every file, the runs re-evaluated and held against the hand-made solution.
+    let report = starris(&["report", &study, "--from", &out_s, "--quick"]);
+    assert!(report.status.success(), "{}{}", text(&report.stdout), text(&report.stderr));
+    assert!(text(&report.stdout).contains("report of 7 runs"), "{}", text(&report.stdout));
+    for file in
+        ["REPORT.md", "verdicts.csv", "quantities.csv", "beta.csv", "starts.csv", "cross_check.csv"]
+    {
+        assert!(out.join("report").join(file).is_file(), "no {file}");
+    }
+    let md = std::fs::read_to_string(out.join("report/REPORT.md")).unwrap();
+    assert!(md.contains("runs with a surface below their hand-made solution: none."), "{md}");
+    let cross = std::fs::read_to_string(out.join("report/cross_check.csv")).unwrap();
+    assert_eq!(cross.lines().count(), 2, "{cross}");
+    // A folder without the study's cases: missing cases are an error unless allowed.
+    let empty = dir.join("empty").to_string_lossy().into_owned();
+    let missing = starris(&["report", &study, "--from", &empty, "--quick"]);
+    assert!(
+        !missing.status.success()
+            && text(&missing.stderr).contains("7 cases of the study are not in")
+    );
     // The full study in the same folder is another sweep, refused by name.
     let full = starris(&["sweep", &study, "--out", &out_s, "--quiet"]);
     assert!(!full.status.success());

@@ -27,6 +27,14 @@ pub enum StudyError {
         /// Why its scenario was refused.
         reason: String,
     },
+    /// A case file that cannot be read as a result.
+    #[error("case file {path}: {reason}")]
+    Read {
+        /// The file.
+        path: String,
+        /// Why.
+        reason: String,
+    },
     /// A confidence level outside (0, 1).
     #[error("confidence {value} is not in (0, 1)")]
     Confidence {

@@ -12,12 +12,21 @@ pub struct ReadmeExamples;
 mod cases;
 mod error;
 mod layout;
+mod quantities;
+mod read;
+mod render;
+mod report;
 mod study;
 mod verdict;
 
 pub use cases::{LABEL_KEYS, Part, StudyCase};
 pub use error::StudyError;
 pub use layout::LAYOUT_STREAM;
+pub use quantities::{CaseQuantities, rate_equivalent_bps_hz};
+pub use read::StudyRuns;
+pub use report::{
+    BetaParts, Cell, ClaimVerdict, CrossCheckRatio, StartSpread, StudyReport, beta_contrast,
+};
 pub use study::{
     BetaClaim, Budget, Claims, CrossCheck, DirectLink, Grid, LayoutFamily, NoDirectLink, Quick,
     STUDY_FORMAT, Study, Threshold, UserRegion,
