@@ -149,7 +149,7 @@ fn gains_enough(
     next: &Standing,
     settings: &PowerSettings,
 ) -> bool {
-    let tolerance = settings.relative_tolerance;
+    let tolerance = settings.objective_relative_tolerance;
     before.shortfall_bps_hz - next.shortfall_bps_hz > tolerance * before.shortfall_bps_hz
         || next.value - before.value
             > tolerance * objective.convergence_scale(before.value).max(1e-300)

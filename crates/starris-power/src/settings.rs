@@ -13,6 +13,11 @@ pub struct PowerSettings {
     pub max_iterations: usize,
     /// Relative gap and feasibility tolerance handed to the conic solver for each P8.
     pub solver_tolerance: f64,
+    /// On an objective other than the letter's sum rate, stop the minorise–maximise loop when
+    /// a step raises the objective by less than this, relative (MODEL.md §9). Left out of
+    /// serialised settings at its default.
+    #[serde(skip_serializing_if = "is_default_objective_tolerance")]
+    pub objective_relative_tolerance: f64,
 }
 
 impl PowerSettings {
@@ -27,8 +32,22 @@ impl PowerSettings {
 
 impl Default for PowerSettings {
     fn default() -> Self {
-        PowerSettings { relative_tolerance: 1e-10, max_iterations: 50, solver_tolerance: 1e-10 }
+        PowerSettings {
+            relative_tolerance: 1e-10,
+            max_iterations: 50,
+            solver_tolerance: 1e-10,
+            objective_relative_tolerance: DEFAULT_OBJECTIVE_TOLERANCE,
+        }
     }
+}
+
+/// The default of [`PowerSettings::objective_relative_tolerance`]: a thousandth of the outer
+/// loop's δ'' (MODEL.md §6).
+const DEFAULT_OBJECTIVE_TOLERANCE: f64 = 1e-6;
+
+/// Whether `tolerance` is the default (serde's `skip_serializing_if`).
+fn is_default_objective_tolerance(tolerance: &f64) -> bool {
+    *tolerance == DEFAULT_OBJECTIVE_TOLERANCE
 }
 
 impl PowerSettings {
@@ -43,6 +62,7 @@ impl PowerSettings {
         };
         positive("relative_tolerance", self.relative_tolerance)?;
         positive("solver_tolerance", self.solver_tolerance)?;
+        positive("objective_relative_tolerance", self.objective_relative_tolerance)?;
         if self.max_iterations == 0 {
             return Err(PowerError::InvalidSetting {
                 field: "max_iterations",
