@@ -134,8 +134,9 @@ fn the_study_expands_to_the_declared_runs() {
     // pair at M = 10, 20, 40, no-surface once, ES and the pair without the side constraint;
     // without direct links the same but no-surface (it serves no one); each from 3 starts.
     let grid = 3 * 3 * 20 * (2 * (3 * 3 + 1 + 2) + (3 * 3 + 2)) * 3;
-    // The cross-check: 5 replications, 3 objectives, 2 direct links, one layout and scheme.
-    let cross = 5 * 3 * 2 * 3;
+    // The cross-check: 5 replications, 3 objectives, 2 direct links, one layout, scheme and
+    // start.
+    let cross = 5 * 3 * 2;
     assert_eq!(full.len(), grid + cross);
     assert_eq!(full.iter().filter(|c| c.part == Part::CrossCheck).count(), cross);
     assert!(full.iter().all(|c| c.scheme != Scheme::NoSurface || c.elements == 40));
@@ -145,8 +146,8 @@ fn the_study_expands_to_the_declared_runs() {
         full.iter().filter(|c| c.part == Part::CrossCheck).map(|c| c.beamformer).collect();
     assert!(cross_beamformers.iter().all(|b| *b == BeamformingMethod::Srocr));
     let quick = study.cases(true);
-    // The cross-check of --quick: replication 1, the sum rate, both direct links, 2 starts.
-    assert_eq!(quick.len(), 2 * 2 * ((3 * 2 + 1 + 2) + (3 * 2 + 2)) * 2 + 2 * 2);
+    // The cross-check of --quick: replication 1, the sum rate, both direct links, 1 start.
+    assert_eq!(quick.len(), 2 * 2 * ((3 * 2 + 1 + 2) + (3 * 2 + 2)) * 2 + 2);
     assert!(quick.iter().all(|c| c.start != Start::Hover && c.replication <= 2));
 }
 

@@ -46,6 +46,7 @@ objectives = ["sum-rate"]
 direct_links = [20.0]
 layouts = ["letter"]
 schemes = ["energy-splitting"]
+starts = ["straight-line"]
 
 [quick]
 replications = 2

@@ -148,7 +148,7 @@ impl Study {
                 continue;
             }
             for &scheme in &c.schemes {
-                for &start in ranges.starts {
+                for &start in ranges.starts.iter().filter(|s| c.starts.contains(s)) {
                     cases.push(StudyCase {
                         part: Part::CrossCheck,
                         objective,

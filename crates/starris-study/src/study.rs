@@ -159,6 +159,8 @@ pub struct CrossCheck {
     pub layouts: Vec<String>,
     /// The schemes it covers, at `claim_elements`.
     pub schemes: Vec<Scheme>,
+    /// The starts it covers.
+    pub starts: Vec<Start>,
 }
 
 /// The grid of `--quick` (CI): each a subset of the full grid's.
@@ -343,6 +345,7 @@ impl Study {
         subset_links("cross_check.direct_links", &c.direct_links, &g.direct_links)?;
         subset("cross_check.layouts", &c.layouts, &g.layouts)?;
         subset("cross_check.schemes", &c.schemes, &g.schemes)?;
+        subset("cross_check.starts", &c.starts, &self.starts)?;
         if !(2..=self.replications).contains(&q.replications) {
             return Err(StudyError::Invalid {
                 field: "quick.replications".into(),

@@ -45,6 +45,7 @@ objectives = ["sum-rate"]
 direct_links = [20.0]
 layouts = ["letter"]
 schemes = ["energy-splitting"]
+starts = ["straight-line"]
 
 [quick]
 replications = 2
@@ -135,7 +136,7 @@ fn report() -> (Study, StudyReport) {
         }
     }
     // The cross-check: SROCR 1 % above the gradient run on replication 1.
-    let mut cross = run(1, Scheme::EnergySplitting, 40, true, Start::DpGrid);
+    let mut cross = run(1, Scheme::EnergySplitting, 40, true, Start::StraightLine);
     cross.part = Part::CrossCheck;
     cross.rate_equivalent_bps_hz *= 1.01;
     cases.push(cross);
