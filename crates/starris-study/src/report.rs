@@ -190,8 +190,14 @@ impl Study {
                     replications.iter().filter_map(|&r| value(r).map(|v| (r, v))).collect();
                 out.push(verdict(cell, claim, instance, unit, rule, values, self.confidence));
             };
-        let mut elements = g.elements.clone();
-        elements.sort_unstable();
+        // The M the cell's runs have (the grid's, or `--quick`'s), in increasing order.
+        let elements: Vec<u32> = runs
+            .keys()
+            .filter(|k| k.1 != Scheme::NoSurface)
+            .map(|k| k.2)
+            .collect::<std::collections::BTreeSet<_>>()
+            .into_iter()
+            .collect();
         let (es, ms, pair) =
             (Scheme::EnergySplitting, Scheme::ModeSelection, Scheme::ConventionalRis);
         for &m in &elements {
