@@ -35,6 +35,14 @@ pub enum StudyError {
         /// Why.
         reason: String,
     },
+    /// A report table that cannot be read back.
+    #[error("report table, line {line}: {reason}")]
+    Csv {
+        /// The line (from 1, the header's).
+        line: usize,
+        /// What is wrong.
+        reason: String,
+    },
     /// A confidence level outside (0, 1).
     #[error("confidence {value} is not in (0, 1)")]
     Confidence {

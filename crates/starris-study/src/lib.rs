@@ -22,7 +22,7 @@ mod verdict;
 pub use cases::{LABEL_KEYS, Part, StudyCase};
 pub use error::StudyError;
 pub use layout::LAYOUT_STREAM;
-pub use quantities::{CaseQuantities, rate_equivalent_bps_hz};
+pub use quantities::{CaseQuantities, quantities_from_csv, rate_equivalent_bps_hz};
 pub use read::StudyRuns;
 pub use report::{
     BetaParts, Cell, ClaimVerdict, CrossCheckRatio, StartSpread, StudyReport, beta_contrast,

@@ -4,6 +4,7 @@
 use starris::{ObjectiveKind, RunResult, Scheme, Start};
 
 use crate::cases::{Part, StudyCase};
+use crate::error::StudyError;
 use crate::study::DirectLink;
 
 /// One finished case, reduced to what the claims need.
@@ -88,4 +89,93 @@ impl CaseQuantities {
             mean_beta_transmission: slots.iter().map(|s| mean(s.transmission.as_ref())).collect(),
         }
     }
+}
+
+/// The value of column `name` in a CSV row, by the header.
+fn column<'a>(
+    header: &[&str],
+    row: &[&'a str],
+    name: &str,
+    line: usize,
+) -> Result<&'a str, StudyError> {
+    header
+        .iter()
+        .position(|h| *h == name)
+        .and_then(|i| row.get(i).copied())
+        .ok_or_else(|| StudyError::Csv { line, reason: format!("no column {name}") })
+}
+
+fn parsed<T: std::str::FromStr>(text: &str, name: &str, line: usize) -> Result<T, StudyError> {
+    text.parse().map_err(|_| StudyError::Csv { line, reason: format!("{name} = {text:?}") })
+}
+
+fn direct_link_of(text: &str, line: usize) -> Result<DirectLink, StudyError> {
+    if text == "none" {
+        Ok(DirectLink::Absent(crate::study::NoDirectLink::None))
+    } else {
+        Ok(DirectLink::LossDb(parsed(text, "direct_link", line)?))
+    }
+}
+
+/// The reported runs back from a report's `quantities.csv` and `beta.csv` (as
+/// [`crate::StudyReport::quantities_csv`] and [`crate::StudyReport::beta_csv`] write them), so
+/// that [`crate::Study::report`] recomputes every verdict from the committed tables: runs
+/// without rows in `beta.csv` get no β.
+pub fn quantities_from_csv(
+    quantities_csv: &str,
+    beta_csv: &str,
+) -> Result<Vec<CaseQuantities>, StudyError> {
+    let mut lines = quantities_csv.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let mut runs = Vec::new();
+    for (i, text) in lines.enumerate() {
+        let (line, row) = (i + 2, text.split(',').collect::<Vec<_>>());
+        let col = |name| column(&header, &row, name, line);
+        let objective = ObjectiveKind::from_name(col("objective")?)
+            .ok_or_else(|| StudyError::Csv { line, reason: "unknown objective".into() })?;
+        runs.push(CaseQuantities {
+            part: Part::Grid,
+            objective,
+            direct_link: direct_link_of(col("direct_link")?, line)?,
+            layout: col("layout")?.to_owned(),
+            replication: parsed(col("replication")?, "replication", line)?,
+            scheme: parsed(col("scheme")?, "scheme", line)?,
+            elements: parsed(col("elements")?, "elements", line)?,
+            side_constraint: parsed(col("side_constraint")?, "side_constraint", line)?,
+            start: parsed(col("start")?, "start", line)?,
+            rate_equivalent_bps_hz: parsed(col("rate_equivalent_bps_hz")?, "E", line)?,
+            closest_approach_m: parsed(col("closest_approach_m")?, "closest_approach_m", line)?,
+            excursion_m: parsed(col("excursion_m")?, "excursion_m", line)?,
+            mean_beta_reflection: Vec::new(),
+            mean_beta_transmission: Vec::new(),
+        });
+    }
+    let mut lines = beta_csv.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    for (i, text) in lines.enumerate() {
+        let (line, row) = (i + 2, text.split(',').collect::<Vec<_>>());
+        let col = |name| column(&header, &row, name, line);
+        let objective = ObjectiveKind::from_name(col("objective")?);
+        let link = direct_link_of(col("direct_link")?, line)?;
+        let (layout, replication, elements) = (
+            col("layout")?,
+            parsed::<u64>(col("replication")?, "replication", line)?,
+            parsed::<u32>(col("elements")?, "elements", line)?,
+        );
+        let run = runs
+            .iter_mut()
+            .find(|q| {
+                Some(q.objective) == objective
+                    && q.direct_link == link
+                    && q.layout == layout
+                    && q.replication == replication
+                    && q.elements == elements
+                    && q.scheme == Scheme::EnergySplitting
+                    && q.side_constraint
+            })
+            .ok_or_else(|| StudyError::Csv { line, reason: "no such run in quantities".into() })?;
+        run.mean_beta_reflection.push(parsed(col("mean_beta_reflection")?, "β^r", line)?);
+        run.mean_beta_transmission.push(parsed(col("mean_beta_transmission")?, "β^t", line)?);
+    }
+    Ok(runs)
 }

@@ -3,7 +3,10 @@
 //! each verdict is the one its interval gives.
 
 use starris::{ObjectiveKind, Scheme, Start};
-use starris_study::{CaseQuantities, DirectLink, Part, Study, StudyReport, Verdict, beta_contrast};
+use starris_study::{
+    CaseQuantities, DirectLink, Part, Study, StudyReport, Verdict, beta_contrast,
+    quantities_from_csv,
+};
 
 const STUDY: &str = r#"
 format = "starris-study/1"
@@ -225,4 +228,18 @@ fn the_files_hold_every_verdict_and_every_replication() {
     let md = report.markdown(&study);
     assert!(md.contains("**es_over_ms** (above 1 %): holds in 2 of 2 instances"), "{md}");
     assert!(md.contains("**does not hold** (no material difference)"));
+}
+
+#[test]
+fn every_verdict_is_recomputed_from_the_report_tables() {
+    let (study, report) = report();
+    let runs = quantities_from_csv(&report.quantities_csv(), &report.beta_csv()).unwrap();
+    assert_eq!(runs.len(), report.best.len());
+    let again = study.report(&runs);
+    assert_eq!(again.verdicts_csv(), report.verdicts_csv());
+    assert_eq!(again.beta_parts, report.beta_parts);
+    // A table that is not one is refused with its line.
+    let broken = report.quantities_csv().replacen("\nsum-rate,", "\nsum-of-rates,", 1);
+    let e = quantities_from_csv(&broken, "").unwrap_err();
+    assert!(e.to_string().contains("line 2"), "{e}");
 }
