@@ -12,6 +12,7 @@ mod sdp;
 mod signals;
 mod slurm;
 mod status;
+mod summary;
 mod sweep;
 
 use std::io::Read;
@@ -148,6 +149,11 @@ enum Command {
         /// Merge what is there even if cases are missing.
         #[arg(long)]
         allow_missing: bool,
+        /// Also write DIR/summary.csv and DIR/summary.md: per scheme and grid point over the
+        /// seeds, n, mean, 95% interval, least and greatest of the average sum rate and the
+        /// objective.
+        #[arg(long)]
+        summary: bool,
     },
     /// Decide a study's claims from its finished cases (MODEL.md §7): REPORT.md and the
     /// verdicts, quantities, β, starts and cross-check as CSV, in OUT (default DIR/report).
@@ -276,8 +282,8 @@ fn run(cli: Cli) -> anyhow::Result<Outcome> {
             }
             Ok(status.complete().into())
         }
-        Command::Merge { dir, allow_missing } => {
-            output::stdout(&sweep::merge(&dir, allow_missing)?)?;
+        Command::Merge { dir, allow_missing, summary } => {
+            output::stdout(&sweep::merge(&dir, allow_missing, summary)?)?;
             Ok(Outcome::Passed)
         }
         Command::Report(args) => Ok(report::report(&args)?.into()),

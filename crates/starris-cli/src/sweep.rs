@@ -522,6 +522,27 @@ fn cell_text(value: &serde_json::Value) -> String {
     }
 }
 
+/// `summary.csv` and `summary.md`: the merged runs per scheme and grid point over the seeds.
+fn write_summary(dir: &Path, merged: &Merged) -> anyhow::Result<()> {
+    let runs: Vec<crate::summary::SummaryInput> = merged
+        .rows
+        .iter()
+        .map(|r| crate::summary::SummaryInput {
+            scheme: r.scheme.clone(),
+            point: merged
+                .grid
+                .iter()
+                .map(|path| r.overrides.get(path).map_or(String::new(), cell_text))
+                .collect(),
+            average_sum_rate_bps_hz: r.average_sum_rate_bps_hz,
+            objective_bps_hz: r.objective_bps_hz,
+        })
+        .collect();
+    let (csv, md) = crate::summary::tables(&merged.grid, &runs);
+    output::write_atomically(&dir.join("summary.csv"), csv.as_bytes())?;
+    output::write_atomically(&dir.join("summary.md"), md.as_bytes())
+}
+
 /// The merged table as CSV, a column per `grid` path after the id, scheme and seed.
 fn merged_csv(grid: &[String], rows: &[Row]) -> String {
     let mut csv = String::from("id,scheme,seed");
@@ -610,7 +631,7 @@ pub(crate) fn read_manifest(dir: &Path) -> anyhow::Result<SweepManifest> {
 /// Gathers every finished case of the manifest in `dir`, re-evaluates each, and writes
 /// `merged.csv` and `merged.json`; fails on missing cases unless `allow_missing`, and on any
 /// failed evaluation.
-pub(crate) fn merge(dir: &Path, allow_missing: bool) -> anyhow::Result<String> {
+pub(crate) fn merge(dir: &Path, allow_missing: bool, summary: bool) -> anyhow::Result<String> {
     let manifest = read_manifest(dir)?;
     let foreign = foreign_case_files(dir, &manifest)?;
     if !foreign.is_empty() {
@@ -650,6 +671,9 @@ pub(crate) fn merge(dir: &Path, allow_missing: bool) -> anyhow::Result<String> {
         &dir.join("merged.json"),
         (serde_json::to_string_pretty(&merged)? + "\n").as_bytes(),
     )?;
+    if summary {
+        write_summary(dir, &merged)?;
+    }
     let summary = format!(
         "merged {} of {} cases into {} and merged.json; {} missing, {failed} failed evaluation\n",
         merged.rows.len(),

@@ -283,3 +283,58 @@ fn identical_computations_run_once() {
     assert!(merge.status.success(), "{}", text(&merge.stderr));
     assert!(text(&merge.stdout).contains("0 failed evaluation"), "{}", text(&merge.stdout));
 }
+
+/// The rows of a CSV file without quoted commas, as maps from its header.
+fn csv_rows(text: &str) -> Vec<std::collections::BTreeMap<String, String>> {
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    lines
+        .map(|l| {
+            header.iter().map(|h| h.to_string()).zip(l.split(',').map(str::to_owned)).collect()
+        })
+        .collect()
+}
+
+#[test]
+fn merge_summary_tabulates_each_scheme_and_grid_point_over_the_seeds() {
+    let dir = folder("sweep-summary");
+    std::fs::write(dir.join("small.toml"), Scenario::small().to_toml()).unwrap();
+    let sweep = "schemes = [\"energy-splitting\", \"no-surface\"]\nseeds = [1, 2, 3]\n\
+                 scenario_file = \"small.toml\"\n\n[grid]\n\"surface.elements\" = [4, 8]\n\n\
+                 [settings.beamforming]\nmethod = \"gradient\"\n";
+    std::fs::write(dir.join("sweep.toml"), sweep).unwrap();
+    let out = dir.join("out").to_string_lossy().into_owned();
+    let run =
+        starris(&["sweep", &dir.join("sweep.toml").to_string_lossy(), "--out", &out, "--quiet"]);
+    assert!(run.status.success(), "{}", text(&run.stderr));
+    let merge = starris(&["merge", &out, "--summary"]);
+    assert!(merge.status.success(), "{}", text(&merge.stderr));
+    let merged = csv_rows(&std::fs::read_to_string(dir.join("out/merged.csv")).unwrap());
+    let summary = csv_rows(&std::fs::read_to_string(dir.join("out/summary.csv")).unwrap());
+    assert_eq!(summary.len(), 4, "2 schemes × 2 M");
+    // Independently: the mean, the sample standard deviation and t(0.975, 2) = 4.302653 from the
+    // table (NIST/SEMATECH e-Handbook 1.3.6.7.2).
+    for row in &summary {
+        let values: Vec<f64> = merged
+            .iter()
+            .filter(|m| {
+                m["scheme"] == row["scheme"] && m["surface.elements"] == row["surface.elements"]
+            })
+            .map(|m| m["average_sum_rate_bps_hz"].parse().unwrap())
+            .collect();
+        assert_eq!(values.len(), 3);
+        let mean = values.iter().sum::<f64>() / 3.0;
+        let sd = (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / 2.0).sqrt();
+        let half = 4.302653 * sd / 3f64.sqrt();
+        let got = |name: &str| row[name].parse::<f64>().unwrap();
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-6 * b.abs().max(1e-9);
+        assert_eq!(row["n"], "3");
+        assert!(close(got("average_sum_rate_bps_hz_mean"), mean));
+        assert!(close(got("average_sum_rate_bps_hz_low"), mean - half), "{row:?}");
+        assert!(close(got("average_sum_rate_bps_hz_high"), mean + half), "{row:?}");
+        let least = values.iter().copied().fold(f64::INFINITY, f64::min);
+        assert_eq!(got("average_sum_rate_bps_hz_min"), least);
+    }
+    let md = std::fs::read_to_string(dir.join("out/summary.md")).unwrap();
+    assert!(md.starts_with("| scheme | surface.elements | n |") && md.lines().count() == 6, "{md}");
+}
