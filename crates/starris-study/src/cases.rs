@@ -23,8 +23,19 @@ pub enum Part {
     CrossCheck,
 }
 
+/// A cell of the grid: what is maximised, the direct link and the layout family.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Cell {
+    /// What is maximised.
+    pub objective: ObjectiveKind,
+    /// The direct-link regime.
+    pub direct_link: DirectLink,
+    /// The layout family.
+    pub layout: String,
+}
+
 /// One run of a study.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct StudyCase {
     /// The grid or the cross-check.
     pub part: Part,
@@ -212,6 +223,15 @@ pub const LABEL_KEYS: [&str; 7] =
     ["beamformer", "direct_link", "layout", "objective", "part", "side_constraint", "start"];
 
 impl StudyCase {
+    /// The case's cell.
+    pub fn cell(&self) -> Cell {
+        Cell {
+            objective: self.objective,
+            direct_link: self.direct_link,
+            layout: self.layout.clone(),
+        }
+    }
+
     /// What the case's label shows beside its scheme and seed: every coordinate of the case
     /// but M, by the names of [`LABEL_KEYS`].
     pub fn labels(&self) -> BTreeMap<String, serde_json::Value> {

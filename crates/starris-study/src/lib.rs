@@ -19,13 +19,13 @@ mod report;
 mod study;
 mod verdict;
 
-pub use cases::{LABEL_KEYS, Part, StudyCase};
+pub use cases::{Cell, LABEL_KEYS, Part, StudyCase};
 pub use error::StudyError;
 pub use layout::LAYOUT_STREAM;
 pub use quantities::{CaseQuantities, quantities_from_csv, rate_equivalent_bps_hz};
 pub use read::StudyRuns;
 pub use report::{
-    BetaParts, Cell, ClaimVerdict, CrossCheckRatio, StartSpread, StudyReport, beta_contrast,
+    BetaParts, ClaimVerdict, CrossCheckRatio, StartSpread, StudyReport, beta_contrast,
 };
 pub use study::{
     BetaClaim, Budget, Claims, CrossCheck, DirectLink, Grid, LayoutFamily, NoDirectLink, Quick,

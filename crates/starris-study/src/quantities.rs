@@ -1,7 +1,7 @@
 //! What a study reads of each finished case (MODEL.md §7, "Quantities"): its coordinates, its
 //! objective as a rate, where its UAV went relative to the surface, and its mean β per slot.
 
-use starris::{ObjectiveKind, RunResult, Scheme, Start};
+use starris::{ObjectiveKind, RunResult, Scheme};
 
 use crate::cases::{Part, StudyCase};
 use crate::error::StudyError;
@@ -10,24 +10,8 @@ use crate::study::DirectLink;
 /// One finished case, reduced to what the claims need.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct CaseQuantities {
-    /// The grid or the cross-check.
-    pub part: Part,
-    /// What was maximised.
-    pub objective: ObjectiveKind,
-    /// The direct-link regime.
-    pub direct_link: DirectLink,
-    /// The layout family.
-    pub layout: String,
-    /// The replication.
-    pub replication: u64,
-    /// The scheme.
-    pub scheme: Scheme,
-    /// M.
-    pub elements: u32,
-    /// Whether the side constraint held.
-    pub side_constraint: bool,
-    /// The start.
-    pub start: Start,
+    /// The case: its coordinates.
+    pub case: StudyCase,
     /// The objective as a rate, E (bit/s/Hz per slot): the average sum rate, the geometric mean
     /// of the flight-average user rates, or the least of them.
     pub rate_equivalent_bps_hz: f64,
@@ -73,15 +57,7 @@ impl CaseQuantities {
         };
         let rates: Vec<Vec<f64>> = slots.iter().map(|s| s.rate_bps_hz.clone()).collect();
         CaseQuantities {
-            part: case.part,
-            objective: case.objective,
-            direct_link: case.direct_link,
-            layout: case.layout.clone(),
-            replication: case.replication,
-            scheme: case.scheme,
-            elements: case.elements,
-            side_constraint: case.side_constraint,
-            start: case.start,
+            case: case.clone(),
             rate_equivalent_bps_hz: rate_equivalent_bps_hz(case.objective, &rates),
             closest_approach_m,
             excursion_m,
@@ -133,7 +109,7 @@ pub fn quantities_from_csv(
         let col = |name| column(&header, &row, name, line);
         let objective = ObjectiveKind::from_name(col("objective")?)
             .ok_or_else(|| StudyError::Csv { line, reason: "unknown objective".into() })?;
-        runs.push(CaseQuantities {
+        let case = StudyCase {
             part: Part::Grid,
             objective,
             direct_link: direct_link_of(col("direct_link")?, line)?,
@@ -143,6 +119,10 @@ pub fn quantities_from_csv(
             elements: parsed(col("elements")?, "elements", line)?,
             side_constraint: parsed(col("side_constraint")?, "side_constraint", line)?,
             start: parsed(col("start")?, "start", line)?,
+            beamformer: parsed(col("beamformer")?, "beamformer", line)?,
+        };
+        runs.push(CaseQuantities {
+            case,
             rate_equivalent_bps_hz: parsed(col("rate_equivalent_bps_hz")?, "E", line)?,
             closest_approach_m: parsed(col("closest_approach_m")?, "closest_approach_m", line)?,
             excursion_m: parsed(col("excursion_m")?, "excursion_m", line)?,
@@ -165,13 +145,13 @@ pub fn quantities_from_csv(
         let run = runs
             .iter_mut()
             .find(|q| {
-                Some(q.objective) == objective
-                    && q.direct_link == link
-                    && q.layout == layout
-                    && q.replication == replication
-                    && q.elements == elements
-                    && q.scheme == Scheme::EnergySplitting
-                    && q.side_constraint
+                Some(q.case.objective) == objective
+                    && q.case.direct_link == link
+                    && q.case.layout == layout
+                    && q.case.replication == replication
+                    && q.case.elements == elements
+                    && q.case.scheme == Scheme::EnergySplitting
+                    && q.case.side_constraint
             })
             .ok_or_else(|| StudyError::Csv { line, reason: "no such run in quantities".into() })?;
         run.mean_beta_reflection.push(parsed(col("mean_beta_reflection")?, "β^r", line)?);

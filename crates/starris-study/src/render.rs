@@ -6,7 +6,8 @@ use std::fmt::Write as _;
 
 use starris::Scheme;
 
-use crate::report::{Cell, ClaimVerdict, StudyReport};
+use crate::cases::Cell;
+use crate::report::{ClaimVerdict, StudyReport};
 use crate::study::{DirectLink, Study};
 use crate::verdict::{Direction, Interval, Verdict};
 
@@ -59,23 +60,20 @@ impl StudyReport {
     pub fn quantities_csv(&self) -> String {
         let mut csv = String::from(
             "objective,direct_link,layout,replication,scheme,elements,side_constraint,start,\
-             rate_equivalent_bps_hz,closest_approach_m,excursion_m\n",
+             beamformer,rate_equivalent_bps_hz,closest_approach_m,excursion_m\n",
         );
         for q in &self.best {
-            let cell = Cell {
-                objective: q.objective,
-                direct_link: q.direct_link,
-                layout: q.layout.clone(),
-            };
+            let cell = q.case.cell();
             let _ = writeln!(
                 csv,
-                "{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{}",
                 cell_columns(&cell),
-                q.replication,
-                q.scheme,
-                q.elements,
-                q.side_constraint,
-                q.start,
+                q.case.replication,
+                q.case.scheme,
+                q.case.elements,
+                q.case.side_constraint,
+                q.case.start,
+                q.case.beamformer,
                 q.rate_equivalent_bps_hz,
                 q.closest_approach_m,
                 q.excursion_m
@@ -91,14 +89,12 @@ impl StudyReport {
             "objective,direct_link,layout,replication,elements,slot,mean_beta_reflection,\
              mean_beta_transmission\n",
         );
-        let runs =
-            self.best.iter().filter(|q| q.scheme == Scheme::EnergySplitting && q.side_constraint);
+        let runs = self
+            .best
+            .iter()
+            .filter(|q| q.case.scheme == Scheme::EnergySplitting && q.case.side_constraint);
         for q in runs {
-            let cell = Cell {
-                objective: q.objective,
-                direct_link: q.direct_link,
-                layout: q.layout.clone(),
-            };
+            let cell = q.case.cell();
             for (n, (r, t)) in
                 q.mean_beta_reflection.iter().zip(&q.mean_beta_transmission).enumerate()
             {
@@ -106,8 +102,8 @@ impl StudyReport {
                     csv,
                     "{},{},{},{},{r},{t}",
                     cell_columns(&cell),
-                    q.replication,
-                    q.elements,
+                    q.case.replication,
+                    q.case.elements,
                     n + 1
                 );
             }

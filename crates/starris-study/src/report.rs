@@ -4,23 +4,12 @@
 
 use std::collections::BTreeMap;
 
-use starris::{ObjectiveKind, Scheme, Start};
+use starris::{Scheme, Start};
 
-use crate::cases::Part;
+use crate::cases::{Cell, Part};
 use crate::quantities::CaseQuantities;
-use crate::study::{DirectLink, Study};
+use crate::study::Study;
 use crate::verdict::{Direction, Interval, Verdict, relative_gap_percent};
-
-/// A cell of the grid: what is maximised, the direct link and the layout family.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct Cell {
-    /// What is maximised.
-    pub objective: ObjectiveKind,
-    /// The direct-link regime.
-    pub direct_link: DirectLink,
-    /// The layout family.
-    pub layout: String,
-}
 
 /// One claim instance decided in one cell.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -110,28 +99,32 @@ pub struct StudyReport {
 type RunKey = (String, u64, Scheme, u32, bool);
 
 fn run_key(q: &CaseQuantities) -> RunKey {
-    (cell_name(q), q.replication, q.scheme, q.elements, q.side_constraint)
+    (cell_name(q), q.case.replication, q.case.scheme, q.case.elements, q.case.side_constraint)
 }
 
 fn cell_of(q: &CaseQuantities) -> Cell {
-    Cell { objective: q.objective, direct_link: q.direct_link, layout: q.layout.clone() }
+    Cell {
+        objective: q.case.objective,
+        direct_link: q.case.direct_link,
+        layout: q.case.layout.clone(),
+    }
 }
 
 fn cell_name(q: &CaseQuantities) -> String {
-    format!("{}|{:?}|{}", q.objective, q.direct_link, q.layout)
+    format!("{}|{:?}|{}", q.case.objective, q.case.direct_link, q.case.layout)
 }
 
 /// The best start of each grid run (by E; on a tie the earlier start), with every start's E.
 fn best_starts(cases: &[CaseQuantities]) -> BTreeMap<RunKey, Vec<&CaseQuantities>> {
     let mut runs: BTreeMap<RunKey, Vec<&CaseQuantities>> = BTreeMap::new();
-    for q in cases.iter().filter(|q| q.part == Part::Grid) {
+    for q in cases.iter().filter(|q| q.case.part == Part::Grid) {
         runs.entry(run_key(q)).or_default().push(q);
     }
     for starts in runs.values_mut() {
         starts.sort_by(|a, b| {
             b.rate_equivalent_bps_hz
                 .total_cmp(&a.rate_equivalent_bps_hz)
-                .then(a.start.cmp(&b.start))
+                .then(a.case.start.cmp(&b.case.start))
         });
     }
     runs
@@ -276,10 +269,11 @@ impl Study {
             };
             let spread = &mut spreads[index];
             spread.runs += 1;
-            if let Some(count) = spread.best_counts.iter_mut().find(|(s, _)| *s == best.start) {
+            if let Some(count) = spread.best_counts.iter_mut().find(|(s, _)| *s == best.case.start)
+            {
                 count.1 += 1;
             }
-            if let Some(line) = starts.iter().find(|q| q.start == Start::StraightLine) {
+            if let Some(line) = starts.iter().find(|q| q.case.start == Start::StraightLine) {
                 let gap =
                     -relative_gap_percent(line.rate_equivalent_bps_hz, best.rate_equivalent_bps_hz);
                 spread.straight_line_below += usize::from(gap > 1.0);
@@ -340,19 +334,19 @@ fn verdict(
 /// The cross-check's ratios: each cross-check run against the grid run of the same cell,
 /// replication, scheme, M and start.
 fn cross_check(cases: &[CaseQuantities]) -> Vec<CrossCheckRatio> {
-    let key = |q: &CaseQuantities| (run_key(q), q.start);
+    let key = |q: &CaseQuantities| (run_key(q), q.case.start);
     let grid: BTreeMap<_, &CaseQuantities> =
-        cases.iter().filter(|q| q.part == Part::Grid).map(|q| (key(q), q)).collect();
+        cases.iter().filter(|q| q.case.part == Part::Grid).map(|q| (key(q), q)).collect();
     cases
         .iter()
-        .filter(|q| q.part == Part::CrossCheck)
+        .filter(|q| q.case.part == Part::CrossCheck)
         .filter_map(|q| {
             let other = grid.get(&key(q))?;
             Some(CrossCheckRatio {
                 cell: cell_of(q),
-                replication: q.replication,
-                scheme: q.scheme,
-                start: q.start,
+                replication: q.case.replication,
+                scheme: q.case.scheme,
+                start: q.case.start,
                 ratio: other.rate_equivalent_bps_hz / q.rate_equivalent_bps_hz,
             })
         })

@@ -2,9 +2,9 @@
 //! reported, each claim's paired quantity per replication is the one MODEL.md §7 defines, and
 //! each verdict is the one its interval gives.
 
-use starris::{ObjectiveKind, Scheme, Start};
+use starris::{BeamformingMethod, ObjectiveKind, Scheme, Start};
 use starris_study::{
-    CaseQuantities, DirectLink, Part, Study, StudyReport, Verdict, beta_contrast,
+    CaseQuantities, DirectLink, Part, Study, StudyCase, StudyReport, Verdict, beta_contrast,
     quantities_from_csv,
 };
 
@@ -105,7 +105,7 @@ fn run(r: u64, scheme: Scheme, elements: u32, side: bool, start: Start) -> CaseQ
             }
         })
         .unzip();
-    CaseQuantities {
+    let case = StudyCase {
         part: Part::Grid,
         objective: ObjectiveKind::SumRate,
         direct_link: DirectLink::LossDb(20.0),
@@ -115,6 +115,10 @@ fn run(r: u64, scheme: Scheme, elements: u32, side: bool, start: Start) -> CaseQ
         elements,
         side_constraint: side,
         start,
+        beamformer: BeamformingMethod::Gradient,
+    };
+    CaseQuantities {
+        case,
         rate_equivalent_bps_hz: e,
         closest_approach_m: approach,
         excursion_m: if side { 0.0 } else { 3.0 + wobble(r, 6) },
@@ -140,7 +144,7 @@ fn report() -> (Study, StudyReport) {
     }
     // The cross-check: SROCR 1 % above the gradient run on replication 1.
     let mut cross = run(1, Scheme::EnergySplitting, 40, true, Start::StraightLine);
-    cross.part = Part::CrossCheck;
+    cross.case.part = Part::CrossCheck;
     cross.rate_equivalent_bps_hz *= 1.01;
     cases.push(cross);
     let report = study.report(&cases);
@@ -187,8 +191,8 @@ fn the_best_start_is_reported_and_the_spread_counted() {
         report
             .best
             .iter()
-            .filter(|q| q.scheme == Scheme::EnergySplitting)
-            .all(|q| q.start == Start::DpGrid)
+            .filter(|q| q.case.scheme == Scheme::EnergySplitting)
+            .all(|q| q.case.start == Start::DpGrid)
     );
     let spread = &report.starts[0];
     assert_eq!(spread.runs, 48);
